@@ -1,0 +1,11 @@
+//! stsc: a sit-to-stand motion compiler for the NAO humanoid.
+pub mod emit;
+pub mod error;
+pub mod io;
+pub mod number;
+pub mod pose;
+pub mod read;
+pub mod robot;
+pub mod timeline;
+
+pub use error::Error;

@@ -1,0 +1,159 @@
+//! Every float stsc writes as text goes through this module, so that one
+//! input gives the same bytes on every run and machine.
+//!
+//! Two styles exist in real Choregraphe files (`docs/formats.md` of the
+//! project notes, §2.8):
+//! * Choregraphe 2.x prints like C's `%g` with 6 significant digits;
+//! * older Choregraphe (and the paper's Figures 11-12) print `%.5f`.
+//!
+//! Neither style ever prints a negative zero here.
+
+use serde::Serialize;
+
+/// How numbers are printed in generated Python (and other text formats).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum NumberStyle {
+    /// C's `%g` with 6 significant digits, as Choregraphe 2.x writes.
+    G6,
+    /// C's `%.5f`, as Choregraphe 1.x and the paper's figures write.
+    Fixed5,
+}
+
+impl NumberStyle {
+    /// Formats `x` in this style.
+    pub fn format(self, x: f64) -> String {
+        match self {
+            NumberStyle::G6 => format_g(x, 6),
+            NumberStyle::Fixed5 => format_fixed(x, 5),
+        }
+    }
+}
+
+/// C's `%.{precision}g`: `precision` significant digits, trailing zeros and a
+/// trailing point removed, exponent form when the decimal exponent is below
+/// -4 or at least `precision`; the exponent has a sign and two or more digits.
+/// Negative zero (and anything that rounds to zero) prints as `0`.
+pub fn format_g(x: f64, precision: usize) -> String {
+    let precision = precision.max(1);
+    if !x.is_finite() {
+        return non_finite(x);
+    }
+    if x == 0.0 {
+        return "0".to_string();
+    }
+    // Rust's `{:e}` rounds the exact binary value correctly, as glibc's printf
+    // does, so the exponent after rounding is the one `%g` uses.
+    let sci = format!("{:.*e}", precision - 1, x);
+    let (mantissa, exponent) = sci.split_once('e').expect("`{:e}` always writes an exponent");
+    let exponent: i32 = exponent.parse().expect("`{:e}` writes an integer exponent");
+    let text = if exponent < -4 || exponent >= precision as i32 {
+        let mantissa = trim_fraction(mantissa);
+        let sign = if exponent < 0 { '-' } else { '+' };
+        format!("{mantissa}e{sign}{:02}", exponent.unsigned_abs())
+    } else {
+        let decimals = (precision as i32 - 1 - exponent).max(0) as usize;
+        trim_fraction(&format!("{x:.decimals$}")).to_string()
+    };
+    drop_negative_zero(text)
+}
+
+/// C's `%.{decimals}f`, except that a result of negative zero prints
+/// without its sign.
+pub fn format_fixed(x: f64, decimals: usize) -> String {
+    if !x.is_finite() {
+        return non_finite(x);
+    }
+    drop_negative_zero(format!("{x:.decimals$}"))
+}
+
+/// Rounds to the nearest `f32`, the precision Choregraphe computes times and
+/// values in (formats.md §2.5), and widens back.
+pub fn f32_round(x: f64) -> f64 {
+    f64::from(x as f32)
+}
+
+fn trim_fraction(s: &str) -> &str {
+    if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.') } else { s }
+}
+
+fn drop_negative_zero(text: String) -> String {
+    match text.strip_prefix('-') {
+        Some(rest) if rest.bytes().all(|b| matches!(b, b'0' | b'.')) => rest.to_string(),
+        _ => text,
+    }
+}
+
+fn non_finite(x: f64) -> String {
+    if x.is_nan() {
+        "nan".to_string()
+    } else if x > 0.0 {
+        "inf".to_string()
+    } else {
+        "-inf".to_string()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn g6_matches_choregraphe_examples() {
+        // Tokens seen in Choregraphe 2.x exports (formats.md §2.8).
+        let cases = [
+            (0.0, "0"),
+            (1.0, "1"),
+            (0.04, "0.04"),
+            (-0.04 / 3.0, "-0.0133333"),
+            (0.346_666_666, "0.346667"),
+            (4.196_17e-5, "4.19617e-05"),
+            (-0.171_85, "-0.17185"),
+            (2.36, "2.36"),
+            (123_456.4, "123456"),
+            (1_234_567.0, "1.23457e+06"),
+            (999_999.5, "1e+06"),
+            (0.000_1, "0.0001"),
+            (0.000_099_999_99, "0.0001"),
+            (0.000_012_345_67, "1.23457e-05"),
+            (-1.535_889_742, "-1.53589"),
+        ];
+        for (x, want) in cases {
+            assert_eq!(format_g(x, 6), want, "formatting {x:e}");
+        }
+    }
+
+    #[test]
+    fn no_negative_zero_in_any_style() {
+        for x in [-0.0, -1e-12, -4e-7] {
+            assert_eq!(format_fixed(x, 5), "0.00000", "fixed5 of {x:e}");
+        }
+        assert_eq!(format_g(-0.0, 6), "0");
+        assert_eq!(format_g(-1e-12, 6), "-1e-12", "tiny non-zero numbers keep their sign in %g");
+    }
+
+    #[test]
+    fn fixed5_matches_old_exports() {
+        assert_eq!(format_fixed(2.0, 5), "2.00000");
+        assert_eq!(format_fixed(-2.0 / 3.0, 5), "-0.66667");
+        assert_eq!(NumberStyle::Fixed5.format(0.1), "0.10000");
+    }
+
+    #[test]
+    fn g6_round_trips_through_parse_within_precision() {
+        let mut x = 1.234_567_89e-7_f64;
+        while x < 1e7 {
+            for v in [x, -x] {
+                let back: f64 = format_g(v, 6).parse().unwrap();
+                assert!(((back - v) / v).abs() <= 5e-6, "{v:e} printed as {}", format_g(v, 6));
+            }
+            x *= 3.7;
+        }
+    }
+
+    #[test]
+    fn f32_round_matches_single_precision() {
+        assert_eq!(f32_round(0.1), f64::from(0.1_f32));
+        assert_ne!(f32_round(0.1), 0.1);
+    }
+}

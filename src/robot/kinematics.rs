@@ -1,0 +1,221 @@
+//! Forward kinematics and centres of mass with nalgebra.
+//!
+//! Frames: x forward, y left, z up; at zero joint angles every link frame
+//! has the root's orientation (nao-model.md §0). Results meant for balance
+//! are given in the *ground frame*: origin on the floor midway between the
+//! two points below the ankles, axes of the left sole (x forward of the
+//! ankle axis, z up from the sole). With the feet flat this is the frame of
+//! Table 1 and of the support polygon (nao-model.md §6: "use the sole frame,
+//! not the torso frame").
+
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+
+use super::Robot;
+use crate::pose::Pose;
+
+/// Every link's pose in the root link's frame, indexed like `robot.links`.
+pub fn forward_kinematics(robot: &Robot, pose: &Pose) -> Vec<Isometry3<f64>> {
+    let mut frames = vec![Isometry3::identity(); robot.links.len()];
+    for &j in &robot.fk_order {
+        let joint = &robot.joints[j];
+        let rotation = UnitQuaternion::from_axis_angle(&joint.axis, pose.value(j));
+        let local = Isometry3::from_parts(Translation3::from(joint.origin_m), rotation);
+        frames[joint.child] = frames[joint.parent] * local;
+    }
+    frames
+}
+
+/// Whole-body centre of mass in the root frame, metres.
+pub fn center_of_mass(robot: &Robot, frames: &[Isometry3<f64>]) -> Point3<f64> {
+    let mut weighted = Vector3::zeros();
+    let mut mass = 0.0;
+    for (link, frame) in robot.links.iter().zip(frames) {
+        if link.mass_kg > 0.0 {
+            weighted += link.mass_kg * (frame * Point3::from(link.com_m)).coords;
+            mass += link.mass_kg;
+        }
+    }
+    if mass > 0.0 { Point3::from(weighted / mass) } else { Point3::origin() }
+}
+
+/// The ground frame's pose in the root frame (see the module docs).
+pub fn ground_in_root(robot: &Robot, frames: &[Isometry3<f64>]) -> Isometry3<f64> {
+    let left = frame_in_root(robot, frames, robot.left_sole);
+    let right = frame_in_root(robot, frames, robot.right_sole);
+    let mid = Point3::from(0.5 * (left.translation.vector + right.translation.vector));
+    Isometry3::from_parts(Translation3::from(mid.coords), left.rotation)
+}
+
+/// A fixed frame's pose in the root frame.
+pub fn frame_in_root(robot: &Robot, frames: &[Isometry3<f64>], frame: usize) -> Isometry3<f64> {
+    let f = &robot.frames[frame];
+    frames[f.link] * Translation3::from(f.origin_m)
+}
+
+/// The body in one pose, with the frames stsc's analyses need, all in the
+/// ground frame.
+#[derive(Debug, Clone)]
+pub struct Body {
+    /// Every link's pose in the ground frame.
+    pub links: Vec<Isometry3<f64>>,
+    /// Whole-body centre of mass, ground frame, metres.
+    pub com_m: Point3<f64>,
+}
+
+impl Body {
+    /// Forward kinematics of `pose`, expressed in the ground frame.
+    pub fn new(robot: &Robot, pose: &Pose) -> Body {
+        let root_frames = forward_kinematics(robot, pose);
+        let to_ground = ground_in_root(robot, &root_frames).inverse();
+        let links: Vec<_> = root_frames.iter().map(|f| to_ground * f).collect();
+        let com_m = center_of_mass(robot, &links);
+        Body { links, com_m }
+    }
+
+    /// Origin of a joint (its child link's frame origin) in the ground frame.
+    pub fn joint_origin(&self, robot: &Robot, joint: usize) -> Point3<f64> {
+        Point3::from(self.links[robot.joints[joint].child].translation.vector)
+    }
+
+    /// A fixed frame's origin in the ground frame.
+    pub fn frame_origin(&self, robot: &Robot, frame: usize) -> Point3<f64> {
+        let f = &robot.frames[frame];
+        self.links[f.link] * Point3::from(f.origin_m)
+    }
+
+    /// Midpoint of the two hip pitch axes, ground frame.
+    pub fn hip_m(&self, robot: &Robot) -> Point3<f64> {
+        let c = &robot.chain;
+        midpoint(self.joint_origin(robot, c.l_hip), self.joint_origin(robot, c.r_hip))
+    }
+
+    /// Midpoint of the two knee axes, ground frame.
+    pub fn knee_m(&self, robot: &Robot) -> Point3<f64> {
+        let c = &robot.chain;
+        midpoint(self.joint_origin(robot, c.l_knee), self.joint_origin(robot, c.r_knee))
+    }
+
+    /// Midpoint of the two ankle pitch axes, ground frame.
+    pub fn ankle_m(&self, robot: &Robot) -> Point3<f64> {
+        let c = &robot.chain;
+        midpoint(self.joint_origin(robot, c.l_ankle), self.joint_origin(robot, c.r_ankle))
+    }
+
+    /// The highest point of the head the description knows: the `head_top`
+    /// frame if defined, else the head link's origin.
+    pub fn head_top_m(&self, robot: &Robot) -> Point3<f64> {
+        if let Some(i) = robot.frames.iter().position(|f| f.name == "head_top") {
+            return self.frame_origin(robot, i);
+        }
+        let head = robot.link_index("Head").unwrap_or(robot.root);
+        Point3::from(self.links[head].translation.vector)
+    }
+
+    /// Centre of mass of the links above the hips (head, arms, torso: the
+    /// paper's HAT), ground frame.
+    pub fn hat_com_m(&self, robot: &Robot) -> Point3<f64> {
+        let legs = leg_links(robot);
+        let mut weighted = Vector3::zeros();
+        let mut mass = 0.0;
+        for (i, link) in robot.links.iter().enumerate() {
+            if !legs[i] && link.mass_kg > 0.0 {
+                weighted += link.mass_kg * (self.links[i] * Point3::from(link.com_m)).coords;
+                mass += link.mass_kg;
+            }
+        }
+        if mass > 0.0 { Point3::from(weighted / mass) } else { self.com_m }
+    }
+}
+
+fn midpoint(a: Point3<f64>, b: Point3<f64>) -> Point3<f64> {
+    Point3::from(0.5 * (a.coords + b.coords))
+}
+
+/// `true` for every link that belongs to a leg (hangs below a HipYawPitch).
+pub fn leg_links(robot: &Robot) -> Vec<bool> {
+    let mut leg = vec![false; robot.links.len()];
+    let starts = [robot.chain.l_hip_yaw_pitch, robot.chain.r_hip_yaw_pitch];
+    for &j in &robot.fk_order {
+        let joint = &robot.joints[j];
+        if starts.contains(&j) || leg[joint.parent] {
+            leg[joint.child] = true;
+        }
+    }
+    leg
+}
+
+/// Height of the knee axis above the sole with all joints at zero (shank
+/// vertical, foot flat), metres: for NAO V5, tibia plus foot height.
+pub fn knee_height_with_vertical_shank(robot: &Robot) -> f64 {
+    let body = Body::new(robot, &Pose::zeros(robot));
+    body.knee_m(robot).z
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn nao_pose(values: &[(&str, f64)]) -> (Robot, Pose) {
+        let robot = Robot::nao_v5();
+        let mut pose = Pose::zeros(&robot);
+        for (name, v) in values {
+            pose.set(robot.joint_index(name).unwrap(), *v);
+        }
+        (robot, pose)
+    }
+
+    #[test]
+    fn standing_com_at_zero_angles_matches_the_urdf() {
+        // nao-model.md §6: all joints 0 (arms horizontal forward).
+        let (robot, pose) = nao_pose(&[]);
+        let body = Body::new(&robot, &pose);
+        assert!((body.com_m.x * 1000.0 - 21.2).abs() < 0.05, "x {}", body.com_m.x * 1000.0);
+        assert!((body.com_m.z * 1000.0 - 297.5).abs() < 0.05, "z {}", body.com_m.z * 1000.0);
+        assert!(body.com_m.y.abs() < 1e-3, "midway between the feet");
+    }
+
+    #[test]
+    fn standing_com_with_arms_down_matches_the_urdf() {
+        let half_pi = std::f64::consts::FRAC_PI_2;
+        let (robot, pose) = nao_pose(&[("LShoulderPitch", half_pi), ("RShoulderPitch", half_pi)]);
+        let body = Body::new(&robot, &pose);
+        assert!((body.com_m.x * 1000.0 - 0.9).abs() < 0.05, "x {}", body.com_m.x * 1000.0);
+        assert!((body.com_m.z * 1000.0 - 276.3).abs() < 0.05, "z {}", body.com_m.z * 1000.0);
+    }
+
+    #[test]
+    fn standinit_legs_lean_the_torso_over_flat_feet() {
+        // nao-model.md §6: StandInit legs, arms straight down: +14.2 mm, 266.5 mm.
+        let half_pi = std::f64::consts::FRAC_PI_2;
+        let mut values = vec![("LShoulderPitch", half_pi), ("RShoulderPitch", half_pi)];
+        values.extend([
+            ("LHipPitch", -0.45),
+            ("RHipPitch", -0.45),
+            ("LKneePitch", 0.70),
+            ("RKneePitch", 0.70),
+            ("LAnklePitch", -0.35),
+            ("RAnklePitch", -0.35),
+        ]);
+        let (robot, pose) = nao_pose(&values);
+        let body = Body::new(&robot, &pose);
+        assert!((body.com_m.x * 1000.0 - 14.2).abs() < 0.1, "x {}", body.com_m.x * 1000.0);
+        assert!((body.com_m.z * 1000.0 - 266.5).abs() < 0.1, "z {}", body.com_m.z * 1000.0);
+    }
+
+    #[test]
+    fn heights_of_the_axes_match_the_model() {
+        let (robot, pose) = nao_pose(&[]);
+        let body = Body::new(&robot, &pose);
+        assert!((body.knee_m(&robot).z - 0.14801).abs() < 1e-6);
+        assert!((body.hip_m(&robot).z - 0.24801).abs() < 1e-6);
+        assert!(body.ankle_m(&robot).x.abs() < 1e-12 && (body.ankle_m(&robot).z - 0.04511).abs() < 1e-9);
+    }
+
+    #[test]
+    fn hat_excludes_the_legs() {
+        let robot = Robot::nao_v5();
+        let legs = leg_links(&robot);
+        let leg_mass: f64 = robot.links.iter().zip(&legs).filter(|(_, l)| **l).map(|(k, _)| k.mass_kg).sum();
+        assert!((leg_mass - 2.0 * 1.2074).abs() < 1e-3, "two legs weigh {leg_mass}");
+    }
+}

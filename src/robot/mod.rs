@@ -1,0 +1,702 @@
+//! Robot descriptions: the body stsc plans for, checks and simulates.
+//!
+//! A description is data (TOML, schema below, `docs/robot-files.md`): a
+//! kinematic tree of links and revolute joints with NAOqi joint names, their
+//! limits, each link's mass, centre of mass and inertia, the soles, the
+//! hip-above-seat clearance, named postures, and how the planner estimates
+//! the centre of mass ([`Estimate`]). Two descriptions are built in and
+//! embedded in the binary:
+//!
+//! * `nao-v5` (`robots/nao-v5.toml`): the whole-body NAO V5 (H25) model with
+//!   the figures of the qiBullet URDF and the limit tables of the paper;
+//! * `paper` (`robots/paper.toml`): the paper's simplified head-arm-torso
+//!   (HAT) model, a planar chain with massless legs, used with
+//!   `--model paper` to plan exactly as the paper does.
+//!
+//! A user passes another file with `--robot FILE.toml`; it is validated the
+//! same way, and its errors name the file, the line and the offending entry.
+
+pub mod kinematics;
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use nalgebra::{Unit, Vector3};
+use serde::Deserialize;
+use toml::Spanned;
+
+use crate::error::{Error, Location};
+use crate::timeline::CurveUnit;
+
+const NAO_V5_TOML: &str = include_str!("../../robots/nao-v5.toml");
+const PAPER_TOML: &str = include_str!("../../robots/paper.toml");
+
+/// Names of the built-in descriptions, for help texts and errors.
+pub const BUILTIN_NAMES: [&str; 2] = ["nao-v5", "paper"];
+
+/// The NAOqi names of the sagittal leg chain the stages move; every robot
+/// file must define them.
+pub mod names {
+    pub const L_HIP_YAW_PITCH: &str = "LHipYawPitch";
+    pub const R_HIP_YAW_PITCH: &str = "RHipYawPitch";
+    pub const L_HIP_PITCH: &str = "LHipPitch";
+    pub const R_HIP_PITCH: &str = "RHipPitch";
+    pub const L_KNEE_PITCH: &str = "LKneePitch";
+    pub const R_KNEE_PITCH: &str = "RKneePitch";
+    pub const L_ANKLE_PITCH: &str = "LAnklePitch";
+    pub const R_ANKLE_PITCH: &str = "RAnklePitch";
+    pub const L_SHOULDER_PITCH: &str = "LShoulderPitch";
+    pub const R_SHOULDER_PITCH: &str = "RShoulderPitch";
+}
+
+/// A validated robot description.
+#[derive(Debug, Clone)]
+pub struct Robot {
+    /// Short name, e.g. `nao-v5`.
+    pub name: String,
+    /// One line saying what the description is.
+    pub description: String,
+    pub links: Vec<Link>,
+    pub joints: Vec<Joint>,
+    /// Fixed frames (soles, head top) attached to links.
+    pub frames: Vec<Frame>,
+    /// Index of the root link (NAO: `torso`).
+    pub root: usize,
+    pub sole: SoleOutline,
+    pub seat: Seat,
+    /// Named postures; joints a posture does not list keep their value.
+    pub postures: BTreeMap<String, Posture>,
+    pub estimate: Estimate,
+    pub planner: PlannerDefaults,
+    /// Joint indices, parents before children (forward-kinematics order).
+    pub(crate) fk_order: Vec<usize>,
+    /// The sagittal chain's joint indices.
+    pub(crate) chain: LegChain,
+    pub(crate) left_sole: usize,
+    pub(crate) right_sole: usize,
+}
+
+/// One rigid body.
+#[derive(Debug, Clone)]
+pub struct Link {
+    pub name: String,
+    pub mass_kg: f64,
+    /// Centre of mass in the link's own frame, metres.
+    pub com_m: Vector3<f64>,
+    /// Inertia tensor about the centre of mass, in the link frame, kg m^2.
+    pub inertia_kg_m2: Option<Inertia>,
+}
+
+/// A symmetric inertia tensor, kg m^2.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Inertia {
+    pub xx: f64,
+    pub yy: f64,
+    pub zz: f64,
+    pub xy: f64,
+    pub xz: f64,
+    pub yz: f64,
+}
+
+/// One revolute joint.
+#[derive(Debug, Clone)]
+pub struct Joint {
+    /// NAOqi name, e.g. `LKneePitch`.
+    pub name: String,
+    pub parent: usize,
+    pub child: usize,
+    /// Joint origin in the parent link's frame, metres.
+    pub origin_m: Vector3<f64>,
+    pub axis: Unit<Vector3<f64>>,
+    pub limits: Limits,
+    /// Motor torque cap, N m.
+    pub effort_n_m: f64,
+    /// Speed cap, rad/s.
+    pub velocity_rad_s: f64,
+    /// Radians for joints, a 0..1 ratio for the hands.
+    pub unit: CurveUnit,
+}
+
+/// Position limits of a joint, radians (or ratio for the hands).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    pub lower: f64,
+    pub upper: f64,
+}
+
+impl Limits {
+    /// `true` if `value` lies within the limits.
+    pub fn contains(&self, value: f64) -> bool {
+        value >= self.lower && value <= self.upper
+    }
+
+    /// The limits narrowed by `margin` on each side.
+    pub fn shrunk(&self, margin: f64) -> Limits {
+        let mid = 0.5 * (self.lower + self.upper);
+        Limits { lower: (self.lower + margin).min(mid), upper: (self.upper - margin).max(mid) }
+    }
+
+    /// The range both `self` and `other` allow.
+    pub fn intersect(&self, other: &Limits) -> Limits {
+        Limits { lower: self.lower.max(other.lower), upper: self.upper.min(other.upper) }
+    }
+
+    pub fn clamp(&self, value: f64) -> f64 {
+        value.clamp(self.lower, self.upper)
+    }
+}
+
+/// A frame fixed to a link.
+#[derive(Debug, Clone)]
+pub struct Frame {
+    pub name: String,
+    pub link: usize,
+    /// Origin in the link's frame, metres.
+    pub origin_m: Vector3<f64>,
+}
+
+/// The sole of one foot as a rectangle around the point below the ankle,
+/// metres (nao-model.md §2). Left and right soles mirror each other.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SoleOutline {
+    /// How far the sole reaches in front of the ankle axis.
+    pub front_m: f64,
+    /// How far the sole reaches behind the ankle axis.
+    pub back_m: f64,
+    /// From the ankle to the sole's inner edge (towards the other foot).
+    pub inner_m: f64,
+    /// From the ankle to the sole's outer edge.
+    pub outer_m: f64,
+}
+
+/// How the robot sits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Seat {
+    /// Height of the hip pitch axis above the seat surface when seated, m.
+    pub hip_above_seat_m: f64,
+    /// Height of the knee axis above the floor with the shank vertical, m;
+    /// derived from the chain unless the description gives it (the paper
+    /// calibrates it: "90 degree is 10.0 cm").
+    pub knee_height_m: f64,
+    /// The reference seated HipPitch of Eq. (3), rad: with the reference
+    /// knee it fixes the torso attitude the seated pose keeps (paper:
+    /// -75.5 deg; NAO V5: -90 deg, torso upright).
+    pub reference_hip_rad: f64,
+    /// The reference seated KneePitch of Eq. (3), rad (90 deg in both).
+    pub reference_knee_rad: f64,
+}
+
+/// A named set of joint values, radians (ratio for hands).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Posture {
+    /// (joint index, value) pairs in the robot's joint order.
+    pub values: Vec<(usize, f64)>,
+}
+
+/// How the planner estimates the centre of mass it moves over the feet.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(tag = "method", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Estimate {
+    /// Whole-body centre of mass by forward kinematics over every link; the
+    /// hip and ankle updates are solved numerically (algorithm.md §3).
+    WholeBody,
+    /// The paper's head-arm-torso model: a point mass `d_com_m` from the hip,
+    /// straight above it in the reference pose, massless legs, and the
+    /// closed-form Eq. (1), (4), (7), (8).
+    PaperHat {
+        /// Hip to HAT centre of mass, m (paper: 15 cm).
+        d_com_m: f64,
+        /// Thigh length, m (paper: 10 cm).
+        d_thigh_m: f64,
+        /// Shank length, m (paper: 10.3 cm).
+        d_shank_m: f64,
+    },
+}
+
+/// What the planner does unless the command line says otherwise.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlannerDefaults {
+    /// Where the CoM should be brought, metres in front of the ankle axis
+    /// (algorithm.md §4 "Target"; 0 is the middle of Table 1's Middle region).
+    pub target_com_x_m: f64,
+    /// Planned angles stay this far inside every joint limit, rad.
+    pub limit_margin_rad: f64,
+    /// Pull the feet back under the seat before rising (not in the paper).
+    pub tuck_feet: bool,
+    /// Posture whose arm joints are raised before the CoM transfer (not in
+    /// the paper); empty for none.
+    pub arms_posture: String,
+    /// Posture the non-leg joints hold while seated.
+    pub seated_posture: String,
+    /// Posture the standing phase ends in.
+    pub final_posture: String,
+    /// Correct the final ankle so that the CoM ends at the target (the
+    /// Table 1 region rule applied offline).
+    pub correct_final_ankle: bool,
+    /// Duration of the preparation (feet back, arms forward), s.
+    pub prepare_s: f64,
+    /// Duration of the CoM transfer (hip lean, then ankle), s.
+    pub transfer_s: f64,
+    /// Delay of the ankle behind the hip within the transfer, s.
+    pub ankle_lag_s: f64,
+    /// Duration of the standing phase, s.
+    pub rise_s: f64,
+    /// Waypoints inside the standing phase at which the ankle is corrected
+    /// to keep the CoM at the target (0 for a single cubic, as the paper).
+    pub rise_waypoints: u32,
+}
+
+/// Which built-in or file-based description to load.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum RobotSource {
+    Builtin(&'static str),
+    File(std::path::PathBuf),
+}
+
+impl RobotSource {
+    /// `nao-v5`, `paper`, or a path to a TOML file.
+    pub fn parse(text: &str) -> RobotSource {
+        match BUILTIN_NAMES.iter().find(|n| **n == text) {
+            Some(name) => RobotSource::Builtin(name),
+            None => RobotSource::File(text.into()),
+        }
+    }
+}
+
+impl Robot {
+    /// The built-in NAO V5 whole-body description.
+    pub fn nao_v5() -> Robot {
+        Robot::from_toml(NAO_V5_TOML, "robots/nao-v5.toml").expect("the built-in nao-v5 description is valid")
+    }
+
+    /// The built-in description of the paper's HAT model.
+    pub fn paper() -> Robot {
+        Robot::from_toml(PAPER_TOML, "robots/paper.toml").expect("the built-in paper description is valid")
+    }
+
+    /// Loads a built-in description or a file.
+    pub fn load(source: &RobotSource) -> Result<Robot, Error> {
+        match source {
+            RobotSource::Builtin("paper") => Ok(Robot::paper()),
+            RobotSource::Builtin(_) => Ok(Robot::nao_v5()),
+            RobotSource::File(path) => Robot::from_file(path),
+        }
+    }
+
+    /// Reads and validates a robot file.
+    pub fn from_file(path: &Path) -> Result<Robot, Error> {
+        let text = crate::io::read_text(path, crate::io::MAX_DESCRIPTION_BYTES)?;
+        Robot::from_toml(&text, &path.display().to_string())
+    }
+
+    /// Parses and validates a description; `origin` names it in errors.
+    pub fn from_toml(text: &str, origin: &str) -> Result<Robot, Error> {
+        let file: RobotFile = toml::from_str(text).map_err(|e| Error::toml(origin, text, &e))?;
+        build(file, origin, text)
+    }
+
+    /// Index of the joint called `name`.
+    pub fn joint_index(&self, name: &str) -> Option<usize> {
+        self.joints.iter().position(|j| j.name == name)
+    }
+
+    /// The joint called `name`.
+    pub fn joint(&self, name: &str) -> Option<&Joint> {
+        self.joints.iter().find(|j| j.name == name)
+    }
+
+    /// Index of the link called `name`.
+    pub fn link_index(&self, name: &str) -> Option<usize> {
+        self.links.iter().position(|l| l.name == name)
+    }
+
+    /// Total mass, kg.
+    pub fn total_mass_kg(&self) -> f64 {
+        self.links.iter().map(|l| l.mass_kg).sum()
+    }
+
+    /// A posture by name.
+    pub fn posture(&self, name: &str) -> Option<&Posture> {
+        self.postures.get(name)
+    }
+
+    /// The sagittal limits the planner may use for (hip, knee, ankle) pitch:
+    /// the intersection of the left and right joints' limits, narrowed by the
+    /// planner's margin, so one value suits both legs.
+    pub fn leg_pitch_limits(&self) -> [Limits; 3] {
+        let c = &self.chain;
+        let margin = self.planner.limit_margin_rad;
+        let both = |l: usize, r: usize| self.joints[l].limits.intersect(&self.joints[r].limits).shrunk(margin);
+        [both(c.l_hip, c.r_hip), both(c.l_knee, c.r_knee), both(c.l_ankle, c.r_ankle)]
+    }
+}
+
+/// Indices of the joints the stages move symmetrically.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LegChain {
+    pub l_hip_yaw_pitch: usize,
+    pub r_hip_yaw_pitch: usize,
+    pub l_hip: usize,
+    pub r_hip: usize,
+    pub l_knee: usize,
+    pub r_knee: usize,
+    pub l_ankle: usize,
+    pub r_ankle: usize,
+}
+
+// ---------------------------------------------------------------------------
+// The file schema.
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RobotFile {
+    name: String,
+    description: String,
+    root: String,
+    links: Vec<LinkSpec>,
+    joints: Vec<JointSpec>,
+    frames: Vec<FrameSpec>,
+    sole: SoleOutline,
+    seat: SeatSpec,
+    #[serde(default)]
+    postures: BTreeMap<String, BTreeMap<String, Spanned<f64>>>,
+    estimate: Estimate,
+    planner: PlannerDefaults,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LinkSpec {
+    name: Spanned<String>,
+    mass_kg: f64,
+    com_m: [f64; 3],
+    inertia_kg_m2: Option<Inertia>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct JointSpec {
+    name: Spanned<String>,
+    parent: String,
+    child: String,
+    origin_m: [f64; 3],
+    axis: [f64; 3],
+    lower_rad: f64,
+    upper_rad: f64,
+    effort_n_m: f64,
+    velocity_rad_s: f64,
+    #[serde(default)]
+    unit: UnitSpec,
+}
+
+#[derive(Debug, Default, Deserialize, Clone, Copy)]
+#[serde(rename_all = "kebab-case")]
+enum UnitSpec {
+    #[default]
+    Radian,
+    Ratio,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FrameSpec {
+    name: Spanned<String>,
+    link: String,
+    origin_m: [f64; 3],
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SeatSpec {
+    hip_above_seat_m: f64,
+    knee_height_m: Option<f64>,
+    reference_hip_rad: f64,
+    reference_knee_rad: f64,
+}
+
+fn build(file: RobotFile, origin: &str, text: &str) -> Result<Robot, Error> {
+    let at = |span: std::ops::Range<usize>| Location::from_offset(origin, text, span.start);
+    let bad = |loc: Location, msg: String| Error::Invalid { location: Some(loc), message: msg };
+    let whole = || Location::file(origin);
+
+    let mut links = Vec::with_capacity(file.links.len());
+    for l in &file.links {
+        let name = l.name.get_ref().clone();
+        if links.iter().any(|x: &Link| x.name == name) {
+            return Err(bad(at(l.name.span()), format!("link `{name}` is defined twice")));
+        }
+        if !(l.mass_kg.is_finite() && l.mass_kg >= 0.0) {
+            return Err(bad(
+                at(l.name.span()),
+                format!("link `{name}`: `mass_kg` must be a finite number >= 0, got {}", l.mass_kg),
+            ));
+        }
+        if l.com_m.iter().any(|v| !v.is_finite()) {
+            return Err(bad(at(l.name.span()), format!("link `{name}`: `com_m` must be finite")));
+        }
+        links.push(Link { name, mass_kg: l.mass_kg, com_m: Vector3::from(l.com_m), inertia_kg_m2: l.inertia_kg_m2 });
+    }
+    let link_of = |name: &str| links.iter().position(|l: &Link| l.name == name);
+    let root = link_of(&file.root)
+        .ok_or_else(|| bad(whole(), format!("`root` names link `{}`, which is not defined", file.root)))?;
+
+    let mut joints: Vec<Joint> = Vec::with_capacity(file.joints.len());
+    for j in &file.joints {
+        let name = j.name.get_ref().clone();
+        let loc = at(j.name.span());
+        if joints.iter().any(|x| x.name == name) {
+            return Err(bad(loc, format!("joint `{name}` is defined twice")));
+        }
+        let parent = link_of(&j.parent)
+            .ok_or_else(|| bad(loc.clone(), format!("joint `{name}`: parent link `{}` is not defined", j.parent)))?;
+        let child = link_of(&j.child)
+            .ok_or_else(|| bad(loc.clone(), format!("joint `{name}`: child link `{}` is not defined", j.child)))?;
+        if child == root {
+            return Err(bad(loc, format!("joint `{name}`: the root link `{}` cannot be a child", file.root)));
+        }
+        if let Some(other) = joints.iter().find(|x| x.child == child) {
+            return Err(bad(
+                loc,
+                format!("joint `{name}`: link `{}` is already the child of joint `{}`", j.child, other.name),
+            ));
+        }
+        let axis = Vector3::from(j.axis);
+        if !(axis.iter().all(|v| v.is_finite()) && axis.norm() > 1e-9) {
+            return Err(bad(loc, format!("joint `{name}`: `axis` must be a non-zero finite vector")));
+        }
+        let finite = [j.lower_rad, j.upper_rad, j.effort_n_m, j.velocity_rad_s].iter().all(|v| v.is_finite())
+            && j.origin_m.iter().all(|v| v.is_finite());
+        if !finite {
+            return Err(bad(loc, format!("joint `{name}`: limits, effort, velocity and origin must be finite")));
+        }
+        if j.lower_rad > j.upper_rad {
+            return Err(bad(
+                loc,
+                format!("joint `{name}`: `lower_rad` {} is above `upper_rad` {}", j.lower_rad, j.upper_rad),
+            ));
+        }
+        if j.effort_n_m <= 0.0 || j.velocity_rad_s <= 0.0 {
+            return Err(bad(loc, format!("joint `{name}`: `effort_n_m` and `velocity_rad_s` must be positive")));
+        }
+        joints.push(Joint {
+            name,
+            parent,
+            child,
+            origin_m: Vector3::from(j.origin_m),
+            axis: Unit::new_normalize(axis),
+            limits: Limits { lower: j.lower_rad, upper: j.upper_rad },
+            effort_n_m: j.effort_n_m,
+            velocity_rad_s: j.velocity_rad_s,
+            unit: match j.unit {
+                UnitSpec::Radian => CurveUnit::Radian,
+                UnitSpec::Ratio => CurveUnit::Ratio,
+            },
+        });
+    }
+
+    // Every link but the root hangs from exactly one joint, and the joints
+    // form a tree: order them parents first.
+    let mut fk_order = Vec::with_capacity(joints.len());
+    let mut placed = vec![false; links.len()];
+    placed[root] = true;
+    while fk_order.len() < joints.len() {
+        let before = fk_order.len();
+        for (i, j) in joints.iter().enumerate() {
+            if !placed[j.child] && placed[j.parent] {
+                placed[j.child] = true;
+                fk_order.push(i);
+            }
+        }
+        if fk_order.len() == before {
+            let stuck = joints.iter().find(|j| !placed[j.child]).expect("some joint is unplaced");
+            return Err(bad(
+                whole(),
+                format!("joint `{}` is not connected to the root link `{}`", stuck.name, file.root),
+            ));
+        }
+    }
+    if let Some(l) = links.iter().enumerate().find(|(i, _)| !placed[*i]) {
+        return Err(bad(whole(), format!("link `{}` hangs from no joint", l.1.name)));
+    }
+
+    let mut frames = Vec::with_capacity(file.frames.len());
+    for f in &file.frames {
+        let name = f.name.get_ref().clone();
+        let link = link_of(&f.link)
+            .ok_or_else(|| bad(at(f.name.span()), format!("frame `{name}`: link `{}` is not defined", f.link)))?;
+        frames.push(Frame { name, link, origin_m: Vector3::from(f.origin_m) });
+    }
+    let frame_of = |name: &str| {
+        frames
+            .iter()
+            .position(|f: &Frame| f.name == name)
+            .ok_or_else(|| bad(whole(), format!("the description must define frame `{name}`")))
+    };
+    let left_sole = frame_of("l_sole")?;
+    let right_sole = frame_of("r_sole")?;
+
+    let joint_of = |name: &str| {
+        joints
+            .iter()
+            .position(|j: &Joint| j.name == name)
+            .ok_or_else(|| bad(whole(), format!("the description must define joint `{name}`")))
+    };
+    let chain = LegChain {
+        l_hip_yaw_pitch: joint_of(names::L_HIP_YAW_PITCH)?,
+        r_hip_yaw_pitch: joint_of(names::R_HIP_YAW_PITCH)?,
+        l_hip: joint_of(names::L_HIP_PITCH)?,
+        r_hip: joint_of(names::R_HIP_PITCH)?,
+        l_knee: joint_of(names::L_KNEE_PITCH)?,
+        r_knee: joint_of(names::R_KNEE_PITCH)?,
+        l_ankle: joint_of(names::L_ANKLE_PITCH)?,
+        r_ankle: joint_of(names::R_ANKLE_PITCH)?,
+    };
+
+    let s = file.sole;
+    if ![s.front_m, s.back_m, s.inner_m, s.outer_m].iter().all(|v| v.is_finite() && *v > 0.0) {
+        return Err(bad(whole(), "`sole`: every extent must be a positive length in metres".into()));
+    }
+    if !(file.seat.hip_above_seat_m.is_finite() && file.seat.hip_above_seat_m >= 0.0) {
+        return Err(bad(whole(), "`seat.hip_above_seat_m` must be a length >= 0".into()));
+    }
+
+    let mut postures = BTreeMap::new();
+    for (pname, values) in &file.postures {
+        let mut list = Vec::with_capacity(values.len());
+        for (jname, value) in values {
+            let v = *value.get_ref();
+            let loc = at(value.span());
+            let index = joints
+                .iter()
+                .position(|j| &j.name == jname)
+                .ok_or_else(|| bad(loc.clone(), format!("posture `{pname}`: unknown joint `{jname}`")))?;
+            let limits = joints[index].limits;
+            if !(v.is_finite() && limits.contains(v)) {
+                return Err(bad(
+                    loc,
+                    format!(
+                        "posture `{pname}`: `{jname}` = {v} is outside its limits {} .. {}",
+                        limits.lower, limits.upper
+                    ),
+                ));
+            }
+            list.push((index, v));
+        }
+        list.sort_by_key(|(i, _)| *i);
+        postures.insert(pname.clone(), Posture { values: list });
+    }
+    let p = &file.planner;
+    for name in
+        [&p.seated_posture, &p.final_posture].into_iter().chain((!p.arms_posture.is_empty()).then_some(&p.arms_posture))
+    {
+        if !postures.contains_key(name) {
+            return Err(bad(
+                whole(),
+                format!("`planner` names posture `{name}`, which is not defined under `postures`"),
+            ));
+        }
+    }
+    let durations = [p.prepare_s, p.transfer_s, p.rise_s];
+    let lag_ok = p.ankle_lag_s.is_finite() && p.ankle_lag_s >= 0.0 && p.ankle_lag_s < p.transfer_s;
+    if !(durations.iter().all(|d| d.is_finite() && *d > 0.0) && lag_ok) {
+        return Err(bad(
+            whole(),
+            "`planner`: phase durations must be positive and `ankle_lag_s` shorter than `transfer_s`".into(),
+        ));
+    }
+    if !(p.limit_margin_rad.is_finite() && p.limit_margin_rad >= 0.0 && p.target_com_x_m.is_finite()) {
+        return Err(bad(whole(), "`planner`: `limit_margin_rad` must be >= 0 and `target_com_x_m` finite".into()));
+    }
+    if !(file.seat.reference_hip_rad.is_finite() && file.seat.reference_knee_rad.is_finite()) {
+        return Err(bad(whole(), "`seat`: the reference angles must be finite".into()));
+    }
+    if let Estimate::PaperHat { d_com_m, d_thigh_m, d_shank_m } = file.estimate {
+        if ![d_com_m, d_thigh_m, d_shank_m].iter().all(|v| v.is_finite() && *v > 0.0) {
+            return Err(bad(whole(), "`estimate`: the paper-hat lengths must be positive".into()));
+        }
+    } else if links.iter().all(|l| l.mass_kg == 0.0) {
+        return Err(bad(whole(), "`estimate` is `whole-body` but no link has mass".into()));
+    }
+
+    let mut robot = Robot {
+        name: file.name,
+        description: file.description,
+        links,
+        joints,
+        frames,
+        root,
+        sole: file.sole,
+        seat: Seat {
+            hip_above_seat_m: file.seat.hip_above_seat_m,
+            knee_height_m: 0.0,
+            reference_hip_rad: file.seat.reference_hip_rad,
+            reference_knee_rad: file.seat.reference_knee_rad,
+        },
+        postures,
+        estimate: file.estimate,
+        planner: file.planner,
+        fk_order,
+        chain,
+        left_sole,
+        right_sole,
+    };
+    robot.seat.knee_height_m = match file.seat.knee_height_m {
+        Some(h) if h.is_finite() && h > 0.0 => h,
+        Some(h) => return Err(bad(whole(), format!("`seat.knee_height_m` must be a positive length, got {h}"))),
+        None => kinematics::knee_height_with_vertical_shank(&robot),
+    };
+    Ok(robot)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn builtins_load() {
+        let nao = Robot::nao_v5();
+        assert_eq!(nao.joints.len(), 26);
+        assert!((nao.total_mass_kg() - 5.30540).abs() < 1e-4, "total mass {}", nao.total_mass_kg());
+        let paper = Robot::paper();
+        assert!(matches!(paper.estimate, Estimate::PaperHat { .. }));
+        assert_eq!(paper.joints.len(), 26);
+    }
+
+    #[test]
+    fn rknee_takes_the_papers_limits() {
+        let nao = Robot::nao_v5();
+        let r = nao.joint("RKneePitch").unwrap().limits;
+        assert!((r.lower.to_degrees() + 5.90).abs() < 0.005 && (r.upper.to_degrees() - 121.47).abs() < 0.005, "{r:?}");
+        let l = nao.joint("LKneePitch").unwrap().limits;
+        assert!((l.upper.to_degrees() - 121.04).abs() < 0.005);
+        // The planner uses the narrower (left) range for both knees.
+        let [_, knee, _] = nao.leg_pitch_limits();
+        assert!(knee.upper < l.upper && knee.upper < r.upper);
+    }
+
+    #[test]
+    fn knee_height_is_derived_from_the_chain() {
+        let nao = Robot::nao_v5();
+        assert!((nao.seat.knee_height_m - 0.14801).abs() < 1e-6, "{}", nao.seat.knee_height_m);
+        assert_eq!(Robot::paper().seat.knee_height_m, 0.10);
+    }
+
+    #[test]
+    fn errors_name_the_entry_and_line() {
+        let text = NAO_V5_TOML.replacen("parent = \"LThigh\"", "parent = \"LThighs\"", 1);
+        let err = Robot::from_toml(&text, "mine.toml").unwrap_err().to_string();
+        assert!(err.contains("mine.toml:") && err.contains("`LKneePitch`") && err.contains("`LThighs`"), "{err}");
+        let line = text.lines().position(|l| l.contains("name = \"LKneePitch\"")).unwrap() + 1;
+        assert!(err.contains(&format!("mine.toml:{line}:")), "{err} should point at line {line}");
+    }
+
+    #[test]
+    fn unknown_fields_are_refused() {
+        let text = NAO_V5_TOML.replacen("mass_kg = 1.04956", "mass_kg = 1.04956\nmas_kg = 1.0", 1);
+        let err = Robot::from_toml(&text, "mine.toml").unwrap_err().to_string();
+        assert!(err.contains("mas_kg"), "{err}");
+    }
+}

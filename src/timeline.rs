@@ -1,0 +1,479 @@
+//! The timeline: stsc's one intermediate representation of a motion.
+//!
+//! Every front end (the compiler's sampling stage, and the readers of
+//! Choregraphe, Webots and pose files) produces a [`Timeline`]; every back end
+//! (the emitters) and every analysis (stability check, plots, simulation)
+//! consumes one. It is exactly what ALMotion's `angleInterpolationBezier`
+//! takes: per joint, keys with a time in seconds, a value in radians (a 0..1
+//! opening ratio for the hands) and two Bezier handles.
+//!
+//! [`Curve::evaluate`] follows ALMath's `ALInterpolationBezier` (the public
+//! 2011 source; formats.md §3.2): the segment from key A to key B is a cubic
+//! Bezier curve in the (time, value) plane with control points
+//! `P0 = (0, vA)`, `P1 = P0 + A.right`, `P2 = P3 + B.left`, `P3 = (d, vB)`;
+//! a time is turned into the curve parameter by solving the time cubic
+//! `x(s) = t`, and the value is `y(s)`.
+
+use serde::Serialize;
+
+/// ALMath's interpolation type of a handle (`AL::Math::Interpolation`,
+/// formats.md §2.4). The numeric values are those written in Python exports.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Interpolation {
+    /// 0: hold the key's value until the next key, then jump.
+    Constant,
+    /// 1: the handle is ignored (its control point sits on the key).
+    Linear,
+    /// 2: an explicit Bezier handle.
+    Bezier,
+    /// 3: a handle computed by Choregraphe's automatic-tangent rule.
+    BezierAuto,
+}
+
+impl Interpolation {
+    /// The type code used by `angleInterpolationBezier` (0-3).
+    pub fn code(self) -> u8 {
+        match self {
+            Interpolation::Constant => 0,
+            Interpolation::Linear => 1,
+            Interpolation::Bezier => 2,
+            Interpolation::BezierAuto => 3,
+        }
+    }
+
+    /// The type for a code read from a file, if it is one of 0-3.
+    pub fn from_code(code: i64) -> Option<Interpolation> {
+        match code {
+            0 => Some(Interpolation::Constant),
+            1 => Some(Interpolation::Linear),
+            2 => Some(Interpolation::Bezier),
+            3 => Some(Interpolation::BezierAuto),
+            _ => None,
+        }
+    }
+}
+
+/// One Bezier handle, relative to its key.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Handle {
+    pub interpolation: Interpolation,
+    /// Time offset from the key, seconds: <= 0 on the left, >= 0 on the right.
+    pub dt_s: f64,
+    /// Value offset from the key, in the curve's unit (radians or ratio).
+    pub dv: f64,
+}
+
+impl Handle {
+    /// A flat handle of length `dt_s`.
+    pub fn flat(interpolation: Interpolation, dt_s: f64) -> Handle {
+        Handle { interpolation, dt_s, dv: 0.0 }
+    }
+}
+
+/// One key of a curve.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Key {
+    /// Seconds from the start of the motion (ALMotion time).
+    pub time_s: f64,
+    /// Radians, or the 0..1 opening ratio for [`CurveUnit::Ratio`] curves.
+    pub value: f64,
+    /// Shapes the segment that ends at this key.
+    pub left: Handle,
+    /// Shapes the segment that starts at this key.
+    pub right: Handle,
+}
+
+/// What a curve's values mean.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CurveUnit {
+    /// A joint angle in radians (degrees in `.xar`).
+    Radian,
+    /// The hands' opening ratio, 0 closed to 1 open.
+    Ratio,
+}
+
+/// All keys of one joint.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Curve {
+    /// NAOqi joint name, e.g. `LKneePitch`.
+    pub joint: String,
+    pub unit: CurveUnit,
+    /// A muted curve is kept in the model but never played (`.xar` `mute="1"`).
+    pub muted: bool,
+    /// Keys in strictly increasing time.
+    pub keys: Vec<Key>,
+}
+
+/// A whole-body motion: one curve per driven joint.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Timeline {
+    /// Frame rate of the timeline's grid, frames per second (Choregraphe's
+    /// default is 25). Keys of stsc's own timelines lie on this grid.
+    pub fps: u32,
+    /// The frame that plays at time 0 (`start_frame` of a `.xar` Timeline);
+    /// a key at frame `f` has time `(f - start_frame) / fps`.
+    pub start_frame: u32,
+    pub curves: Vec<Curve>,
+}
+
+impl Timeline {
+    /// The curve of `joint`, if the timeline drives it.
+    pub fn curve(&self, joint: &str) -> Option<&Curve> {
+        self.curves.iter().find(|c| c.joint == joint)
+    }
+
+    /// Time of the last key of any unmuted curve, seconds (0 when empty).
+    pub fn duration_s(&self) -> f64 {
+        self.curves.iter().filter(|c| !c.muted).filter_map(|c| c.keys.last()).map(|k| k.time_s).fold(0.0, f64::max)
+    }
+
+    /// Sorts the curves by joint name, the order Choregraphe 2.x writes.
+    pub fn sort_curves(&mut self) {
+        self.curves.sort_by(|a, b| a.joint.cmp(&b.joint));
+    }
+
+    /// The frame a time falls on, rounded to the nearest frame.
+    pub fn frame_of(&self, time_s: f64) -> i64 {
+        (time_s * f64::from(self.fps)).round() as i64 + i64::from(self.start_frame)
+    }
+}
+
+/// The evaluated point of a curve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// Radians (or ratio).
+    pub value: f64,
+    /// Rate of change, radians (or ratio) per second.
+    pub slope_per_s: f64,
+}
+
+impl Curve {
+    /// Index of the segment `[keys[i], keys[i + 1]]` that contains `time_s`,
+    /// or `None` before the first or after the last key.
+    pub fn segment_at(&self, time_s: f64) -> Option<usize> {
+        let n = self.keys.len();
+        if n < 2 || time_s < self.keys[0].time_s || time_s > self.keys[n - 1].time_s {
+            return None;
+        }
+        // The first key strictly after `time_s`; the segment ends there.
+        let after = self.keys.partition_point(|k| k.time_s <= time_s);
+        Some(after.clamp(1, n - 1) - 1)
+    }
+
+    /// The curve's value at `time_s`, as ALMotion plays it. Before the first
+    /// key the first value holds (ALMotion would interpolate from wherever
+    /// the joint was), after the last key the last value holds. An empty
+    /// curve evaluates to 0.
+    pub fn evaluate(&self, time_s: f64) -> f64 {
+        self.sample(time_s).value
+    }
+
+    /// Value and slope at `time_s` (see [`Curve::evaluate`]).
+    pub fn sample(&self, time_s: f64) -> Sample {
+        let Some(first) = self.keys.first() else {
+            return Sample { value: 0.0, slope_per_s: 0.0 };
+        };
+        let last = self.keys[self.keys.len() - 1];
+        if time_s <= first.time_s {
+            return Sample { value: first.value, slope_per_s: 0.0 };
+        }
+        if time_s >= last.time_s {
+            return Sample { value: last.value, slope_per_s: 0.0 };
+        }
+        let i = self.segment_at(time_s).expect("inside the key range");
+        segment_sample(&self.keys[i], &self.keys[i + 1], time_s - self.keys[i].time_s)
+    }
+
+    /// Replaces every handle by Choregraphe's automatic tangent
+    /// (formats.md §2.6), computed in frames at `fps`, and types it
+    /// [`Interpolation::BezierAuto`]. With `virtual_frame_zero`, the first
+    /// key's left handle reaches back to frame 0 as Choregraphe's exporter
+    /// does (`start_frame` is the frame at time 0); otherwise it has zero
+    /// length, as the runtime builds it.
+    pub fn rebuild_auto_handles(&mut self, fps: u32, start_frame: u32, virtual_frame_zero: bool) {
+        let fps = f64::from(fps);
+        // Work in frames, as Choregraphe does.
+        let frames: Vec<f64> = self.keys.iter().map(|k| k.time_s * fps + f64::from(start_frame)).collect();
+        let values: Vec<f64> = self.keys.iter().map(|k| k.value).collect();
+        let n = self.keys.len();
+        for i in 0..n {
+            let (f, v) = (frames[i], values[i]);
+            let alpha = 1.0 / 3.0;
+            let mut beta = 0.0;
+            if i > 0 && i + 1 < n {
+                let (fm, vm, fp, vp) = (frames[i - 1], values[i - 1], frames[i + 1], values[i + 1]);
+                let between = (v < vp || v < vm) && (v > vp || v > vm);
+                if between {
+                    beta = (vp - vm) / (fp - fm);
+                    if (alpha * (fp - f) * beta).abs() > (vp - v).abs() {
+                        beta *= (vp - v) / (alpha * (fp - f) * beta);
+                    }
+                    if (alpha * (f - fm) * beta).abs() > (v - vm).abs() {
+                        beta *= (v - vm) / (alpha * (f - fm) * beta);
+                    }
+                }
+            }
+            let f_left = if i > 0 {
+                frames[i - 1]
+            } else if virtual_frame_zero {
+                0.0
+            } else {
+                f
+            };
+            let f_right = if i + 1 < n { frames[i + 1] } else { f };
+            let key = &mut self.keys[i];
+            key.left = Handle {
+                interpolation: Interpolation::BezierAuto,
+                dt_s: -alpha * (f - f_left) / fps,
+                dv: -alpha * beta * (f - f_left),
+            };
+            key.right = Handle {
+                interpolation: Interpolation::BezierAuto,
+                dt_s: alpha * (f_right - f) / fps,
+                dv: alpha * beta * (f_right - f),
+            };
+        }
+    }
+}
+
+/// Evaluates the segment from key `a` to key `b` at local time `tau` seconds
+/// (0 <= tau <= d) with ALMath's rule.
+pub fn segment_sample(a: &Key, b: &Key, tau: f64) -> Sample {
+    let d = b.time_s - a.time_s;
+    if a.right.interpolation == Interpolation::Constant {
+        return Sample { value: a.value, slope_per_s: 0.0 };
+    }
+    let (x1, y1) = match a.right.interpolation {
+        Interpolation::Linear => (0.0, a.value),
+        _ => (a.right.dt_s, a.value + a.right.dv),
+    };
+    let (x2, y2) = match b.left.interpolation {
+        Interpolation::Linear => (d, b.value),
+        _ => (d + b.left.dt_s, b.value + b.left.dv),
+    };
+    let (y0, y3) = (a.value, b.value);
+    // x(s) = cx s^3 + bx s^2 + ax s, with x(0) = 0 and x(1) = d.
+    let ax = 3.0 * x1;
+    let bx = 3.0 * (x2 - 2.0 * x1);
+    let cx = d - 3.0 * x2 + 3.0 * x1;
+    let s = solve_time_cubic(cx, bx, ax, tau, d);
+    let u = 1.0 - s;
+    let value = u * u * u * y0 + 3.0 * u * u * s * y1 + 3.0 * u * s * s * y2 + s * s * s * y3;
+    let dy_ds = 3.0 * (u * u * (y1 - y0) + 2.0 * u * s * (y2 - y1) + s * s * (y3 - y2));
+    let dx_ds = 3.0 * cx * s * s + 2.0 * bx * s + ax;
+    let slope_per_s = if dx_ds.abs() > f64::EPSILON * d.max(1.0) { dy_ds / dx_ds } else { 0.0 };
+    Sample { value, slope_per_s }
+}
+
+/// The curve parameter `s` in [0, 1] with `c3 s^3 + c2 s^2 + c1 s = tau`.
+///
+/// Choregraphe-style handles (one third of the interval on each side) make
+/// the time axis linear, `s = tau / d`; that is checked first. Otherwise the
+/// cubic is solved in closed form, as ALMath's `Troisiemedegre` does, and the
+/// smallest real root in [0, 1] is kept (ALMath keeps the first root not
+/// below the previous sample's; for the monotonic time axes stsc accepts the
+/// root is unique). One Newton step then polishes it.
+fn solve_time_cubic(c3: f64, c2: f64, c1: f64, tau: f64, d: f64) -> f64 {
+    let scale = d.abs().max(f64::MIN_POSITIVE);
+    if c3.abs() <= 1e-12 * scale && c2.abs() <= 1e-12 * scale {
+        return (tau / c1).clamp(0.0, 1.0);
+    }
+    let roots = cubic_roots(c3, c2, c1, -tau);
+    let tol = 1e-9;
+    let mut best: Option<f64> = None;
+    for r in roots.into_iter().flatten() {
+        if r >= -tol && r <= 1.0 + tol {
+            let r = r.clamp(0.0, 1.0);
+            best = Some(best.map_or(r, |b: f64| b.min(r)));
+        }
+    }
+    let mut s = match best {
+        Some(s) => s,
+        // ALMath falls back to a quadratic when the cubic gives nothing; a
+        // linear guess refined by Newton serves the same purpose here.
+        None => (tau / d).clamp(0.0, 1.0),
+    };
+    for _ in 0..2 {
+        let f = ((c3 * s + c2) * s + c1) * s - tau;
+        let df = (3.0 * c3 * s + 2.0 * c2) * s + c1;
+        if df.abs() > f64::EPSILON {
+            s = (s - f / df).clamp(0.0, 1.0);
+        }
+    }
+    s
+}
+
+/// Real roots of `a x^3 + b x^2 + c x + d = 0` (degenerate leading
+/// coefficients handled), in no particular order.
+fn cubic_roots(a: f64, b: f64, c: f64, d: f64) -> [Option<f64>; 3] {
+    let big = a.abs().max(b.abs()).max(c.abs()).max(d.abs());
+    if a.abs() <= 1e-14 * big {
+        return quadratic_roots(b, c, d);
+    }
+    // Depressed cubic t^3 + p t + q with x = t - b / (3a).
+    let (b, c, d) = (b / a, c / a, d / a);
+    let shift = b / 3.0;
+    let p = c - b * b / 3.0;
+    let q = 2.0 * b * b * b / 27.0 - b * c / 3.0 + d;
+    let disc = q * q / 4.0 + p * p * p / 27.0;
+    if disc > 0.0 {
+        let sq = disc.sqrt();
+        let t = (-q / 2.0 + sq).cbrt() + (-q / 2.0 - sq).cbrt();
+        [Some(t - shift), None, None]
+    } else if p.abs() < 1e-300 {
+        [Some(-shift), None, None]
+    } else {
+        // Three real roots (trigonometric form).
+        let m = 2.0 * (-p / 3.0).sqrt();
+        let arg = (3.0 * q / (p * m)).clamp(-1.0, 1.0);
+        let theta = arg.acos() / 3.0;
+        let k = 2.0 * std::f64::consts::PI / 3.0;
+        [Some(m * theta.cos() - shift), Some(m * (theta - k).cos() - shift), Some(m * (theta - 2.0 * k).cos() - shift)]
+    }
+}
+
+fn quadratic_roots(a: f64, b: f64, c: f64) -> [Option<f64>; 3] {
+    let big = a.abs().max(b.abs()).max(c.abs());
+    if a.abs() <= 1e-14 * big {
+        if b.abs() <= f64::MIN_POSITIVE {
+            return [None, None, None];
+        }
+        return [Some(-c / b), None, None];
+    }
+    let disc = b * b - 4.0 * a * c;
+    if disc < 0.0 {
+        return [None, None, None];
+    }
+    let sq = disc.sqrt();
+    // Numerically stable form.
+    let q = -0.5 * (b + b.signum() * sq);
+    let r1 = q / a;
+    let r2 = if q != 0.0 { c / q } else { r1 };
+    [Some(r1), Some(r2), None]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn key(t: f64, v: f64, left: (f64, f64), right: (f64, f64)) -> Key {
+        Key {
+            time_s: t,
+            value: v,
+            left: Handle { interpolation: Interpolation::Bezier, dt_s: left.0, dv: left.1 },
+            right: Handle { interpolation: Interpolation::Bezier, dt_s: right.0, dv: right.1 },
+        }
+    }
+
+    fn curve(keys: Vec<Key>) -> Curve {
+        Curve { joint: "HeadYaw".into(), unit: CurveUnit::Radian, muted: false, keys }
+    }
+
+    #[test]
+    fn third_handles_reproduce_a_hermite_cubic() {
+        // y(t) = 1 + 2t - t^3 on [0, 2]: y' = 2 - 3t^2.
+        let y = |t: f64| 1.0 + 2.0 * t - t * t * t;
+        let dy = |t: f64| 2.0 - 3.0 * t * t;
+        let d = 2.0;
+        let a = key(0.0, y(0.0), (0.0, 0.0), (d / 3.0, dy(0.0) * d / 3.0));
+        let b = key(d, y(d), (-d / 3.0, -dy(d) * d / 3.0), (0.0, 0.0));
+        let c = curve(vec![a, b]);
+        for i in 0..=200 {
+            let t = d * f64::from(i) / 200.0;
+            let s = c.sample(t);
+            assert!((s.value - y(t)).abs() < 1e-12, "value at {t}");
+            if i > 0 && i < 200 {
+                assert!((s.slope_per_s - dy(t)).abs() < 1e-9, "slope at {t}");
+            }
+        }
+    }
+
+    #[test]
+    fn unequal_handles_solve_the_time_cubic() {
+        // Handles that make x(s) non-linear but monotonic.
+        let a = key(1.0, 0.0, (0.0, 0.0), (0.1, 0.0));
+        let b = key(2.0, 1.0, (-0.6, 0.0), (0.0, 0.0));
+        let c = curve(vec![a, b]);
+        // Check x(s(t)) == t by recomputing with the parameter found.
+        let (x1, x2, d) = (0.1, 1.0 - 0.6, 1.0);
+        let mut last = -1.0;
+        for i in 0..=1000 {
+            let tau = f64::from(i) / 1000.0;
+            let v = c.evaluate(1.0 + tau);
+            assert!(v >= last - 1e-12, "monotonic values");
+            last = v;
+            // Value along a flat-handled segment: y(s) = 3(1-s)s^2 + s^3, x(s) = 3(1-s)^2 s x1 + 3(1-s)s^2 x2 + s^3 d.
+            let s = bisect(|s| 3.0 * (1.0 - s).powi(2) * s * x1 + 3.0 * (1.0 - s) * s * s * x2 + s.powi(3) * d - tau);
+            let want = 3.0 * (1.0 - s) * s * s + s.powi(3);
+            assert!((v - want).abs() < 1e-9, "at tau {tau}: {v} vs {want}");
+        }
+    }
+
+    fn bisect(f: impl Fn(f64) -> f64) -> f64 {
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if f(mid) > 0.0 { hi = mid } else { lo = mid }
+        }
+        0.5 * (lo + hi)
+    }
+
+    #[test]
+    fn constant_and_linear_types() {
+        let mut a = key(0.0, 1.0, (0.0, 0.0), (0.3, 5.0));
+        let b = key(1.0, 2.0, (-0.3, 5.0), (0.0, 0.0));
+        a.right.interpolation = Interpolation::Constant;
+        assert_eq!(curve(vec![a, b]).evaluate(0.99), 1.0);
+        a.right.interpolation = Interpolation::Linear;
+        let mut b2 = b;
+        b2.left.interpolation = Interpolation::Linear;
+        let v = curve(vec![a, b2]).evaluate(0.25);
+        assert!((v - 1.25).abs() < 1e-12, "both linear is a straight line, got {v}");
+    }
+
+    #[test]
+    fn holds_outside_the_keys() {
+        let c = curve(vec![key(1.0, 0.5, (-0.3, 0.0), (0.3, 0.0)), key(2.0, 0.7, (-0.3, 0.0), (0.0, 0.0))]);
+        assert_eq!(c.evaluate(0.0), 0.5);
+        assert_eq!(c.evaluate(5.0), 0.7);
+        assert_eq!(c.segment_at(1.5), Some(0));
+        assert_eq!(c.segment_at(2.0), Some(0));
+        assert_eq!(c.segment_at(2.5), None);
+    }
+
+    #[test]
+    fn auto_handles_follow_choregraphes_worked_example() {
+        // HeadPitch key 1 of i_arm_dance (formats.md §2.6): keys at 1, 2, 2.4 s
+        // (frames 25, 50, 60 at 25 fps, start frame 0), clamped on the left.
+        let to_key = |t: f64, v: f64| key(t, v, (0.0, 0.0), (0.0, 0.0));
+        let mut c = curve(vec![to_key(1.0, -0.18719), to_key(2.0, -0.185656), to_key(2.4, 0.0291041)]);
+        c.rebuild_auto_handles(25, 0, true);
+        let k = c.keys[1];
+        assert!((k.left.dt_s + 0.333333).abs() < 1e-6);
+        // The left-side clamp makes the handle reach exactly the previous
+        // key's value; the export agrees within the 6-digit rounding of the
+        // values it printed.
+        assert!((k.left.dv - (-0.18719 - -0.185656)).abs() < 1e-15, "left dv {}", k.left.dv);
+        assert!((k.left.dv + 0.00153415).abs() < 1e-6, "left dv {}", k.left.dv);
+        assert!((k.right.dt_s - 0.133333).abs() < 1e-6);
+        assert!((k.right.dv - 0.000613659).abs() < 1e-6 * 0.4, "right dv {}", k.right.dv);
+        // The first key reaches back to the virtual frame 0 with a flat handle.
+        assert!((c.keys[0].left.dt_s + 1.0 / 3.0).abs() < 1e-12);
+        assert_eq!(c.keys[0].left.dv, 0.0);
+        assert_eq!(c.keys[2].right.dt_s, 0.0);
+    }
+
+    #[test]
+    fn cubic_roots_are_roots() {
+        for (a, b, c, d) in
+            [(1.0, -6.0, 11.0, -6.0), (2.0, 0.0, 0.0, -16.0), (0.0, 1.0, -3.0, 2.0), (1.0, 0.0, -3.0, 2.0)]
+        {
+            for r in cubic_roots(a, b, c, d).into_iter().flatten() {
+                let f: f64 = ((a * r + b) * r + c) * r + d;
+                assert!(f.abs() < 1e-9, "residual {f} at root {r} of ({a}, {b}, {c}, {d})");
+            }
+        }
+    }
+}
