@@ -1,4 +1,6 @@
 //! stsc: a sit-to-stand motion compiler for the NAO humanoid.
+pub mod cli;
+pub mod compile;
 pub mod emit;
 pub mod error;
 pub mod io;
@@ -6,6 +8,9 @@ pub mod number;
 pub mod pose;
 pub mod read;
 pub mod robot;
+pub mod stages;
 pub mod timeline;
 
 pub use error::Error;
+
+pub use compile::{CompileRequest, Compiled, compile};

@@ -20,9 +20,15 @@ pub enum NumberStyle {
     Fixed5,
 }
 
+/// Magnitudes below this print as 0 in motion files: a nanoradian (or a
+/// nanosecond) is far below anything NAO resolves, and such values are the
+/// floating-point noise that differs between platforms' maths libraries.
+pub const NOISE_FLOOR: f64 = 1e-9;
+
 impl NumberStyle {
-    /// Formats `x` in this style.
+    /// Formats `x` in this style; `|x| <` [`NOISE_FLOOR`] prints as 0.
     pub fn format(self, x: f64) -> String {
+        let x = if x.abs() < NOISE_FLOOR { 0.0 } else { x };
         match self {
             NumberStyle::G6 => format_g(x, 6),
             NumberStyle::Fixed5 => format_fixed(x, 5),
@@ -65,6 +71,23 @@ pub fn format_fixed(x: f64, decimals: usize) -> String {
         return non_finite(x);
     }
     drop_negative_zero(format!("{x:.decimals$}"))
+}
+
+/// Rounds `x` to `digits` significant decimal digits, and magnitudes below
+/// 1e-12 to 0 (for JSON reports, where the last bits of `sin` and friends
+/// may differ between platforms' maths libraries; 10 digits keep 0.1 nm and
+/// 1e-10 rad, far below what any NAO measures).
+pub fn round_significant(x: f64, digits: u32) -> f64 {
+    if !x.is_finite() {
+        return x;
+    }
+    if x.abs() < 1e-12 {
+        return 0.0;
+    }
+    // Through the decimal text: exact and free of pow() rounding.
+    let text = format!("{:.*e}", digits.max(1) as usize - 1, x);
+    let rounded: f64 = text.parse().expect("`{:e}` output parses");
+    if rounded == 0.0 { 0.0 } else { rounded }
 }
 
 /// Rounds to the nearest `f32`, the precision Choregraphe computes times and
@@ -129,7 +152,9 @@ mod tests {
             assert_eq!(format_fixed(x, 5), "0.00000", "fixed5 of {x:e}");
         }
         assert_eq!(format_g(-0.0, 6), "0");
-        assert_eq!(format_g(-1e-12, 6), "-1e-12", "tiny non-zero numbers keep their sign in %g");
+        assert_eq!(format_g(-1e-12, 6), "-1e-12", "format_g itself keeps tiny numbers");
+        assert_eq!(NumberStyle::G6.format(-4.4e-18), "0", "the styles print noise as 0");
+        assert_eq!(NumberStyle::G6.format(4.19617e-5), "4.19617e-05");
     }
 
     #[test]
@@ -149,6 +174,16 @@ mod tests {
             }
             x *= 3.7;
         }
+    }
+
+    #[test]
+    fn round_significant_keeps_the_leading_digits() {
+        assert_eq!(round_significant(0.1 + 0.2, 10), 0.3);
+        assert_eq!(round_significant(-1.535_889_742_3, 4), -1.536);
+        assert_eq!(round_significant(123_456_789_012.0, 3), 123_000_000_000.0);
+        assert_eq!(round_significant(-0.0, 10).to_bits(), 0.0f64.to_bits(), "no negative zero");
+        assert_eq!(round_significant(2.5e-11, 2), 2.5e-11);
+        assert_eq!(round_significant(1.7e-15, 10), 0.0, "noise below 1e-12 is zero");
     }
 
     #[test]

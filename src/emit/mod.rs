@@ -7,6 +7,9 @@
 
 use serde::Serialize;
 
+pub mod json;
+pub mod python;
+
 /// A format stsc writes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]

@@ -11,7 +11,7 @@
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 use super::Robot;
-use crate::pose::Pose;
+use crate::pose::{LegAngles, Pose};
 
 /// Every link's pose in the root link's frame, indexed like `robot.links`.
 pub fn forward_kinematics(robot: &Robot, pose: &Pose) -> Vec<Isometry3<f64>> {
@@ -144,6 +144,44 @@ pub fn leg_links(robot: &Robot) -> Vec<bool> {
     leg
 }
 
+/// Lengths of the sagittal leg segments, metres: hip pitch axis to knee axis,
+/// and knee axis to ankle axis (the knee and ankle joint origins).
+pub fn leg_lengths(robot: &Robot) -> (f64, f64) {
+    let c = &robot.chain;
+    (robot.joints[c.l_knee].origin_m.norm(), robot.joints[c.l_ankle].origin_m.norm())
+}
+
+/// Knee and ankle angles that put the hip pitch axis at `(dx, dz)` from the
+/// ankle pitch axis (x forward, z up, metres) with the foot flat and the
+/// knee bent forward; `None` if the leg cannot reach. The returned hip angle
+/// keeps the torso at `torso_rad` from the vertical (positive forward), not
+/// clamped to any limit.
+pub fn leg_ik(robot: &Robot, dx: f64, dz: f64, torso_rad: f64) -> Option<LegAngles> {
+    let (thigh, shank) = leg_lengths(robot);
+    let reach = dx.hypot(dz);
+    if !(reach.is_finite() && reach <= thigh + shank && reach >= (thigh - shank).abs() && reach > 0.0) {
+        return None;
+    }
+    // Direction of the ankle-to-hip line from the vertical, and the angle
+    // between that line and the shank (law of cosines).
+    let phi = dx.atan2(dz);
+    let beta = ((shank * shank + reach * reach - thigh * thigh) / (2.0 * shank * reach)).clamp(-1.0, 1.0).acos();
+    let sigma = phi + beta;
+    let (kx, kz) = (shank * sigma.sin(), shank * sigma.cos());
+    let theta = (dx - kx).atan2(dz - kz);
+    let knee = sigma - theta;
+    let ankle = -sigma;
+    Some(LegAngles { hip_rad: -(ankle + knee) - torso_rad, knee_rad: knee, ankle_rad: ankle })
+}
+
+/// Position of the hip pitch axis relative to the ankle pitch axis, (x, z)
+/// in metres, for sagittal leg angles with the foot flat.
+pub fn hip_from_ankle(robot: &Robot, legs: LegAngles) -> (f64, f64) {
+    let (thigh, shank) = leg_lengths(robot);
+    let (s, t) = (legs.shank_rad(), legs.thigh_rad());
+    (shank * s.sin() + thigh * t.sin(), shank * s.cos() + thigh * t.cos())
+}
+
 /// Height of the knee axis above the sole with all joints at zero (shank
 /// vertical, foot flat), metres: for NAO V5, tibia plus foot height.
 pub fn knee_height_with_vertical_shank(robot: &Robot) -> f64 {
@@ -209,6 +247,28 @@ mod tests {
         assert!((body.knee_m(&robot).z - 0.14801).abs() < 1e-6);
         assert!((body.hip_m(&robot).z - 0.24801).abs() < 1e-6);
         assert!(body.ankle_m(&robot).x.abs() < 1e-12 && (body.ankle_m(&robot).z - 0.04511).abs() < 1e-9);
+    }
+
+    #[test]
+    fn leg_ik_inverts_the_planar_chain() {
+        let robot = Robot::nao_v5();
+        // Thigh level, shank vertical: hip 10 cm behind the ankle at knee height.
+        let legs = leg_ik(&robot, -0.100, 0.1029, 0.0).unwrap();
+        assert!(legs.ankle_rad.abs() < 1e-12, "{legs:?}");
+        assert!((legs.knee_rad - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        assert!((legs.hip_rad + std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        for (dx, dz, torso) in [(-0.05, 0.09, 0.1), (-0.07, 0.06, -0.2), (0.02, 0.19, 0.3)] {
+            let legs = leg_ik(&robot, dx, dz, torso).unwrap();
+            let (x, z) = hip_from_ankle(&robot, legs);
+            assert!((x - dx).abs() < 1e-12 && (z - dz).abs() < 1e-12, "({dx}, {dz}) came back as ({x}, {z})");
+            assert!((legs.torso_rad() - torso).abs() < 1e-12);
+            assert!(legs.knee_rad > 0.0, "the knee bends forward");
+            // The full forward kinematics agrees with the planar chain.
+            let body = Body::new(&robot, &Pose::zeros(&robot).with_legs(&robot, legs));
+            let (hip, ankle) = (body.hip_m(&robot), body.ankle_m(&robot));
+            assert!((hip.x - ankle.x - dx).abs() < 1e-9 && (hip.z - ankle.z - dz).abs() < 1e-9);
+        }
+        assert!(leg_ik(&robot, 0.0, 0.25, 0.0).is_none(), "out of reach");
     }
 
     #[test]

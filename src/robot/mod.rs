@@ -67,7 +67,7 @@ pub struct Robot {
     /// Named postures; joints a posture does not list keep their value.
     pub postures: BTreeMap<String, Posture>,
     pub estimate: Estimate,
-    pub planner: PlannerDefaults,
+    pub planner: PlannerSettings,
     /// Joint indices, parents before children (forward-kinematics order).
     pub(crate) fk_order: Vec<usize>,
     /// The sagittal chain's joint indices.
@@ -218,7 +218,7 @@ pub enum Estimate {
 /// What the planner does unless the command line says otherwise.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct PlannerDefaults {
+pub struct PlannerSettings {
     /// Where the CoM should be brought, metres in front of the ankle axis
     /// (algorithm.md §4 "Target"; 0 is the middle of Table 1's Middle region).
     pub target_com_x_m: f64,
@@ -324,12 +324,11 @@ impl Robot {
     }
 
     /// The sagittal limits the planner may use for (hip, knee, ankle) pitch:
-    /// the intersection of the left and right joints' limits, narrowed by the
-    /// planner's margin, so one value suits both legs.
-    pub fn leg_pitch_limits(&self) -> [Limits; 3] {
+    /// the intersection of the left and right joints' limits, narrowed by
+    /// `margin_rad`, so one value suits both legs.
+    pub fn leg_pitch_limits(&self, margin_rad: f64) -> [Limits; 3] {
         let c = &self.chain;
-        let margin = self.planner.limit_margin_rad;
-        let both = |l: usize, r: usize| self.joints[l].limits.intersect(&self.joints[r].limits).shrunk(margin);
+        let both = |l: usize, r: usize| self.joints[l].limits.intersect(&self.joints[r].limits).shrunk(margin_rad);
         [both(c.l_hip, c.r_hip), both(c.l_knee, c.r_knee), both(c.l_ankle, c.r_ankle)]
     }
 }
@@ -364,7 +363,7 @@ struct RobotFile {
     #[serde(default)]
     postures: BTreeMap<String, BTreeMap<String, Spanned<f64>>>,
     estimate: Estimate,
-    planner: PlannerDefaults,
+    planner: PlannerSettings,
 }
 
 #[derive(Debug, Deserialize)]
@@ -673,7 +672,7 @@ mod tests {
         let l = nao.joint("LKneePitch").unwrap().limits;
         assert!((l.upper.to_degrees() - 121.04).abs() < 0.005);
         // The planner uses the narrower (left) range for both knees.
-        let [_, knee, _] = nao.leg_pitch_limits();
+        let [_, knee, _] = nao.leg_pitch_limits(nao.planner.limit_margin_rad);
         assert!(knee.upper < l.upper && knee.upper < r.upper);
     }
 

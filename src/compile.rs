@@ -1,0 +1,117 @@
+//! The whole compile: a validated request in, every stage's result out.
+
+use serde::Serialize;
+
+use crate::error::Error;
+use crate::robot::{PlannerSettings, Robot};
+use crate::stages::com_estimate::{ComEstimate, estimate_com};
+use crate::stages::joint_update::{JointUpdate, update_joints, updated_pose};
+use crate::stages::phase_plan::{Motion, PhasePlan, PhaseSet, PlanInputs, Timing, plan_phases};
+use crate::stages::prepared_pose::{PreparedPose, prepare};
+use crate::stages::sampling::{SamplingOptions, sample};
+use crate::stages::seated_pose::{SeatedPose, seated_pose};
+use crate::stages::trajectory::{JointTrajectory, trajectories};
+use crate::stages::{Warning, phase_plan::KeyPose};
+use crate::timeline::Timeline;
+
+/// Everything `compile` needs, already validated (see [`crate::cli`] for
+/// how the command line becomes one).
+#[derive(Debug, Clone)]
+pub struct CompileRequest {
+    /// Seat surface above the floor, m.
+    pub chair_height_m: f64,
+    pub motion: Motion,
+    pub phases: PhaseSet,
+    /// The description the planner estimates the CoM with (`--model`).
+    pub model: Robot,
+    /// The model's planner settings with the command line's overrides.
+    pub planner: PlannerSettings,
+    /// Joint values of the seated pose given by the user (name, rad or
+    /// ratio); the other joints take their derived values.
+    pub pose_overrides: Vec<(String, f64)>,
+    /// Where the seated pose came from, for the report (`derived`, a file).
+    pub pose_source: String,
+    /// Frames per second of the timeline grid.
+    pub fps: u32,
+    /// A key every this many frames inside moving pieces.
+    pub key_every_frames: u32,
+    /// Time of the first key (the start pose), s; at least one frame.
+    pub lead_in_s: f64,
+    /// The feet must stay at least this far in front of the hips, m (the
+    /// chair's front edge; 0 when there is room under the seat).
+    pub min_ankle_ahead_of_hip_m: f64,
+}
+
+/// Every stage's result.
+#[derive(Debug, Clone, Serialize)]
+pub struct Compiled {
+    pub seated_pose: SeatedPose,
+    pub prepared_pose: PreparedPose,
+    pub com_estimate: ComEstimate,
+    pub joint_update: JointUpdate,
+    pub phase_plan: PhasePlan,
+    pub trajectories: Vec<JointTrajectory>,
+    /// The motion, ready for the emitters.
+    #[serde(skip)]
+    pub timeline: Timeline,
+    pub warnings: Vec<Warning>,
+}
+
+impl Compiled {
+    /// The plan's named poses (seated, prepared, transferred, standing), in
+    /// the order the motion passes them.
+    pub fn key_poses(&self) -> &[KeyPose] {
+        &self.phase_plan.key_poses
+    }
+}
+
+/// Runs the pipeline (see the crate documentation).
+pub fn compile(request: &CompileRequest) -> Result<Compiled, Error> {
+    let model = &request.model;
+    let planner = &request.planner;
+    let mut warnings = Vec::new();
+    let seated = seated_pose(model, planner, request.chair_height_m, &request.pose_overrides, &mut warnings)?;
+    let prepared = prepare(model, planner, &seated, request.min_ankle_ahead_of_hip_m, &mut warnings);
+    let estimate = estimate_com(model, &prepared.pose);
+    let update = update_joints(model, planner, &prepared.pose, &estimate, &mut warnings);
+    let transferred = updated_pose(model, &prepared.pose, &update);
+    let first_frame = ((request.lead_in_s * f64::from(request.fps)).round() as u32).max(1);
+    let inputs =
+        PlanInputs { seated: &seated.pose, prepared: &prepared.pose, leg_path: &prepared.leg_path, transferred: &transferred };
+    let timing = Timing { fps: request.fps, first_frame };
+    let plan = plan_phases(model, planner, &inputs, request.motion, request.phases, timing, &mut warnings);
+    let trajectories = trajectories(&plan);
+    let timeline =
+        sample(model, &trajectories, SamplingOptions { fps: request.fps, key_every_frames: request.key_every_frames });
+    Ok(Compiled {
+        seated_pose: seated,
+        prepared_pose: prepared,
+        com_estimate: estimate,
+        joint_update: update,
+        phase_plan: plan,
+        trajectories,
+        timeline,
+        warnings,
+    })
+}
+
+impl CompileRequest {
+
+    /// A request with the model's own settings: 25 fps, a key every 5 frames,
+    /// the first key after 0.8 s.
+    pub fn new(model: Robot, chair_height_m: f64) -> CompileRequest {
+        CompileRequest {
+            chair_height_m,
+            motion: Motion::Stand,
+            phases: PhaseSet::All,
+            planner: model.planner.clone(),
+            model,
+            pose_overrides: Vec::new(),
+            pose_source: "derived".into(),
+            fps: 25,
+            key_every_frames: 5,
+            lead_in_s: 0.8,
+            min_ankle_ahead_of_hip_m: 0.0,
+        }
+    }
+}
