@@ -4,6 +4,7 @@ use serde::Serialize;
 
 use crate::error::Error;
 use crate::robot::{PlannerSettings, Robot};
+use crate::stability::{CheckOptions, StabilityReport, Verdict, check};
 use crate::stages::com_estimate::{ComEstimate, estimate_com};
 use crate::stages::joint_update::{JointUpdate, update_joints, updated_pose};
 use crate::stages::phase_plan::{Motion, PhasePlan, PhaseSet, PlanInputs, Timing, plan_phases};
@@ -24,6 +25,12 @@ pub struct CompileRequest {
     pub phases: PhaseSet,
     /// The description the planner estimates the CoM with (`--model`).
     pub model: Robot,
+    /// The physical robot the motion is checked on (`--robot`, or the
+    /// built-in NAO V5).
+    pub robot: Robot,
+    /// How the motion is checked (the chair height is filled in from
+    /// `chair_height_m`).
+    pub check: CheckOptions,
     /// The model's planner settings with the command line's overrides.
     pub planner: PlannerSettings,
     /// Joint values of the seated pose given by the user (name, rad or
@@ -54,6 +61,11 @@ pub struct Compiled {
     /// The motion, ready for the emitters.
     #[serde(skip)]
     pub timeline: Timeline,
+    /// The stability check of the motion on the physical robot.
+    pub check: StabilityReport,
+    /// The verdict the request asks for (stand: `stands`, sit: `seated`,
+    /// `--phases transfer`: `halfway`).
+    pub expected: Verdict,
     pub warnings: Vec<Warning>,
 }
 
@@ -76,13 +88,26 @@ pub fn compile(request: &CompileRequest) -> Result<Compiled, Error> {
     let update = update_joints(model, planner, &prepared.pose, &estimate, &mut warnings);
     let transferred = updated_pose(model, &prepared.pose, &update);
     let first_frame = ((request.lead_in_s * f64::from(request.fps)).round() as u32).max(1);
-    let inputs =
-        PlanInputs { seated: &seated.pose, prepared: &prepared.pose, leg_path: &prepared.leg_path, transferred: &transferred };
+    let inputs = PlanInputs {
+        seated: &seated.pose,
+        prepared: &prepared.pose,
+        leg_path: &prepared.leg_path,
+        transferred: &transferred,
+    };
     let timing = Timing { fps: request.fps, first_frame };
     let plan = plan_phases(model, planner, &inputs, request.motion, request.phases, timing, &mut warnings);
     let trajectories = trajectories(&plan);
     let timeline =
         sample(model, &trajectories, SamplingOptions { fps: request.fps, key_every_frames: request.key_every_frames });
+    let check_options = CheckOptions { chair_height_m: Some(request.chair_height_m), ..request.check.clone() };
+    let check = check(&request.robot, &timeline, &check_options);
+    let expected = expected_verdict(request.motion, request.phases);
+    if check.verdict > expected {
+        warnings.push(Warning::new(
+            "check-failed",
+            format!("the check says `{}`, not `{}`: {}", check.verdict.name(), expected.name(), check.reason),
+        ));
+    }
     Ok(Compiled {
         seated_pose: seated,
         prepared_pose: prepared,
@@ -91,14 +116,25 @@ pub fn compile(request: &CompileRequest) -> Result<Compiled, Error> {
         phase_plan: plan,
         trajectories,
         timeline,
+        check,
+        expected,
         warnings,
     })
 }
 
-impl CompileRequest {
+/// The verdict a motion must earn: standing up `stands`, sitting down
+/// `seated`, and either stopped halfway `halfway`.
+pub fn expected_verdict(motion: Motion, phases: PhaseSet) -> Verdict {
+    match (motion, phases) {
+        (_, PhaseSet::Transfer) => Verdict::Halfway,
+        (Motion::Stand, PhaseSet::All) => Verdict::Stands,
+        (Motion::Sit, PhaseSet::All) => Verdict::Seated,
+    }
+}
 
-    /// A request with the model's own settings: 25 fps, a key every 5 frames,
-    /// the first key after 0.8 s.
+impl CompileRequest {
+    /// A request with the model's own settings, checked on the built-in
+    /// NAO V5: 25 fps, a key every 5 frames, the first key after 0.8 s.
     pub fn new(model: Robot, chair_height_m: f64) -> CompileRequest {
         CompileRequest {
             chair_height_m,
@@ -106,6 +142,8 @@ impl CompileRequest {
             phases: PhaseSet::All,
             planner: model.planner.clone(),
             model,
+            robot: Robot::nao_v5(),
+            check: CheckOptions::default(),
             pose_overrides: Vec::new(),
             pose_source: "derived".into(),
             fps: 25,

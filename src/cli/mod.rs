@@ -63,6 +63,65 @@ fn run(cli: Cli) -> Result<(), Error> {
     }
 }
 
+/// How strictly motions are checked (`compile`, `check`, `sweep`).
+#[derive(Debug, clap::Args)]
+pub(crate) struct CheckArgs {
+    /// How far inside the support polygon the CoP must stay once the hips
+    /// are off the seat, centimetres.
+    #[arg(long, value_name = "CM", default_value_t = 1.0)]
+    margin: f64,
+
+    /// Table 1's Back/Middle and Middle/Front boundaries, centimetres in
+    /// front of the ankles.
+    #[arg(long, value_name = "BACK,FRONT", default_value = "-2,2", allow_hyphen_values = true)]
+    regions: String,
+
+    /// Sampling period of the check, seconds (ALMotion's DCM runs every
+    /// 10 ms).
+    #[arg(long, value_name = "S", default_value_t = 0.01)]
+    check_step: f64,
+}
+
+impl CheckArgs {
+    pub(crate) fn into_options(self) -> Result<crate::stability::CheckOptions, Error> {
+        if !self.margin.is_finite() || !(0.0..=10.0).contains(&self.margin) {
+            return Err(Error::Usage(format!("`--margin` must be between 0 and 10 cm, got `{}`", self.margin)));
+        }
+        let bounds: Vec<f64> =
+            self.regions.split(',').map(|p| p.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| {
+                Error::Usage(format!(
+                    "`--regions` must be two numbers in centimetres, like `-2,2`, got `{}`",
+                    self.regions
+                ))
+            })?;
+        let [back, front] = bounds[..] else {
+            return Err(Error::Usage(format!(
+                "`--regions` must be two numbers in centimetres, like `-2,2`, got `{}`",
+                self.regions
+            )));
+        };
+        if !(back.is_finite() && front.is_finite() && back < front) {
+            return Err(Error::Usage(format!(
+                "`--regions`: the back boundary must be below the front one, got `{}`",
+                self.regions
+            )));
+        }
+        if !self.check_step.is_finite() || !(0.001..=0.1).contains(&self.check_step) {
+            return Err(Error::Usage(format!(
+                "`--check-step` must be between 0.001 and 0.1 s, got `{}`",
+                self.check_step
+            )));
+        }
+        Ok(crate::stability::CheckOptions {
+            step_s: self.check_step,
+            chair_height_m: None,
+            regions_m: (back / 100.0, front / 100.0),
+            margin_m: self.margin / 100.0,
+            ..crate::stability::CheckOptions::default()
+        })
+    }
+}
+
 /// Prints warnings to stderr, one per line.
 pub(crate) fn print_warnings<'a>(warnings: impl IntoIterator<Item = &'a str>) {
     for w in warnings {

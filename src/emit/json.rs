@@ -84,6 +84,8 @@ pub fn write(request: &CompileRequest, compiled: &Compiled) -> String {
             "duration_s": timeline.duration_s(),
             "joints": joints,
         },
+        "check": to_value(&compiled.check),
+        "expected_verdict": compiled.expected,
         "warnings": to_value(&compiled.warnings),
     });
     to_pretty(&rounded(report))
@@ -181,7 +183,9 @@ fn inline(value: &Value) -> bool {
         !matches!(v, Value::Array(_) | Value::Object(_))
     }
     match value {
-        Value::Array(items) => items.iter().all(|v| scalar(v) || matches!(v, Value::Array(inner) if inner.iter().all(scalar))),
+        Value::Array(items) => {
+            items.iter().all(|v| scalar(v) || matches!(v, Value::Array(inner) if inner.iter().all(scalar)))
+        }
         _ => false,
     }
 }

@@ -51,7 +51,8 @@ pub struct ComEstimate {
 
 /// Torso attitude of the reference seated pose (shank vertical), rad.
 pub fn reference_torso_rad(model: &Robot) -> f64 {
-    LegAngles { hip_rad: model.seat.reference_hip_rad, knee_rad: model.seat.reference_knee_rad, ankle_rad: 0.0 }.torso_rad()
+    LegAngles { hip_rad: model.seat.reference_hip_rad, knee_rad: model.seat.reference_knee_rad, ankle_rad: 0.0 }
+        .torso_rad()
 }
 
 /// The estimated CoM `(x, z)` in the ground frame, m.
@@ -113,7 +114,11 @@ mod tests {
 
     fn paper_pose(hip_deg: f64, knee_deg: f64, ankle_deg: f64) -> (Robot, Pose) {
         let paper = Robot::paper();
-        let legs = LegAngles { hip_rad: hip_deg.to_radians(), knee_rad: knee_deg.to_radians(), ankle_rad: ankle_deg.to_radians() };
+        let legs = LegAngles {
+            hip_rad: hip_deg.to_radians(),
+            knee_rad: knee_deg.to_radians(),
+            ankle_rad: ankle_deg.to_radians(),
+        };
         let pose = Pose::zeros(&paper).with_legs(&paper, legs);
         (paper, pose)
     }

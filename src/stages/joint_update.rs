@@ -121,7 +121,9 @@ pub fn update_joints(
                 (arg <= 1.0).then(|| legs.ankle_rad - arg.asin())
             }
             Estimate::WholeBody => {
-                let f = |a: f64| com_x(model, &after_hip.with_legs(model, LegAngles { hip_rad: hip, ankle_rad: a, ..legs })) - target;
+                let f = |a: f64| {
+                    com_x(model, &after_hip.with_legs(model, LegAngles { hip_rad: hip, ankle_rad: a, ..legs })) - target
+                };
                 first_root(legs.ankle_rad, legs.ankle_rad - SEARCH_RANGE_RAD, 180, f)
             }
         };
@@ -187,7 +189,10 @@ pub fn update_joints(
 /// The pose after the update: `start` with the updated hip and ankle.
 pub fn updated_pose(model: &Robot, start: &Pose, update: &JointUpdate) -> Pose {
     let legs = start.legs(model);
-    start.with_legs(model, LegAngles { hip_rad: update.hip_update_rad, knee_rad: legs.knee_rad, ankle_rad: update.ankle_update_rad })
+    start.with_legs(
+        model,
+        LegAngles { hip_rad: update.hip_update_rad, knee_rad: legs.knee_rad, ankle_rad: update.ankle_update_rad },
+    )
 }
 
 fn clamp_recording(limits: Limits, wanted: f64, joint: &'static str, bound: &mut Vec<BoundLimit>) -> f64 {

@@ -185,7 +185,8 @@ pub fn plan_phases(
     for track in &mut tracks {
         let i = track.index;
         let to = inputs.transferred.value(i);
-        let (start, stop) = if i == chain.l_ankle || i == chain.r_ankle { (frame + lag, end) } else { (frame, end - lag) };
+        let (start, stop) =
+            if i == chain.l_ankle || i == chain.r_ankle { (frame + lag, end) } else { (frame, end - lag) };
         rest_at(track, start);
         track.knots.push(Knot { frame: stop, value: to, rest: true });
         rest_at(track, end);
@@ -336,7 +337,13 @@ fn truncate(plan: &mut PhasePlan, frame: u32) {
 /// target, within the ankle limits (the Table 1 region rule applied
 /// offline: a CoM in front of the target tilts the shanks back, one behind
 /// tilts them forward).
-fn ankle_corrected(model: &Robot, planner: &PlannerSettings, pose: &Pose, warnings: &mut Vec<Warning>, what: &str) -> Pose {
+fn ankle_corrected(
+    model: &Robot,
+    planner: &PlannerSettings,
+    pose: &Pose,
+    warnings: &mut Vec<Warning>,
+    what: &str,
+) -> Pose {
     let [_, _, ankle_limits] = model.leg_pitch_limits(planner.limit_margin_rad);
     let legs = pose.legs(model);
     let target = planner.target_com_x_m;
@@ -375,7 +382,15 @@ mod tests {
     fn plan(model: &Robot, motion: Motion, phases: PhaseSet) -> PhasePlan {
         let (seated, prepared, transferred) = poses(model);
         let inputs = PlanInputs { seated: &seated, prepared: &prepared, leg_path: &[], transferred: &transferred };
-        plan_phases(model, &model.planner, &inputs, motion, phases, Timing { fps: 25, first_frame: 10 }, &mut Vec::new())
+        plan_phases(
+            model,
+            &model.planner,
+            &inputs,
+            motion,
+            phases,
+            Timing { fps: 25, first_frame: 10 },
+            &mut Vec::new(),
+        )
     }
 
     #[test]
@@ -389,8 +404,14 @@ mod tests {
         let hip = track("LHipPitch");
         let ankle = track("RAnklePitch");
         let knee = track("LKneePitch");
-        assert_eq!(hip.knots.iter().map(|k| k.frame).collect::<Vec<_>>(), [t.start_frame, t.end_frame - lag, t.end_frame]);
-        assert_eq!(ankle.knots.iter().map(|k| k.frame).collect::<Vec<_>>(), [t.start_frame, t.start_frame + lag, t.end_frame]);
+        assert_eq!(
+            hip.knots.iter().map(|k| k.frame).collect::<Vec<_>>(),
+            [t.start_frame, t.end_frame - lag, t.end_frame]
+        );
+        assert_eq!(
+            ankle.knots.iter().map(|k| k.frame).collect::<Vec<_>>(),
+            [t.start_frame, t.start_frame + lag, t.end_frame]
+        );
         assert!(knee.knots.iter().all(|k| k.value == 1.5));
         assert!(hip.knots.iter().chain(&ankle.knots).all(|k| k.rest));
         assert_eq!(hip.knots.last().unwrap().value, -1.53);

@@ -83,7 +83,8 @@ pub fn prepare(
         leg_ik(model, -ahead, dz0, torso).map(|l| LegAngles { hip_rad: hip_limits.clamp(l.hip_rad), ..l })
     };
     let lean_limit = |ahead: f64| {
-        legs_at(ahead, torso0).map(|l| com_x(model, &pose.with_legs(model, LegAngles { hip_rad: hip_limits.lower, ..l })))
+        legs_at(ahead, torso0)
+            .map(|l| com_x(model, &pose.with_legs(model, LegAngles { hip_rad: hip_limits.lower, ..l })))
     };
     let ahead0 = -dx0;
     let mut result = PreparedPose {

@@ -72,8 +72,16 @@ pub fn sample(model: &Robot, trajectories: &[JointTrajectory], options: Sampling
                     Key {
                         time_s: t,
                         value,
-                        left: Handle { interpolation: Interpolation::Bezier, dt_s: -left_d / 3.0, dv: -left_slope * left_d / 3.0 },
-                        right: Handle { interpolation: Interpolation::Bezier, dt_s: right_d / 3.0, dv: slope * right_d / 3.0 },
+                        left: Handle {
+                            interpolation: Interpolation::Bezier,
+                            dt_s: -left_d / 3.0,
+                            dv: -left_slope * left_d / 3.0,
+                        },
+                        right: Handle {
+                            interpolation: Interpolation::Bezier,
+                            dt_s: right_d / 3.0,
+                            dv: slope * right_d / 3.0,
+                        },
                     }
                 })
                 .collect();

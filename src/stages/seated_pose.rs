@@ -78,7 +78,9 @@ pub fn seated_pose(
     warnings: &mut Vec<Warning>,
 ) -> Result<SeatedPose, Error> {
     if !(chair_height_m.is_finite() && chair_height_m > 0.0) {
-        return Err(Error::Usage(format!("the chair height must be a positive number of centimetres, got {chair_height_m}")));
+        return Err(Error::Usage(format!(
+            "the chair height must be a positive number of centimetres, got {chair_height_m}"
+        )));
     }
     let (low, high) = reachable_chair_heights(model, planner);
     if chair_height_m < low || chair_height_m > high {
@@ -211,8 +213,9 @@ mod tests {
     fn overrides_win_and_report_the_seat_gap() {
         let nao = Robot::nao_v5();
         let mut w = Vec::new();
-        let s = seated_pose(&nao, &nao.planner, 0.11, &[("LKneePitch".into(), 1.2), ("RKneePitch".into(), 1.2)], &mut w)
-            .unwrap();
+        let s =
+            seated_pose(&nao, &nao.planner, 0.11, &[("LKneePitch".into(), 1.2), ("RKneePitch".into(), 1.2)], &mut w)
+                .unwrap();
         assert_eq!(s.pose.value(nao.joint_index("LKneePitch").unwrap()), 1.2);
         assert_eq!(s.overridden, ["LKneePitch", "RKneePitch"]);
         assert!(s.seat_gap_m.abs() > 0.005 && w.iter().any(|w| w.code == "seat-gap"), "{w:?}");

@@ -115,7 +115,14 @@ fn track_trajectory(track: &Track, fps: u32) -> JointTrajectory {
         (w0 + w1) / (w0 / d0 + w1 / d1)
     };
     let segments = (1..k.len())
-        .map(|i| Cubic { t0_s: time(i - 1), t1_s: time(i), y0: k[i - 1].value, y1: k[i].value, v0: velocity(i - 1), v1: velocity(i) })
+        .map(|i| Cubic {
+            t0_s: time(i - 1),
+            t1_s: time(i),
+            y0: k[i - 1].value,
+            y1: k[i].value,
+            v0: velocity(i - 1),
+            v1: velocity(i),
+        })
         .collect();
     JointTrajectory { joint: track.joint.clone(), index: track.index, segments }
 }

@@ -1,0 +1,764 @@
+//! Stability analysis of any timeline on the whole-body robot model
+//! (section III of the paper, Table 1; algorithm.md §4 "Stability").
+//!
+//! Every `step_s` (10 ms, ALMotion's DCM rate, by default) the timeline is
+//! evaluated as ALMotion plays it, and forward kinematics of the whole body
+//! gives, in the ground frame (feet flat, x forward of the ankle axes):
+//!
+//! * the whole-body CoM and the head-arm-torso CoM;
+//! * a CoP estimate: the ZMP of the CoM motion,
+//!   `x_zmp = x - z x'' / (z'' + g)` (and the same in y), the derivatives
+//!   by central differences;
+//! * its Table 1 region, Back (< -2 cm), Middle, Front (> 2 cm), or outside
+//!   the support polygon (the convex hull of both soles), and the signed
+//!   distance to the polygon's edge;
+//! * whether the hips rest on the seat: the hip axis at most `seat_tolerance`
+//!   above the height it has when NAO sits (seat + clearance);
+//! * the paper's three distances: head-floor, hip-seat, hip-floor.
+//!
+//! While the hips are on the seat the seat carries weight and the feet's
+//! CoP is not judged. Whenever they are off it, the CoP must stay inside the
+//! support polygon with `margin_m` to spare; a CoP outside means the robot
+//! tips (backwards onto the seat, or forwards). Joint and speed limits, hips
+//! driven below the seat (the seat would lift the feet) and one foot leaving
+//! the floor are violations too. The verdict: `stands`, `halfway` (CoM over
+//! the feet, not upright), `seated`, or `infeasible` (which rule failed,
+//! when, by how much).
+
+use serde::Serialize;
+
+use crate::pose::Pose;
+use crate::robot::Robot;
+use crate::robot::kinematics::Body;
+use crate::timeline::Timeline;
+
+/// Standard gravity, m/s^2.
+pub const GRAVITY_M_S2: f64 = 9.80665;
+
+/// What to check and how strictly.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CheckOptions {
+    /// Sampling period, s (ALMotion's DCM runs every 10 ms).
+    pub step_s: f64,
+    /// Seat height, m; `None` to infer it from a seated first pose.
+    pub chair_height_m: Option<f64>,
+    /// Table 1's region boundaries, m in front of the ankles: (back, front).
+    pub regions_m: (f64, f64),
+    /// How far inside the support polygon the CoP must stay when the hips
+    /// are off the seat, m.
+    pub margin_m: f64,
+    /// The hips count as resting on the seat up to this far above it, m.
+    pub seat_tolerance_m: f64,
+}
+
+impl Default for CheckOptions {
+    fn default() -> CheckOptions {
+        CheckOptions {
+            step_s: 0.01,
+            chair_height_m: None,
+            regions_m: (-0.02, 0.02),
+            margin_m: 0.01,
+            seat_tolerance_m: 0.002,
+        }
+    }
+}
+
+/// Table 1's regions, plus "outside the support polygon".
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Region {
+    Middle,
+    Back,
+    Front,
+    Outside,
+}
+
+impl Region {
+    pub fn name(self) -> &'static str {
+        match self {
+            Region::Middle => "Middle",
+            Region::Back => "Back",
+            Region::Front => "Front",
+            Region::Outside => "outside the support polygon",
+        }
+    }
+}
+
+/// The outcome, best first.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Verdict {
+    /// Upright, off the seat, CoP in the Middle region, nothing failed.
+    Stands,
+    /// The CoM is over the feet but NAO is not upright (the paper's halfway).
+    Halfway,
+    /// NAO ends on the seat.
+    Seated,
+    /// A rule failed.
+    Infeasible,
+}
+
+impl Verdict {
+    pub fn name(self) -> &'static str {
+        match self {
+            Verdict::Stands => "stands",
+            Verdict::Halfway => "halfway",
+            Verdict::Seated => "seated",
+            Verdict::Infeasible => "infeasible",
+        }
+    }
+}
+
+/// Which rule a violation breaks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Rule {
+    UnknownJoint,
+    JointLimit,
+    VelocityLimit,
+    HipBelowSeat,
+    FootOffFloor,
+    CopOutsidePolygon,
+}
+
+/// One broken rule: where it first broke and how badly it got.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Violation {
+    pub rule: Rule,
+    /// The joint, for joint rules.
+    pub joint: Option<String>,
+    /// When it first happened, s.
+    pub first_s: f64,
+    /// When it was worst, s.
+    pub worst_s: f64,
+    /// The worst value (rad, rad/s or m, as the rule says).
+    pub worst_value: f64,
+    /// The limit it crossed (same unit).
+    pub limit: f64,
+    /// One line for humans.
+    pub message: String,
+}
+
+/// One sample of the analysis, ground frame, metres.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CheckSample {
+    pub time_s: f64,
+    /// Whole-body CoM: x forward of the ankles, y left, z above the soles.
+    pub com_m: [f64; 3],
+    /// Head-arm-torso CoM (x, z).
+    pub hat_com_m: [f64; 2],
+    /// CoP estimate (ZMP of the CoM motion), (x, y) on the floor.
+    pub cop_m: [f64; 2],
+    pub region: Region,
+    /// Signed distance from the CoP to the support polygon's edge, positive
+    /// inside.
+    pub margin_m: f64,
+    pub seated: bool,
+    /// Top of the head above the floor.
+    pub head_floor_m: f64,
+    /// Buttocks above the seat (hip axis minus clearance minus seat); `None`
+    /// without a chair.
+    pub hip_seat_m: Option<f64>,
+    /// Hip axis above the floor.
+    pub hip_floor_m: f64,
+}
+
+/// Minimum and maximum of a quantity, and when they happened.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Extent {
+    pub min: f64,
+    pub min_s: f64,
+    pub max: f64,
+    pub max_s: f64,
+}
+
+/// The report of [`check`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StabilityReport {
+    pub verdict: Verdict,
+    /// Why, in one line.
+    pub reason: String,
+    /// The seat height used, m, and whether it was inferred.
+    pub chair_height_m: Option<f64>,
+    pub chair_inferred: bool,
+    pub step_s: f64,
+    pub duration_s: f64,
+    pub margin_m: f64,
+    pub regions_m: (f64, f64),
+    /// When the hips leave the seat, s.
+    pub seat_off_s: Option<f64>,
+    /// When the hips come down on the seat, s.
+    pub seat_on_s: Option<f64>,
+    /// The smallest polygon margin while the hips are off the seat.
+    pub min_margin_unseated_m: Option<f64>,
+    pub min_margin_unseated_s: Option<f64>,
+    /// The worst Table 1 region while the hips are off the seat.
+    pub worst_region_unseated: Option<Region>,
+    pub final_region: Region,
+    pub final_cop_x_m: f64,
+    pub com_x_m: Extent,
+    pub cop_x_m: Extent,
+    pub head_floor_m: Extent,
+    pub hip_floor_m: Extent,
+    pub hip_seat_m: Option<Extent>,
+    pub violations: Vec<Violation>,
+    /// Every sample (left out of JSON unless asked for).
+    #[serde(skip)]
+    pub samples: Vec<CheckSample>,
+}
+
+/// Checks `timeline` on `robot`. Joints the timeline does not drive hold
+/// the description's `standinit` posture (0 if it has none).
+pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> StabilityReport {
+    let mut rest = Pose::zeros(robot);
+    if let Some(p) = robot.posture("standinit") {
+        rest.apply(p);
+    }
+    let curves: Vec<(usize, &crate::timeline::Curve)> = timeline
+        .curves
+        .iter()
+        .filter(|c| !c.muted)
+        .filter_map(|c| robot.joint_index(&c.joint).map(|i| (i, c)))
+        .collect();
+    let mut violations: Vec<Violation> = Vec::new();
+    for c in timeline.curves.iter().filter(|c| !c.muted && robot.joint_index(&c.joint).is_none()) {
+        violations.push(Violation {
+            rule: Rule::UnknownJoint,
+            joint: Some(c.joint.clone()),
+            first_s: 0.0,
+            worst_s: 0.0,
+            worst_value: 0.0,
+            limit: 0.0,
+            message: format!("`{}` is not a joint of `{}`", c.joint, robot.name),
+        });
+    }
+    let duration = timeline.duration_s();
+    let step = if options.step_s > 0.0 && options.step_s.is_finite() { options.step_s } else { 0.01 };
+    let n = (duration / step).ceil().max(0.0) as usize;
+    let times: Vec<f64> = (0..=n).map(|i| (i as f64 * step).min(duration)).collect();
+
+    // Kinematics of every sample.
+    let mut bodies = Vec::with_capacity(times.len());
+    let mut tracker = LimitTracker::default();
+    for &t in &times {
+        let mut pose = rest.clone();
+        for &(i, curve) in &curves {
+            let s = curve.sample(t);
+            pose.set(i, s.value);
+            let joint = &robot.joints[i];
+            tracker.joint(joint, t, s.value, s.slope_per_s);
+        }
+        bodies.push(Body::new(robot, &pose));
+    }
+    violations.extend(tracker.violations);
+
+    let straight_hip = Body::new(robot, &Pose::zeros(robot)).hip_m(robot).z;
+    let clearance = robot.seat.hip_above_seat_m;
+    let first_hip = bodies.first().map_or(straight_hip, |b| b.hip_m(robot).z);
+    let (chair, inferred) = match options.chair_height_m {
+        Some(h) => (Some(h), false),
+        // A first pose with the hips well below standing height is seated.
+        None if first_hip < 0.75 * straight_hip => (Some(first_hip - clearance), true),
+        None => (None, false),
+    };
+    let seat_hip = chair.map(|h| h + clearance);
+
+    let polygon_at = |b: &Body| support_polygon(robot, b);
+    let mut samples = Vec::with_capacity(times.len());
+    let mut feet = FootTracker::default();
+    let mut seat_depth = DepthTracker::default();
+    for (k, (&t, body)) in times.iter().zip(&bodies).enumerate() {
+        let com = body.com_m;
+        // Second derivatives by central differences (zero at the ends: the
+        // robot holds before the first key and after the last).
+        let (ax, ay, az) = if k > 0 && k + 1 < bodies.len() {
+            let (p, q) = (bodies[k - 1].com_m, bodies[k + 1].com_m);
+            let h2 = step * step;
+            ((p.x - 2.0 * com.x + q.x) / h2, (p.y - 2.0 * com.y + q.y) / h2, (p.z - 2.0 * com.z + q.z) / h2)
+        } else {
+            (0.0, 0.0, 0.0)
+        };
+        let denom = (az + GRAVITY_M_S2).max(0.1 * GRAVITY_M_S2);
+        let cop = [com.x - com.z * ax / denom, com.y - com.z * ay / denom];
+        let polygon = polygon_at(body);
+        let margin = signed_distance(&polygon, cop);
+        let region = if margin < 0.0 {
+            Region::Outside
+        } else if cop[0] < options.regions_m.0 {
+            Region::Back
+        } else if cop[0] > options.regions_m.1 {
+            Region::Front
+        } else {
+            Region::Middle
+        };
+        let hip = body.hip_m(robot);
+        let seated = seat_hip.is_some_and(|s| hip.z <= s + options.seat_tolerance_m);
+        if let Some(s) = seat_hip {
+            seat_depth.sample(t, s - hip.z);
+        }
+        feet.sample(robot, body, t);
+        let hat = body.hat_com_m(robot);
+        samples.push(CheckSample {
+            time_s: t,
+            com_m: [com.x, com.y, com.z],
+            hat_com_m: [hat.x, hat.z],
+            cop_m: cop,
+            region,
+            margin_m: margin,
+            seated,
+            head_floor_m: body.head_top_m(robot).z,
+            hip_seat_m: chair.map(|h| hip.z - clearance - h),
+            hip_floor_m: hip.z,
+        });
+    }
+    violations.extend(seat_depth.violation(options.seat_tolerance_m));
+    violations.extend(feet.violation());
+
+    // The CoP while the hips are off the seat.
+    let mut min_margin: Option<(f64, f64)> = None;
+    let mut worst_region = None;
+    let mut outside: Option<Violation> = None;
+    for s in samples.iter().filter(|s| !s.seated) {
+        if min_margin.is_none_or(|(m, _)| s.margin_m < m) {
+            min_margin = Some((s.margin_m, s.time_s));
+        }
+        worst_region = worst_region.max(Some(s.region));
+        if s.margin_m < options.margin_m {
+            let v = outside.get_or_insert_with(|| Violation {
+                rule: Rule::CopOutsidePolygon,
+                joint: None,
+                first_s: s.time_s,
+                worst_s: s.time_s,
+                worst_value: s.margin_m,
+                limit: options.margin_m,
+                message: String::new(),
+            });
+            if s.margin_m < v.worst_value {
+                v.worst_value = s.margin_m;
+                v.worst_s = s.time_s;
+            }
+        }
+    }
+    if let Some(mut v) = outside {
+        let first = samples.iter().find(|s| s.time_s == v.first_s).expect("the violation's sample exists");
+        let way = if first.cop_m[0] < 0.0 { "backwards" } else { "forwards" };
+        let worst_x = samples.iter().find(|s| s.time_s == v.worst_s).map_or(0.0, |s| s.cop_m[0] * 1000.0);
+        // A motion that starts with the hips above the seat it claims to
+        // sit on: say so, it explains the rest.
+        let start = match (&samples[0].hip_seat_m, options.chair_height_m) {
+            (Some(gap), Some(_)) if v.first_s == 0.0 && *gap > options.seat_tolerance_m => {
+                format!(" (the first pose holds the hips {:.1} mm above the seat)", gap * 1000.0)
+            }
+            _ => String::new(),
+        };
+        v.message = format!(
+            "with the hips off the seat from {:.2} s{start} the CoP gets {} (at {:.2} s, {worst_x:.1} mm from the ankles): NAO would tip {way}",
+            v.first_s,
+            describe_margin(v.worst_value, options.margin_m),
+            v.worst_s,
+        );
+        violations.push(v);
+    }
+    violations.sort_by(|a, b| a.first_s.total_cmp(&b.first_s).then(a.rule.cmp(&b.rule)));
+
+    let seat_off_s = samples.windows(2).find(|w| w[0].seated && !w[1].seated).map(|w| w[1].time_s);
+    let seat_on_s = samples.windows(2).find(|w| !w[0].seated && w[1].seated).map(|w| w[1].time_s);
+    let last = *samples.last().expect("at least one sample");
+    let upright = last.hip_floor_m >= 0.8 * straight_hip;
+    let (verdict, reason) = if let Some(v) = violations.first() {
+        (Verdict::Infeasible, v.message.clone())
+    } else if last.seated {
+        if last.margin_m >= options.margin_m {
+            (Verdict::Halfway, "the CoM ends over the feet with the hips still on the seat".to_string())
+        } else {
+            (Verdict::Seated, "the motion ends with the hips on the seat".to_string())
+        }
+    } else if upright && last.region == Region::Middle {
+        let off = seat_off_s.map_or(String::new(), |t| format!(", seat-off at {t:.2} s"));
+        (Verdict::Stands, format!("upright with the CoP in the Middle region ({:.1} mm){off}", last.cop_m[0] * 1000.0))
+    } else if upright {
+        (
+            Verdict::Halfway,
+            format!(
+                "upright, but the CoP ends in the {} region ({:.1} mm)",
+                last.region.name(),
+                last.cop_m[0] * 1000.0
+            ),
+        )
+    } else {
+        (
+            Verdict::Halfway,
+            format!(
+                "off the seat with the CoM over the feet, hips {:.0} mm high: not upright",
+                last.hip_floor_m * 1000.0
+            ),
+        )
+    };
+    let extent = |f: &dyn Fn(&CheckSample) -> f64| extent_of(&samples, f);
+    StabilityReport {
+        verdict,
+        reason,
+        chair_height_m: chair,
+        chair_inferred: inferred,
+        step_s: step,
+        duration_s: duration,
+        margin_m: options.margin_m,
+        regions_m: options.regions_m,
+        seat_off_s,
+        seat_on_s,
+        min_margin_unseated_m: min_margin.map(|m| m.0),
+        min_margin_unseated_s: min_margin.map(|m| m.1),
+        worst_region_unseated: worst_region,
+        final_region: last.region,
+        final_cop_x_m: last.cop_m[0],
+        com_x_m: extent(&|s| s.com_m[0]),
+        cop_x_m: extent(&|s| s.cop_m[0]),
+        head_floor_m: extent(&|s| s.head_floor_m),
+        hip_floor_m: extent(&|s| s.hip_floor_m),
+        hip_seat_m: chair.map(|_| extent(&|s| s.hip_seat_m.unwrap_or(0.0))),
+        violations,
+        samples,
+    }
+}
+
+fn describe_margin(margin: f64, required: f64) -> String {
+    if margin < 0.0 {
+        format!("{:.1} mm outside the support polygon", -margin * 1000.0)
+    } else {
+        format!("only {:.1} mm inside the support polygon ({:.0} mm required)", margin * 1000.0, required * 1000.0)
+    }
+}
+
+fn extent_of(samples: &[CheckSample], f: impl Fn(&CheckSample) -> f64) -> Extent {
+    let mut e = Extent { min: f64::INFINITY, min_s: 0.0, max: f64::NEG_INFINITY, max_s: 0.0 };
+    for s in samples {
+        let v = f(s);
+        if v < e.min {
+            e.min = v;
+            e.min_s = s.time_s;
+        }
+        if v > e.max {
+            e.max = v;
+            e.max_s = s.time_s;
+        }
+    }
+    e
+}
+
+/// The convex hull of both soles on the floor, counter-clockwise (x, y).
+pub fn support_polygon(robot: &Robot, body: &Body) -> Vec<[f64; 2]> {
+    let s = robot.sole;
+    let mut corners = Vec::with_capacity(8);
+    for (frame, outer_sign) in [(robot.left_sole, 1.0), (robot.right_sole, -1.0)] {
+        let f = &robot.frames[frame];
+        let iso = body.links[f.link] * nalgebra::Translation3::from(f.origin_m);
+        for (x, y) in [(s.front_m, s.outer_m), (s.front_m, -s.inner_m), (-s.back_m, -s.inner_m), (-s.back_m, s.outer_m)]
+        {
+            let p = iso * nalgebra::Point3::new(x, outer_sign * y, 0.0);
+            corners.push([p.x, p.y]);
+        }
+    }
+    convex_hull(corners)
+}
+
+fn convex_hull(mut points: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
+    points.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    points.dedup();
+    if points.len() < 3 {
+        return points;
+    }
+    let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
+    let mut hull: Vec<[f64; 2]> = Vec::with_capacity(points.len() * 2);
+    for pass in 0..2 {
+        let start = hull.len();
+        let iter: Box<dyn Iterator<Item = &[f64; 2]>> =
+            if pass == 0 { Box::new(points.iter()) } else { Box::new(points.iter().rev()) };
+        for &p in iter {
+            while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0 {
+                hull.pop();
+            }
+            hull.push(p);
+        }
+        hull.pop();
+    }
+    hull
+}
+
+/// Signed distance from `p` to the edge of a counter-clockwise convex
+/// polygon: positive inside, negative outside, metres.
+pub fn signed_distance(polygon: &[[f64; 2]], p: [f64; 2]) -> f64 {
+    let n = polygon.len();
+    if n < 3 {
+        return f64::NEG_INFINITY;
+    }
+    let mut inside = true;
+    let mut nearest = f64::INFINITY;
+    for i in 0..n {
+        let (a, b) = (polygon[i], polygon[(i + 1) % n]);
+        let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+        let len = ex.hypot(ey);
+        // Distance to the edge's line (positive on the inner side) ...
+        let side = (ex * (p[1] - a[1]) - ey * (p[0] - a[0])) / len;
+        if side < 0.0 {
+            inside = false;
+        }
+        // ... and to the segment itself.
+        let u = (((p[0] - a[0]) * ex + (p[1] - a[1]) * ey) / (len * len)).clamp(0.0, 1.0);
+        let d = (p[0] - (a[0] + u * ex)).hypot(p[1] - (a[1] + u * ey));
+        nearest = nearest.min(d);
+    }
+    if inside { nearest } else { -nearest }
+}
+
+/// First and worst joint-limit and speed violations per joint.
+#[derive(Default)]
+struct LimitTracker {
+    violations: Vec<Violation>,
+}
+
+impl LimitTracker {
+    fn joint(&mut self, joint: &crate::robot::Joint, t: f64, value: f64, slope: f64) {
+        const TOLERANCE: f64 = 1e-6;
+        let lim = joint.limits;
+        let excess = (lim.lower - value).max(value - lim.upper);
+        if excess > TOLERANCE {
+            let limit = if value < lim.lower { lim.lower } else { lim.upper };
+            self.record(Rule::JointLimit, &joint.name, t, value, limit, excess, |v, l| {
+                format!(
+                    "`{}` reaches {:.2} deg, beyond its limit {:.2} deg",
+                    joint.name,
+                    v.to_degrees(),
+                    l.to_degrees()
+                )
+            });
+        }
+        let speed_excess = slope.abs() - joint.velocity_rad_s;
+        if speed_excess > TOLERANCE {
+            self.record(
+                Rule::VelocityLimit,
+                &joint.name,
+                t,
+                slope.abs(),
+                joint.velocity_rad_s,
+                speed_excess,
+                |v, l| format!("`{}` moves at {v:.2} rad/s, faster than its {l:.2} rad/s", joint.name),
+            );
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn record(
+        &mut self,
+        rule: Rule,
+        joint: &str,
+        t: f64,
+        value: f64,
+        limit: f64,
+        excess: f64,
+        message: impl Fn(f64, f64) -> String,
+    ) {
+        let existing = self.violations.iter_mut().find(|v| v.rule == rule && v.joint.as_deref() == Some(joint));
+        match existing {
+            Some(v) => {
+                let worst = (v.worst_value - v.limit).abs();
+                if excess > worst {
+                    v.worst_value = value;
+                    v.worst_s = t;
+                    v.message = format!("{} (first at {:.2} s, worst at {t:.2} s)", message(value, limit), v.first_s);
+                }
+            }
+            None => self.violations.push(Violation {
+                rule,
+                joint: Some(joint.to_string()),
+                first_s: t,
+                worst_s: t,
+                worst_value: value,
+                limit,
+                message: format!("{} at {t:.2} s", message(value, limit)),
+            }),
+        }
+    }
+}
+
+/// One foot above or tilted against the other.
+#[derive(Default)]
+struct FootTracker {
+    first_s: Option<f64>,
+    worst: (f64, f64),
+}
+
+impl FootTracker {
+    const TOLERANCE_M: f64 = 0.002;
+    const TILT_TOLERANCE_RAD: f64 = 0.035;
+
+    fn sample(&mut self, robot: &Robot, body: &Body, t: f64) {
+        let l = &robot.frames[robot.left_sole];
+        let r = &robot.frames[robot.right_sole];
+        let left = body.links[l.link] * nalgebra::Translation3::from(l.origin_m);
+        let right = body.links[r.link] * nalgebra::Translation3::from(r.origin_m);
+        let lift = (right.translation.z - left.translation.z).abs();
+        // Tilt only: the angle between the soles' normals (toe-out yaw is fine).
+        let (nl, nr) = (left.rotation * nalgebra::Vector3::z(), right.rotation * nalgebra::Vector3::z());
+        let tilt = nl.angle(&nr);
+        // A tilt lifts the sole's far edge: count it as the height it gives.
+        let tilt_lift = if tilt > Self::TILT_TOLERANCE_RAD { tilt.sin() * robot.sole.front_m } else { 0.0 };
+        let off = lift.max(tilt_lift);
+        if off > Self::TOLERANCE_M {
+            self.first_s.get_or_insert(t);
+            if off > self.worst.0 {
+                self.worst = (off, t);
+            }
+        }
+    }
+
+    fn violation(&self) -> Option<Violation> {
+        let first = self.first_s?;
+        Some(Violation {
+            rule: Rule::FootOffFloor,
+            joint: None,
+            first_s: first,
+            worst_s: self.worst.1,
+            worst_value: self.worst.0,
+            limit: Self::TOLERANCE_M,
+            message: format!(
+                "one foot leaves the floor at {first:.2} s (up to {:.1} mm at {:.2} s)",
+                self.worst.0 * 1000.0,
+                self.worst.1
+            ),
+        })
+    }
+}
+
+/// The hips driven below the seat.
+#[derive(Default)]
+struct DepthTracker {
+    first_s: Option<f64>,
+    worst: (f64, f64),
+}
+
+impl DepthTracker {
+    fn sample(&mut self, t: f64, depth: f64) {
+        if depth > 0.0 && depth > self.worst.0 {
+            self.worst = (depth, t);
+        }
+        if depth > 0.0 {
+            self.first_s.get_or_insert(t);
+        }
+    }
+
+    fn violation(&self, tolerance: f64) -> Option<Violation> {
+        if self.worst.0 <= tolerance {
+            return None;
+        }
+        Some(Violation {
+            rule: Rule::HipBelowSeat,
+            joint: None,
+            first_s: self.first_s.unwrap_or(self.worst.1),
+            worst_s: self.worst.1,
+            worst_value: self.worst.0,
+            limit: tolerance,
+            message: format!(
+                "the pose drives the hips {:.1} mm into the seat at {:.2} s: the seat would lift the feet off the floor",
+                self.worst.0 * 1000.0,
+                self.worst.1
+            ),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::timeline::{Curve, CurveUnit, Handle, Interpolation, Key};
+
+    fn hold(joint: &str, value: f64, until: f64) -> Curve {
+        let key = |t: f64| Key {
+            time_s: t,
+            value,
+            left: Handle::flat(Interpolation::Bezier, -t / 3.0),
+            right: Handle::flat(Interpolation::Bezier, 0.0),
+        };
+        Curve { joint: joint.into(), unit: CurveUnit::Radian, muted: false, keys: vec![key(0.04), key(until)] }
+    }
+
+    #[test]
+    fn support_polygon_of_flat_feet_matches_the_model() {
+        // nao-model.md section 2: x in [-50, +110] mm, y in [-100, +100] mm.
+        let nao = Robot::nao_v5();
+        let body = Body::new(&nao, &Pose::zeros(&nao));
+        let poly = support_polygon(&nao, &body);
+        let xs: Vec<f64> = poly.iter().map(|p| p[0]).collect();
+        let ys: Vec<f64> = poly.iter().map(|p| p[1]).collect();
+        let min = |v: &[f64]| v.iter().cloned().fold(f64::INFINITY, f64::min);
+        let max = |v: &[f64]| v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        assert!((min(&xs) + 0.050).abs() < 1e-9 && (max(&xs) - 0.110).abs() < 1e-9, "{xs:?}");
+        assert!((min(&ys) + 0.100).abs() < 1e-9 && (max(&ys) - 0.100).abs() < 1e-9, "{ys:?}");
+        assert!((signed_distance(&poly, [0.0, 0.0]) - 0.050).abs() < 1e-9, "50 mm to the heel edge");
+        assert!((signed_distance(&poly, [-0.06, 0.0]) + 0.010).abs() < 1e-9, "10 mm behind the heels");
+    }
+
+    #[test]
+    fn zmp_of_a_body_at_rest_is_its_com() {
+        let nao = Robot::nao_v5();
+        let timeline = Timeline {
+            fps: 25,
+            start_frame: 0,
+            curves: vec![hold("LKneePitch", 0.3, 1.0), hold("RKneePitch", 0.3, 1.0)],
+        };
+        let report = check(&nao, &timeline, &CheckOptions::default());
+        assert!(report.samples.len() > 90);
+        for s in &report.samples {
+            assert!((s.cop_m[0] - s.com_m[0]).abs() < 1e-12 && (s.cop_m[1] - s.com_m[1]).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn upright_standing_is_judged_by_its_final_region() {
+        // Straight legs, the rest in StandInit; the ankles tilt the body.
+        let nao = Robot::nao_v5();
+        let standing = |ankle: f64| Timeline {
+            fps: 25,
+            start_frame: 0,
+            curves: ["LKneePitch", "RKneePitch", "LHipPitch", "RHipPitch", "LAnklePitch", "RAnklePitch"]
+                .iter()
+                .map(|j| hold(j, if j.contains("Ankle") { ankle } else { 0.0 }, 1.0))
+                .collect(),
+        };
+        let upright = check(&nao, &standing(0.0), &CheckOptions::default());
+        assert_eq!(upright.chair_height_m, None, "a standing start has no chair");
+        let x = upright.final_cop_x_m;
+        assert!(x.abs() < 0.02, "straight legs put the CoM in the Middle region, got {x}");
+        assert_eq!(upright.verdict, Verdict::Stands, "{}", upright.reason);
+        let leaning = check(&nao, &standing(-0.15), &CheckOptions::default());
+        assert!(leaning.final_cop_x_m > 0.02, "leaning forward 8.6 deg: {}", leaning.final_cop_x_m);
+        assert_eq!(leaning.final_region, Region::Front);
+        assert_eq!(leaning.verdict, Verdict::Halfway, "{}", leaning.reason);
+        assert!(leaning.reason.contains("Front"));
+        // Leaning so far that the CoP leaves the polygon is a fall.
+        let falling = check(&nao, &standing(-0.55), &CheckOptions::default());
+        assert_eq!(falling.verdict, Verdict::Infeasible, "{}", falling.reason);
+        assert!(falling.reason.contains("tip forwards"), "{}", falling.reason);
+    }
+
+    #[test]
+    fn limits_and_speeds_are_violations() {
+        let nao = Robot::nao_v5();
+        let mut fast = hold("LKneePitch", 0.2, 1.0);
+        fast.keys[1].value = 2.5; // beyond 121 deg, and 2.3 rad in 0.96 s is fine speed-wise
+        let mut whip = hold("HeadYaw", 0.0, 0.2);
+        whip.keys[1].value = 1.9; // 1.9 rad in 0.16 s: faster than 8.27 rad/s
+        let timeline = Timeline { fps: 25, start_frame: 0, curves: vec![fast, whip, hold("Tail", 0.0, 1.0)] };
+        let report = check(&nao, &timeline, &CheckOptions::default());
+        let rules: Vec<Rule> = report.violations.iter().map(|v| v.rule).collect();
+        assert!(
+            rules.contains(&Rule::JointLimit)
+                && rules.contains(&Rule::VelocityLimit)
+                && rules.contains(&Rule::UnknownJoint),
+            "{rules:?}"
+        );
+        assert_eq!(report.verdict, Verdict::Infeasible);
+        let knee = report.violations.iter().find(|v| v.rule == Rule::JointLimit).unwrap();
+        assert_eq!(knee.joint.as_deref(), Some("LKneePitch"));
+        assert!((knee.worst_value - 2.5).abs() < 1e-9 && (knee.limit - 2.11255).abs() < 1e-6);
+    }
+}

@@ -1,0 +1,196 @@
+//! `stsc compile` through the real binary: the README's commands, bad
+//! input, exit statuses, atomic output.
+
+mod common;
+
+use assert_cmd::Command;
+use predicates::prelude::*;
+
+fn stsc() -> Command {
+    Command::cargo_bin("stsc").expect("the stsc binary is built")
+}
+
+#[test]
+fn readme_command_writes_a_python_export() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("stand.py");
+    stsc()
+        .args(["compile", "--chair", "11", "-o"])
+        .arg(&out)
+        .assert()
+        .success()
+        .stderr(predicate::str::contains("check: stands"));
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(text.starts_with("# Choregraphe bezier export in Python.\n"), "{}", &text[..80.min(text.len())]);
+}
+
+#[test]
+fn stdout_json_sit_and_paper_variants_work() {
+    let json = stsc().args(["compile", "--chair", "11", "--format", "json", "-o", "-"]).assert().success();
+    let value: serde_json::Value = serde_json::from_slice(&json.get_output().stdout).expect("valid JSON on stdout");
+    assert_eq!(value["request"]["chair_height_m"], 0.11);
+    assert_eq!(value["check"]["verdict"], "stands");
+    stsc().args(["compile", "--chair", "11", "--motion", "sit", "-o", "-"]).assert().success();
+    let halfway = stsc()
+        .args(["compile", "--chair", "11", "--model", "paper", "--phases", "transfer", "--format", "json"])
+        .assert()
+        .success();
+    let value: serde_json::Value = serde_json::from_slice(&halfway.get_output().stdout).unwrap();
+    assert_eq!(value["request"]["model"], "paper");
+    assert_eq!(value["stages"]["phase_plan"]["phases"].as_array().unwrap().len(), 1);
+}
+
+#[test]
+fn pose_files_in_toml_and_json_agree() {
+    let root = common::root();
+    let run = |file: &str| {
+        let out = stsc()
+            .args(["compile", "--chair", "10.5", "--final", "standinit", "--format", "json", "--pose"])
+            .arg(root.join("fixtures/poses").join(file))
+            .assert()
+            .success();
+        let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+        v["stages"]["seated_pose"]["pose_rad"].clone()
+    };
+    let (toml, json) = (run("seated-10.5cm.toml"), run("seated-10.5cm.json"));
+    for joint in ["LKneePitch", "LHipPitch", "HeadPitch"] {
+        let (a, b) = (toml[joint].as_f64().unwrap(), json[joint].as_f64().unwrap());
+        assert!((a - b).abs() < 1e-6, "{joint}: {a} vs {b}");
+    }
+    assert!((toml["LKneePitch"].as_f64().unwrap() - 95f64.to_radians()).abs() < 1e-9);
+}
+
+#[test]
+fn same_input_same_bytes() {
+    let run = || stsc().args(["compile", "--chair", "10.25", "-o", "-"]).assert().success().get_output().stdout.clone();
+    assert_eq!(run(), run());
+}
+
+#[test]
+fn bad_chair_heights_are_one_line_errors_with_status_2() {
+    for (value, needle) in [
+        ("nan", "`--chair` must be a positive height"),
+        ("-3", "`--chair` must be a positive height"),
+        ("0", "`--chair` must be a positive height"),
+        ("inf", "`--chair` must be a positive height"),
+        ("4", "outside what `nao-v5` can sit on"),
+        ("40", "outside what `nao-v5` can sit on"),
+    ] {
+        let out = stsc().args(["compile", "--chair", value, "-o", "-"]).assert().code(2);
+        let stderr = String::from_utf8_lossy(&out.get_output().stderr).to_string();
+        assert!(stderr.contains(needle), "--chair {value}: {stderr}");
+        assert_eq!(stderr.trim_end().lines().count(), 1, "one line: {stderr}");
+        assert!(out.get_output().stdout.is_empty());
+    }
+    stsc().args(["compile", "--chair", "abc"]).assert().code(2).stderr(predicate::str::contains("invalid value 'abc'"));
+}
+
+#[test]
+fn bad_pose_files_name_file_line_and_joint() {
+    let dir = tempfile::tempdir().unwrap();
+    let pose = dir.path().join("pose.toml");
+    std::fs::write(&pose, "unit = \"deg\"\nLKneePitch = 95\nRKneePich = 95\n").unwrap();
+    stsc()
+        .args(["compile", "--chair", "11", "--pose"])
+        .arg(&pose)
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("pose.toml:3:1: unknown joint `RKneePich`; did you mean `RKneePitch`?"));
+    std::fs::write(&pose, "unit = \"deg\"\nLKneePitch = 150\n").unwrap();
+    stsc()
+        .args(["compile", "--chair", "11", "--pose"])
+        .arg(&pose)
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("pose.toml:2:1: `LKneePitch` = 150.00 deg is outside its limits"));
+    std::fs::write(&pose, "unit = \"deg\"\nLKneePitch = [95\n").unwrap();
+    stsc()
+        .args(["compile", "--chair", "11", "--pose"])
+        .arg(&pose)
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("pose.toml:2:"));
+    stsc()
+        .args(["compile", "--chair", "11", "--pose"])
+        .arg(dir.path().join("missing.toml"))
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("cannot read").and(predicate::str::contains("no such file")));
+}
+
+#[test]
+fn failures_leave_existing_outputs_untouched() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("halfway.py");
+    std::fs::write(&out, "precious").unwrap();
+    // The paper's literal plan fails NAO V5's check: --require refuses it.
+    stsc()
+        .args(["compile", "--chair", "11", "--model", "paper", "--require", "stands", "-o"])
+        .arg(&out)
+        .assert()
+        .code(3)
+        .stderr(predicate::str::contains("nothing written"));
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "precious");
+    // A bad option after a valid output path: nothing written either.
+    stsc().args(["compile", "--chair", "-1", "-o"]).arg(&out).assert().code(2);
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "precious");
+    // No temporary files are left behind.
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+}
+
+#[test]
+fn unwritable_outputs_exit_4() {
+    let dir = tempfile::tempdir().unwrap();
+    stsc()
+        .args(["compile", "--chair", "11", "-o"])
+        .arg(dir.path().join("no/such/folder/stand.py"))
+        .assert()
+        .code(4)
+        .stderr(predicate::str::contains("cannot write"));
+}
+
+#[test]
+fn warnings_do_not_fail_the_compile() {
+    // The paper plan clamps the hip (a warning) and fails the check (a
+    // warning without --require): exit 0, warnings on stderr.
+    stsc().args(["compile", "--chair", "11", "--model", "paper", "-o", "-"]).assert().success().stderr(
+        predicate::str::contains("warning: Eq. (4) wants the hip")
+            .and(predicate::str::contains("warning: the check says `infeasible`")),
+    );
+}
+
+#[test]
+fn unknown_extensions_and_options_are_usage_errors() {
+    stsc()
+        .args(["compile", "--chair", "11", "-o", "stand.txt"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("`.py` or `.json`"));
+    stsc()
+        .args(["compile", "--chair", "11", "--final", "dance"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("no posture `dance`"));
+    stsc().args(["compile", "--chair", "11", "--fps", "0"]).assert().code(2);
+    stsc()
+        .args(["compile", "--chair", "11", "--lead-in", "0"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("one frame"));
+    stsc().args(["compile"]).assert().code(2).stderr(predicate::str::contains("--chair"));
+}
+
+#[test]
+fn help_shows_examples_and_version_prints() {
+    stsc()
+        .arg("--help")
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("Examples:").and(predicate::str::contains("stsc compile --chair 11")));
+    stsc()
+        .args(["compile", "--help"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("--chair <CM>").and(predicate::str::contains("Examples:")));
+    stsc().arg("--version").assert().success().stdout(predicate::str::starts_with("stsc "));
+}
