@@ -45,7 +45,9 @@ pub struct ComEstimate {
     /// (positive forward).
     pub lean_rad: f64,
     /// Eq. (3): the hip angle that keeps the reference torso attitude at this
-    /// knee angle, rad.
+    /// knee angle, rad, `hip_ref + (knee_ref - knee)`; with the ankle away from
+    /// its reference 0 (feet pulled back) the ankle's tilt is taken off too,
+    /// `- ankle`, so the torso attitude stays the reference one.
     pub hip_new_rad: f64,
 }
 
@@ -104,7 +106,7 @@ pub fn estimate_com(model: &Robot, pose: &Pose) -> ComEstimate {
         x_i_paper_form_m: paper_form,
         z_m: z,
         lean_rad: legs.torso_rad() - reference_torso_rad(model),
-        hip_new_rad: model.seat.reference_hip_rad + (model.seat.reference_knee_rad - legs.knee_rad),
+        hip_new_rad: model.seat.reference_hip_rad + (model.seat.reference_knee_rad - legs.knee_rad) - legs.ankle_rad,
     }
 }
 
