@@ -10,6 +10,7 @@ pub mod read;
 pub mod robot;
 pub mod stability;
 pub mod stages;
+pub mod sweep;
 pub mod timeline;
 
 pub use error::Error;

@@ -2,6 +2,8 @@
 //! configurations before anything runs, then dispatched to the library.
 
 mod compile;
+mod plan;
+mod sweep;
 
 use std::process::ExitCode;
 
@@ -35,6 +37,9 @@ enum Command {
     /// Compile a motion that stands NAO up from a chair (or sits it down).
     #[command(after_help = compile::EXAMPLES)]
     Compile(Box<compile::CompileArgs>),
+    /// Compile and check a motion for a range of chair heights, one table row each.
+    #[command(after_help = sweep::EXAMPLES)]
+    Sweep(Box<sweep::SweepArgs>),
 }
 
 /// Runs stsc with the process's arguments and returns its exit status.
@@ -60,11 +65,12 @@ pub fn main() -> ExitCode {
 fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
         Command::Compile(args) => compile::run(*args),
+        Command::Sweep(args) => sweep::run(*args),
     }
 }
 
 /// How strictly motions are checked (`compile`, `check`, `sweep`).
-#[derive(Debug, clap::Args)]
+#[derive(Debug, Clone, clap::Args)]
 pub(crate) struct CheckArgs {
     /// How far inside the support polygon the CoP must stay once the hips
     /// are off the seat, centimetres.

@@ -110,8 +110,9 @@ fn insert(target: &mut Value, key: &str, value: Value) {
     }
 }
 
-/// Rounds every number to 10 significant digits.
-fn rounded(value: Value) -> Value {
+/// Rounds every number to 10 significant digits (and noise below 1e-12 to
+/// 0), the one rounding of every JSON stsc writes.
+pub fn rounded(value: Value) -> Value {
     match value {
         Value::Number(n) => match n.as_f64() {
             Some(f) if !(n.is_i64() || n.is_u64()) => json!(round_significant(f, 10)),

@@ -105,7 +105,7 @@ pub fn update_joints(
     };
     let wanted_hip = hip_unclamped.unwrap_or(if x_update >= 0.0 { f64::NEG_INFINITY } else { f64::INFINITY });
     let hip = clamp_recording(hip_limits, wanted_hip, "HipPitch", &mut bound);
-    let hip_clamped = hip_unclamped != Some(hip);
+    let hip_clamped = hip_unclamped.is_none_or(|h| (h - hip).abs() > CLAMP_TOLERANCE_RAD);
     let after_hip = start.with_legs(model, LegAngles { hip_rad: hip, ..legs });
     let x_new = com_x(model, &after_hip);
     // Eq. (7).
@@ -130,7 +130,7 @@ pub fn update_joints(
         let wanted = ankle_unclamped.unwrap_or(f64::NEG_INFINITY);
         ankle = clamp_recording(ankle_limits, wanted, "AnklePitch", &mut bound);
     }
-    let ankle_clamped = ankle_unclamped.is_some_and(|a| a != ankle) || (residual > 1e-9 && ankle_unclamped.is_none());
+    let ankle_clamped = ankle_unclamped.map_or(residual > 1e-9, |a| (a - ankle).abs() > CLAMP_TOLERANCE_RAD);
     let final_pose = after_hip.with_legs(model, LegAngles { hip_rad: hip, knee_rad: legs.knee_rad, ankle_rad: ankle });
     let x_final = match model.estimate {
         // The paper's model of the ankle step: the CoM moves by D_shank sin(Δankle).
@@ -195,9 +195,13 @@ pub fn updated_pose(model: &Robot, start: &Pose, update: &JointUpdate) -> Pose {
     )
 }
 
+/// A solution within this of a limit counts as reaching it, not as being
+/// clamped by it (the preparation aims the lean limit exactly at the target).
+const CLAMP_TOLERANCE_RAD: f64 = 1e-9;
+
 fn clamp_recording(limits: Limits, wanted: f64, joint: &'static str, bound: &mut Vec<BoundLimit>) -> f64 {
     let value = limits.clamp(wanted);
-    if value != wanted {
+    if (value - wanted).abs() > CLAMP_TOLERANCE_RAD {
         let side = if wanted < limits.lower { "lower" } else { "upper" };
         bound.push(BoundLimit { joint, side, wanted_rad: wanted, limit_rad: value });
     }

@@ -124,15 +124,19 @@ pub fn prepare(
         let next = ahead - step;
         match allowed(next) {
             Err(why) => {
-                // Refine the limit itself.
-                let edge = bisect(next, ahead, 1e-7, |a| if allowed(a).is_ok() { 1.0 } else { -1.0 });
-                ahead = edge.map_or(ahead, |e| if allowed(e).is_ok() { e } else { ahead });
+                // Refine the limit itself: the last allowed placement.
+                let (mut ok, mut bad) = (ahead, next);
+                for _ in 0..60 {
+                    let mid = 0.5 * (ok + bad);
+                    if allowed(mid).is_ok() { ok = mid } else { bad = mid }
+                }
+                ahead = ok;
                 stopped_by = Some(why);
                 break;
             }
             Ok(_) => {
                 if lean_limit(next).is_some_and(|x| x >= target) {
-                    reached = bisect(next, ahead, 1e-7, |a| lean_limit(a).map_or(-1.0, |x| x - target));
+                    reached = bisect(next, ahead, 1e-13, |a| lean_limit(a).map_or(-1.0, |x| x - target));
                     break;
                 }
                 ahead = next;

@@ -1,0 +1,236 @@
+//! The options that define a plan, shared by `compile`, `sweep`, `check`
+//! and `simulate`.
+
+use std::path::PathBuf;
+
+use clap::{Args, ValueEnum};
+
+use crate::compile::CompileRequest;
+use crate::error::Error;
+use crate::pose::read_pose_file;
+use crate::robot::{Robot, RobotSource};
+use crate::stages::phase_plan::{Motion, PhaseSet};
+
+#[derive(Debug, Clone, Args)]
+pub struct PlanArgs {
+    /// Stand up from the chair, or sit down on it.
+    #[arg(long, value_enum, default_value_t = MotionArg::Stand)]
+    motion: MotionArg,
+
+    /// Plan every phase, or stop at the halfway pose after the CoM transfer
+    /// (the paper's experiment).
+    #[arg(long, value_enum, default_value_t = PhasesArg::All)]
+    phases: PhasesArg,
+
+    /// CoM model the planner uses: `nao-v5` (the robot's whole-body model),
+    /// `paper` (the paper's HAT model and literal plan), or a description
+    /// file.
+    #[arg(long, value_name = "NAME|FILE", default_value = "nao-v5")]
+    model: String,
+
+    /// Robot description (TOML, the schema of robots/nao-v5.toml) to plan
+    /// for and check on instead of the built-in NAO V5.
+    #[arg(long, value_name = "FILE")]
+    robot: Option<PathBuf>,
+
+    /// Seated pose (TOML or JSON, `unit = "deg"|"rad"` plus joint values);
+    /// joints it leaves out take their derived seated values [default: all
+    /// derived from the chair height].
+    #[arg(long, value_name = "FILE")]
+    pose: Option<PathBuf>,
+
+    /// Posture the motion stands up to (or sits down from): a posture of the
+    /// description, e.g. `standinit`, `stand` [default: from the model].
+    #[arg(long = "final", value_name = "POSTURE")]
+    final_posture: Option<String>,
+
+    /// Where to bring the CoM, centimetres in front of the ankles [default:
+    /// from the model, 0 = middle of Table 1's Middle region].
+    #[arg(long, value_name = "CM", allow_negative_numbers = true)]
+    target_com: Option<f64>,
+
+    /// Pull the feet back under the seat before rising [default: from the
+    /// model: yes for nao-v5, no for paper].
+    #[arg(long, value_name = "BOOL", num_args = 0..=1, default_missing_value = "true")]
+    tuck: Option<bool>,
+
+    /// Posture the arms take before the CoM transfer, or `hold` [default:
+    /// from the model: `arms-forward` for nao-v5, hold for paper].
+    #[arg(long, value_name = "POSTURE|hold")]
+    arms: Option<String>,
+
+    /// Duration of the preparation (feet back, arms forward), seconds
+    /// [default: from the model].
+    #[arg(long, value_name = "S")]
+    prepare_time: Option<f64>,
+
+    /// Duration of the CoM transfer, seconds [default: from the model].
+    #[arg(long, value_name = "S")]
+    transfer_time: Option<f64>,
+
+    /// How long the ankle waits for the hip in the CoM transfer, seconds
+    /// [default: from the model].
+    #[arg(long, value_name = "S")]
+    ankle_lag: Option<f64>,
+
+    /// Duration of the standing phase, seconds [default: from the model].
+    #[arg(long, value_name = "S")]
+    rise_time: Option<f64>,
+
+    /// Waypoints in the standing phase at which the ankle keeps the CoM on
+    /// target; 0 is one cubic per joint as in the paper [default: from the
+    /// model].
+    #[arg(long, value_name = "N")]
+    rise_waypoints: Option<u32>,
+
+    /// Time of the first key, the start pose, seconds (ALMotion moves the
+    /// robot there from wherever it is).
+    #[arg(long, value_name = "S", default_value_t = 0.8)]
+    lead_in: f64,
+
+    /// Frames per second of the timeline grid (Choregraphe's default).
+    #[arg(long, value_name = "N", default_value_t = 25)]
+    fps: u32,
+
+    /// A key every N frames while a joint moves (keys at every phase
+    /// boundary regardless).
+    #[arg(long, value_name = "N", default_value_t = 5)]
+    key_every: u32,
+
+    #[command(flatten)]
+    check: super::CheckArgs,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum MotionArg {
+    Stand,
+    Sit,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum PhasesArg {
+    All,
+    Transfer,
+}
+
+/// Checks a chair height given in centimetres on the command line.
+pub fn chair_m(flag: &str, cm: f64) -> Result<f64, Error> {
+    if !cm.is_finite() || cm <= 0.0 {
+        return Err(Error::Usage(format!("`{flag}` must be a positive height in centimetres, got `{cm}`")));
+    }
+    Ok(cm / 100.0)
+}
+
+impl PlanArgs {
+    /// Checks every value, loads every file, and returns the request for a
+    /// chair `chair_m` high (metres).
+    pub fn into_request(self, chair_m: f64) -> Result<CompileRequest, Error> {
+        if !(1..=1000).contains(&self.fps) {
+            return Err(Error::Usage(format!("`--fps` must be between 1 and 1000, got `{}`", self.fps)));
+        }
+        if self.key_every == 0 {
+            return Err(Error::Usage("`--key-every` must be at least 1 frame".into()));
+        }
+        let frame = 1.0 / f64::from(self.fps);
+        if !self.lead_in.is_finite() || self.lead_in < frame - 1e-9 || self.lead_in > 60.0 {
+            return Err(Error::Usage(format!(
+                "`--lead-in` must be between one frame ({frame:.3} s) and 60 s, got `{}`",
+                self.lead_in
+            )));
+        }
+        let robot = match &self.robot {
+            Some(path) => Robot::from_file(path)?,
+            None => Robot::nao_v5(),
+        };
+        let model = match self.model.as_str() {
+            "nao-v5" | "whole-body" => robot.clone(),
+            other => Robot::load(&RobotSource::parse(other))?,
+        };
+        let mut planner = model.planner.clone();
+        if let Some(name) = self.final_posture {
+            if model.posture(&name).is_none() {
+                return Err(unknown_posture(&model, "--final", &name));
+            }
+            planner.final_posture = name;
+        }
+        if let Some(arms) = self.arms {
+            if arms == "hold" {
+                planner.arms_posture.clear();
+            } else if model.posture(&arms).is_none() {
+                return Err(unknown_posture(&model, "--arms", &arms));
+            } else {
+                planner.arms_posture = arms;
+            }
+        }
+        if let Some(tuck) = self.tuck {
+            planner.tuck_feet = tuck;
+        }
+        if let Some(cm) = self.target_com {
+            if !cm.is_finite() || cm.abs() > 20.0 {
+                return Err(Error::Usage(format!("`--target-com` must be within 20 cm of the ankles, got `{cm}`")));
+            }
+            planner.target_com_x_m = cm / 100.0;
+        }
+        for (flag, value, slot) in [
+            ("--prepare-time", self.prepare_time, &mut planner.prepare_s),
+            ("--transfer-time", self.transfer_time, &mut planner.transfer_s),
+            ("--rise-time", self.rise_time, &mut planner.rise_s),
+        ] {
+            if let Some(s) = value {
+                if !s.is_finite() || s < frame || s > 60.0 {
+                    return Err(Error::Usage(format!("`{flag}` must be between one frame and 60 s, got `{s}`")));
+                }
+                *slot = s;
+            }
+        }
+        if let Some(lag) = self.ankle_lag {
+            if !lag.is_finite() || lag < 0.0 {
+                return Err(Error::Usage(format!("`--ankle-lag` must be 0 s or more, got `{lag}`")));
+            }
+            planner.ankle_lag_s = lag;
+        }
+        if planner.ankle_lag_s + frame > planner.transfer_s + 1e-9 {
+            return Err(Error::Usage(format!(
+                "the ankle lag ({} s) must be at least one frame shorter than the CoM transfer ({} s)",
+                planner.ankle_lag_s, planner.transfer_s
+            )));
+        }
+        if let Some(n) = self.rise_waypoints {
+            if n > 50 {
+                return Err(Error::Usage(format!("`--rise-waypoints` must be 50 or fewer, got `{n}`")));
+            }
+            planner.rise_waypoints = n;
+        }
+        let (pose_overrides, pose_source) = match &self.pose {
+            Some(path) => {
+                let file = read_pose_file(path, &model)?;
+                let values = file.values.iter().map(|(i, v)| (model.joints[*i].name.clone(), *v)).collect();
+                (values, path.display().to_string())
+            }
+            None => (Vec::new(), "derived".to_string()),
+        };
+        let mut request = CompileRequest::new(model, chair_m);
+        request.robot = robot;
+        request.motion = match self.motion {
+            MotionArg::Stand => Motion::Stand,
+            MotionArg::Sit => Motion::Sit,
+        };
+        request.phases = match self.phases {
+            PhasesArg::All => PhaseSet::All,
+            PhasesArg::Transfer => PhaseSet::Transfer,
+        };
+        request.planner = planner;
+        request.pose_overrides = pose_overrides;
+        request.pose_source = pose_source;
+        request.fps = self.fps;
+        request.key_every_frames = self.key_every;
+        request.lead_in_s = self.lead_in;
+        request.check = self.check.into_options()?;
+        Ok(request)
+    }
+}
+
+fn unknown_posture(model: &Robot, flag: &str, name: &str) -> Error {
+    let known: Vec<_> = model.postures.keys().map(|k| format!("`{k}`")).collect();
+    Error::Usage(format!("`{flag}`: the model `{}` has no posture `{name}`; it has {}", model.name, known.join(", ")))
+}

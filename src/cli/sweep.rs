@@ -1,0 +1,88 @@
+//! `stsc sweep`.
+
+use std::io::IsTerminal;
+
+use clap::{Args, ValueEnum};
+
+use super::plan::PlanArgs;
+use crate::error::Error;
+use crate::io::{Destination, write_output};
+use crate::sweep::{TableFormat, heights, render, sweep};
+
+pub const EXAMPLES: &str = "\
+Examples:
+  stsc sweep --chair 8..14 --step 0.25
+  stsc sweep --chair 9.5..11.5 --step 0.5 --model paper --format csv
+  stsc sweep --chair 8..14 --format json -o sweep.json";
+
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// Chair heights to try, centimetres: `FROM..TO` (inclusive).
+    #[arg(long, value_name = "FROM..TO")]
+    chair: String,
+
+    /// Step between heights, centimetres.
+    #[arg(long, value_name = "CM", default_value_t = 0.25)]
+    step: f64,
+
+    /// Table layout.
+    #[arg(long, value_enum, default_value_t = TableArg::Md)]
+    format: TableArg,
+
+    /// Output file, or `-` for standard output.
+    #[arg(short, long, value_name = "PATH", default_value = "-")]
+    output: String,
+
+    #[command(flatten)]
+    plan: PlanArgs,
+
+    /// No progress bar.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum TableArg {
+    /// A Markdown table.
+    Md,
+    Csv,
+    Json,
+}
+
+/// Parses `FROM..TO` in centimetres.
+fn range(text: &str) -> Result<(f64, f64), Error> {
+    let bad = || Error::Usage(format!("`--chair` takes a range of centimetres like `8..14`, got `{text}`"));
+    let (a, b) = text.split_once("..").ok_or_else(bad)?;
+    let a: f64 = a.trim().parse().map_err(|_| bad())?;
+    let b: f64 = b.trim().parse().map_err(|_| bad())?;
+    Ok((a, b))
+}
+
+/// Runs `stsc sweep`.
+pub fn run(args: SweepArgs) -> Result<(), Error> {
+    let (from, to) = range(&args.chair)?;
+    let heights = heights(from, to, args.step)?;
+    // Any reachable height validates the options; each row compiles its own.
+    let template = args.plan.into_request(heights[0])?;
+    let output = Destination::parse(&args.output);
+    let bar = if !args.quiet && std::io::stderr().is_terminal() {
+        let bar = indicatif::ProgressBar::new(heights.len() as u64);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} chairs ({eta})")
+                .expect("a valid progress template")
+                .progress_chars("=> "),
+        );
+        bar.set_prefix("sweep");
+        bar
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let rows = sweep(&template, &heights, &|| bar.inc(1));
+    bar.finish_and_clear();
+    let format = match args.format {
+        TableArg::Md => TableFormat::Markdown,
+        TableArg::Csv => TableFormat::Csv,
+        TableArg::Json => TableFormat::Json,
+    };
+    write_output(&output, render(&rows, format).as_bytes())
+}

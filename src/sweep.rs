@@ -1,0 +1,214 @@
+//! Chair-height sweeps: compile and check a motion for many chair heights
+//! (in parallel) and tabulate what each stage did and what the check says.
+//!
+//! The paper's result, "halfway standing and sitting down from chairs having
+//! heights between 9.5 and 11.5 cm", is one such table; `docs/sweep.md`
+//! shows it for both models.
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::compile::{CompileRequest, compile};
+use crate::error::Error;
+use crate::number::{format_fixed, round_significant};
+use crate::stability::{Region, Verdict};
+
+/// One chair height's outcome.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepRow {
+    /// Seat height, m.
+    pub chair_height_m: f64,
+    /// What the stages and the check found, or why the chair was refused.
+    pub result: Result<SweepResult, String>,
+}
+
+/// The figures of one compiled and checked motion.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepResult {
+    /// Stage 1: seated knee and hip, rad.
+    pub seated_knee_rad: f64,
+    pub seated_hip_rad: f64,
+    /// Stage 4: the hip update (Eq. 4-5), rad, and whether the limit bound it.
+    pub hip_update_rad: f64,
+    pub hip_clamped: bool,
+    /// Eq. (7), m.
+    pub residual_m: f64,
+    /// Eq. (8), rad.
+    pub ankle_update_rad: f64,
+    /// When the hips leave the seat, s.
+    pub seat_off_s: Option<f64>,
+    /// The worst Table 1 region while the hips are off the seat.
+    pub worst_region: Option<Region>,
+    /// The CoP's smallest distance to the polygon edge off the seat, m.
+    pub min_margin_m: Option<f64>,
+    pub verdict: Verdict,
+    pub reason: String,
+}
+
+/// Chair heights from `from_cm` to `to_cm` inclusive every `step_cm`, in
+/// metres; the end is kept when the step does not divide the range.
+pub fn heights(from_cm: f64, to_cm: f64, step_cm: f64) -> Result<Vec<f64>, Error> {
+    if !(from_cm.is_finite() && to_cm.is_finite() && step_cm.is_finite())
+        || from_cm <= 0.0
+        || to_cm < from_cm
+        || step_cm <= 0.0
+    {
+        return Err(Error::Usage(format!(
+            "the chair range must be positive and increasing with a positive step, got {from_cm}..{to_cm} step {step_cm}"
+        )));
+    }
+    let n = ((to_cm - from_cm) / step_cm + 1e-9).floor() as usize;
+    if n > 100_000 {
+        return Err(Error::Usage(format!("{} chair heights are too many; use a larger `--step`", n + 1)));
+    }
+    // Integer multiples of the step, rounded to 1e-9 cm, so that 8..14 step
+    // 0.25 gives exactly 8, 8.25, ... 14.
+    let mut out: Vec<f64> = (0..=n).map(|i| round_significant(from_cm + i as f64 * step_cm, 12) / 100.0).collect();
+    if (out.last().copied().unwrap_or(0.0) * 100.0 - to_cm).abs() > 1e-9 {
+        out.push(to_cm / 100.0);
+    }
+    Ok(out)
+}
+
+/// Compiles and checks `template` at every height, in parallel; `tick` is
+/// called once per finished height (for a progress bar). Rows come back in
+/// the order of `heights_m`.
+pub fn sweep(template: &CompileRequest, heights_m: &[f64], tick: &(dyn Fn() + Sync)) -> Vec<SweepRow> {
+    heights_m
+        .par_iter()
+        .map(|&h| {
+            let mut request = template.clone();
+            request.chair_height_m = h;
+            let result = compile(&request).map(|c| SweepResult {
+                seated_knee_rad: c.seated_pose.knee_rad,
+                seated_hip_rad: c.seated_pose.hip_rad,
+                hip_update_rad: c.joint_update.hip_update_rad,
+                hip_clamped: c.joint_update.hip_clamped,
+                residual_m: c.joint_update.residual_m,
+                ankle_update_rad: c.joint_update.ankle_update_rad,
+                seat_off_s: c.check.seat_off_s,
+                worst_region: c.check.worst_region_unseated,
+                min_margin_m: c.check.min_margin_unseated_m,
+                verdict: c.check.verdict,
+                reason: c.check.reason,
+            });
+            tick();
+            SweepRow { chair_height_m: h, result: result.map_err(|e| e.to_string()) }
+        })
+        .collect()
+}
+
+/// Table layouts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TableFormat {
+    Markdown,
+    Csv,
+    Json,
+}
+
+const HEADERS: [&str; 11] = [
+    "chair (cm)",
+    "seated knee (deg)",
+    "seated hip (deg)",
+    "hip update (deg)",
+    "hip clamped",
+    "residual (mm)",
+    "ankle update (deg)",
+    "seat-off (s)",
+    "worst CoP region",
+    "min margin (mm)",
+    "verdict",
+];
+
+/// The table's cells, formatted.
+fn cells(row: &SweepRow) -> Vec<String> {
+    let chair = format_fixed(row.chair_height_m * 100.0, 2);
+    match &row.result {
+        Err(e) => {
+            let mut v = vec![chair];
+            v.extend(std::iter::repeat_n("-".to_string(), HEADERS.len() - 2));
+            v.push(format!("refused: {e}"));
+            v
+        }
+        Ok(r) => vec![
+            chair,
+            format_fixed(r.seated_knee_rad.to_degrees(), 1),
+            format_fixed(r.seated_hip_rad.to_degrees(), 1),
+            format_fixed(r.hip_update_rad.to_degrees(), 1),
+            if r.hip_clamped { "yes" } else { "no" }.to_string(),
+            format_fixed(r.residual_m * 1000.0, 1),
+            format_fixed(r.ankle_update_rad.to_degrees(), 1),
+            r.seat_off_s.map_or("-".into(), |t| format_fixed(t, 2)),
+            r.worst_region.map_or("-".into(), |g| g.name().to_string()),
+            r.min_margin_m.map_or("-".into(), |m| format_fixed(m * 1000.0, 1)),
+            r.verdict.name().to_string(),
+        ],
+    }
+}
+
+/// Renders the rows as a table.
+pub fn render(rows: &[SweepRow], format: TableFormat) -> String {
+    match format {
+        TableFormat::Markdown => {
+            let mut out = format!("| {} |\n|{}\n", HEADERS.join(" | "), "---|".repeat(HEADERS.len()));
+            for row in rows {
+                out.push_str(&format!("| {} |\n", cells(row).join(" | ")));
+            }
+            out
+        }
+        TableFormat::Csv => {
+            let mut out = HEADERS.iter().map(|h| csv_field(h)).collect::<Vec<_>>().join(",");
+            out.push('\n');
+            for row in rows {
+                out.push_str(&cells(row).iter().map(|c| csv_field(c)).collect::<Vec<_>>().join(","));
+                out.push('\n');
+            }
+            out
+        }
+        TableFormat::Json => {
+            let value = serde_json::to_value(rows).expect("rows serialise");
+            crate::emit::json::to_pretty(&crate::emit::json::rounded(value))
+        }
+    }
+}
+
+fn csv_field(text: &str) -> String {
+    if text.contains([',', '"', '\n']) { format!("\"{}\"", text.replace('"', "\"\"")) } else { text.to_string() }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn heights_are_exact_grid_points() {
+        let h = heights(8.0, 14.0, 0.25).unwrap();
+        assert_eq!(h.len(), 25);
+        assert_eq!(h[0], 0.08);
+        assert_eq!(h[4], 0.09);
+        assert_eq!(*h.last().unwrap(), 0.14);
+        assert_eq!(heights(9.0, 10.0, 0.3).unwrap().last(), Some(&0.10), "the end is kept");
+        assert!(heights(10.0, 9.0, 0.5).is_err());
+        assert!(heights(9.0, 10.0, 0.0).is_err());
+        assert!(heights(0.0, 10.0, 1.0).is_err());
+        assert!(heights(1.0, 1e9, 1e-3).is_err(), "too many");
+    }
+
+    #[test]
+    fn rows_keep_their_order_and_refusals() {
+        let template = CompileRequest::new(crate::robot::Robot::nao_v5(), 0.11);
+        let heights = [0.04, 0.11, 0.095];
+        let count = std::sync::atomic::AtomicUsize::new(0);
+        let rows = sweep(&template, &heights, &|| {
+            count.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        });
+        assert_eq!(count.into_inner(), 3);
+        assert_eq!(rows.iter().map(|r| r.chair_height_m).collect::<Vec<_>>(), heights);
+        assert!(rows[0].result.as_ref().unwrap_err().contains("outside what"));
+        let md = render(&rows, TableFormat::Markdown);
+        assert_eq!(md.lines().count(), 2 + 3);
+        assert!(md.lines().nth(2).unwrap().starts_with("| 4.00 | - |"));
+        let csv = render(&rows, TableFormat::Csv);
+        assert!(csv.lines().nth(2).unwrap().starts_with("11.00,"), "{csv}");
+    }
+}

@@ -1,0 +1,53 @@
+//! `stsc sweep`: the chair-height table for both models.
+
+use assert_cmd::Command;
+use stsc::robot::Robot;
+use stsc::stability::Verdict;
+use stsc::sweep::{TableFormat, heights, render, sweep};
+
+fn table(model: Robot) -> (Vec<stsc::sweep::SweepRow>, String) {
+    let template = stsc::CompileRequest::new(model, 0.11);
+    let rows = sweep(&template, &heights(8.0, 14.0, 0.25).unwrap(), &|| {});
+    let md = render(&rows, TableFormat::Markdown);
+    (rows, md)
+}
+
+#[test]
+fn nao_v5_stands_across_the_papers_range_and_beyond() {
+    let (rows, md) = table(Robot::nao_v5());
+    insta::assert_snapshot!("sweep_nao_v5", md);
+    for row in &rows {
+        let cm = row.chair_height_m * 100.0;
+        let verdict = row.result.as_ref().expect("8-14 cm is reachable").verdict;
+        if (9.5 - 1e-9..=11.5 + 1e-9).contains(&cm) {
+            assert_eq!(verdict, Verdict::Stands, "{cm} cm must stand");
+        }
+    }
+    let standing: Vec<f64> = rows
+        .iter()
+        .filter(|r| r.result.as_ref().unwrap().verdict == Verdict::Stands)
+        .map(|r| r.chair_height_m * 100.0)
+        .collect();
+    assert!(standing.len() >= 20, "stands at {standing:?}");
+}
+
+#[test]
+fn paper_model_is_reported_honestly() {
+    let (_, md) = table(Robot::paper());
+    insta::assert_snapshot!("sweep_paper", md);
+}
+
+#[test]
+fn cli_sweep_writes_csv_without_a_progress_bar_off_a_terminal() {
+    let out = Command::cargo_bin("stsc")
+        .unwrap()
+        .args(["sweep", "--chair", "10..11", "--step", "0.5", "--format", "csv"])
+        .assert()
+        .success();
+    let stdout = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    assert_eq!(stdout.lines().count(), 4, "{stdout}");
+    assert!(stdout.lines().nth(1).unwrap().starts_with("10.00,"));
+    assert!(out.get_output().stderr.is_empty(), "no progress bar when stderr is not a terminal");
+    Command::cargo_bin("stsc").unwrap().args(["sweep", "--chair", "11..10"]).assert().code(2);
+    Command::cargo_bin("stsc").unwrap().args(["sweep", "--chair", "ten"]).assert().code(2);
+}
