@@ -1,6 +1,7 @@
 //! The command line: clap definitions, turned into validated
 //! configurations before anything runs, then dispatched to the library.
 
+mod check;
 mod compile;
 mod plan;
 mod sweep;
@@ -37,6 +38,9 @@ enum Command {
     /// Compile a motion that stands NAO up from a chair (or sits it down).
     #[command(after_help = compile::EXAMPLES)]
     Compile(Box<compile::CompileArgs>),
+    /// Check a motion for stability and limits on the whole-body robot model.
+    #[command(after_help = check::EXAMPLES)]
+    Check(Box<check::CheckCommandArgs>),
     /// Compile and check a motion for a range of chair heights, one table row each.
     #[command(after_help = sweep::EXAMPLES)]
     Sweep(Box<sweep::SweepArgs>),
@@ -66,6 +70,7 @@ fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
         Command::Compile(args) => compile::run(*args),
         Command::Sweep(args) => sweep::run(*args),
+        Command::Check(args) => check::run(*args),
     }
 }
 

@@ -1,0 +1,193 @@
+//! `stsc check`.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use super::compile::RequireArg;
+use super::plan::{PlanArgs, chair_m};
+use crate::compile::compile;
+use crate::error::Error;
+use crate::io::{Destination, write_output};
+use crate::number::format_fixed;
+use crate::read::read_file;
+use crate::robot::Robot;
+use crate::stability::{Extent, StabilityReport, check};
+
+pub const EXAMPLES: &str = "\
+Examples:
+  stsc check stand.py --chair 11          a Choregraphe export, on an 11 cm chair
+  stsc check behavior.xar                 the chair is inferred from a seated first pose
+  stsc check --chair 10 --model paper     compile, then check
+  stsc check sit.py --chair 11 --json --samples > report.json";
+
+#[derive(Debug, Args)]
+pub struct CheckCommandArgs {
+    /// A motion file (any format `stsc inspect` reads) [default: compile one
+    /// from --chair and the plan options].
+    #[arg(value_name = "FILE")]
+    file: Option<PathBuf>,
+
+    /// Seat height, centimetres [default for a file: inferred from a seated
+    /// first pose].
+    #[arg(long, value_name = "CM", allow_negative_numbers = true)]
+    chair: Option<f64>,
+
+    /// The timeline to check when the file holds several (a box or pose
+    /// name) [default: the first].
+    #[arg(long, value_name = "NAME")]
+    item: Option<String>,
+
+    #[command(flatten)]
+    plan: PlanArgs,
+
+    /// Write the report as JSON.
+    #[arg(long)]
+    json: bool,
+
+    /// With --json, include every sample (CoM, CoP, region, distances every
+    /// check step).
+    #[arg(long, requires = "json")]
+    samples: bool,
+
+    /// Exit with status 3 unless the verdict is at least this good.
+    #[arg(long, value_enum, value_name = "VERDICT")]
+    require: Option<RequireArg>,
+
+    /// Output file, or `-` for standard output.
+    #[arg(short, long, value_name = "PATH", default_value = "-")]
+    output: String,
+}
+
+/// Runs `stsc check`.
+pub fn run(args: CheckCommandArgs) -> Result<(), Error> {
+    let chair = args.chair.map(|cm| chair_m("--chair", cm)).transpose()?;
+    let output = Destination::parse(&args.output);
+    let (title, robot, report) = match &args.file {
+        None => {
+            let Some(chair) = chair else {
+                return Err(Error::Usage("give a motion FILE to check, or `--chair` to compile one".into()));
+            };
+            let request = args.plan.into_request(chair)?;
+            let compiled = compile(&request)?;
+            let title = format!("compiled motion ({} model)", request.model.name);
+            (title, request.robot, compiled.check)
+        }
+        Some(path) => {
+            let request = args.plan.into_request(chair.unwrap_or(0.11))?;
+            let motion = read_file(path)?;
+            let item = match &args.item {
+                Some(name) => {
+                    motion.items.iter().find(|i| i.name.as_deref() == Some(name.as_str())).ok_or_else(|| {
+                        let names: Vec<String> =
+                            motion.items.iter().filter_map(|i| i.name.clone()).map(|n| format!("`{n}`")).collect();
+                        Error::Usage(format!(
+                            "`{}` has no timeline `{name}`; it has {}",
+                            path.display(),
+                            names.join(", ")
+                        ))
+                    })?
+                }
+                None => motion
+                    .items
+                    .first()
+                    .ok_or_else(|| Error::Usage(format!("`{}` holds no motion timeline", path.display())))?,
+            };
+            let options = crate::stability::CheckOptions { chair_height_m: chair, ..request.check.clone() };
+            let report = check(&request.robot, &item.timeline, &options);
+            (format!("`{}`", path.display()), request.robot, report)
+        }
+    };
+    let text = if args.json {
+        let mut value = serde_json::to_value(&report).expect("reports serialise");
+        if args.samples {
+            value["samples"] = serde_json::to_value(&report.samples).expect("samples serialise");
+        }
+        crate::emit::json::to_pretty(&crate::emit::json::rounded(value))
+    } else {
+        text_report(&title, &robot, &report)
+    };
+    write_output(&output, text.as_bytes())?;
+    if let Some(required) = args.require.map(RequireArg::verdict) {
+        if report.verdict > required {
+            return Err(Error::CheckFailed(format!(
+                "`--require {}`: the check says `{}`: {}",
+                required.name(),
+                report.verdict.name(),
+                report.reason
+            )));
+        }
+    }
+    Ok(())
+}
+
+fn mm(x: f64) -> String {
+    format_fixed(x * 1000.0, 1)
+}
+
+fn range_mm(e: &Extent) -> String {
+    format!("{} .. {} mm", mm(e.min), mm(e.max))
+}
+
+/// The human-readable report.
+pub fn text_report(title: &str, robot: &Robot, r: &StabilityReport) -> String {
+    let mut out = String::new();
+    let line = |out: &mut String, k: &str, v: String| out.push_str(&format!("{k:<18}{v}\n"));
+    line(
+        &mut out,
+        "motion",
+        format!(
+            "{title}, {} s, checked on `{}` every {} ms",
+            format_fixed(r.duration_s, 2),
+            robot.name,
+            format_fixed(r.step_s * 1000.0, 0)
+        ),
+    );
+    line(
+        &mut out,
+        "chair",
+        match r.chair_height_m {
+            Some(h) => format!(
+                "{} cm{}",
+                format_fixed(h * 100.0, 2),
+                if r.chair_inferred { " (inferred from the first pose)" } else { "" }
+            ),
+            None => "none (the motion starts standing)".into(),
+        },
+    );
+    line(&mut out, "verdict", format!("{} ({})", r.verdict.name(), r.reason));
+    let t = |x: Option<f64>| x.map_or("-".to_string(), |t| format!("{} s", format_fixed(t, 2)));
+    line(&mut out, "seat-off", t(r.seat_off_s));
+    line(&mut out, "seat-on", t(r.seat_on_s));
+    line(
+        &mut out,
+        "CoP off the seat",
+        match (r.min_margin_unseated_m, r.min_margin_unseated_s, r.worst_region_unseated) {
+            (Some(m), Some(at), Some(region)) => format!(
+                "min margin {} mm at {} s (required {} mm), worst region {}",
+                mm(m),
+                format_fixed(at, 2),
+                mm(r.margin_m),
+                region.name()
+            ),
+            _ => "the hips never leave the seat".into(),
+        },
+    );
+    line(&mut out, "final CoP", format!("{} mm, {} region", mm(r.final_cop_x_m), r.final_region.name()));
+    line(&mut out, "CoM x", range_mm(&r.com_x_m));
+    line(&mut out, "CoP x", range_mm(&r.cop_x_m));
+    line(&mut out, "head-floor", range_mm(&r.head_floor_m));
+    line(&mut out, "hip-floor", range_mm(&r.hip_floor_m));
+    if let Some(e) = &r.hip_seat_m {
+        line(&mut out, "hip-seat", range_mm(e));
+    }
+    if r.violations.is_empty() {
+        line(&mut out, "violations", "none".into());
+    } else {
+        line(&mut out, "violations", format!("{}", r.violations.len()));
+        for v in &r.violations {
+            out.push_str(&format!("  - {}\n", v.message));
+        }
+    }
+    out
+}
