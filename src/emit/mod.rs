@@ -5,6 +5,9 @@
 //! error type. Writers return bytes (or, for folders, a list of files);
 //! putting them on disk atomically is [`crate::io`]'s job.
 
+pub mod python;
+pub mod webots;
+
 use serde::Serialize;
 
 /// A format stsc writes.
