@@ -8,6 +8,9 @@
 //! dispatches; each format module also has a free `read` function over text
 //! or bytes for tests and for callers that know the format.
 
+pub mod python;
+pub mod webots;
+
 use std::path::Path;
 
 use serde::Serialize;
