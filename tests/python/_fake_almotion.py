@@ -1,0 +1,214 @@
+"""A stand-in for NAOqi's ALMotion, for stsc's tests of generated scripts.
+
+It checks every call the way ALMotion would need it (formats.md 3.1-3.4)
+and records each call, accepted or not, as one entry of a JSON list in the
+file named by $STSC_FAKE_NAOQI_LOG. Joint names and limits come from the
+JSON object {"JointName": [lower, upper], ...} in $STSC_FAKE_NAOQI_LIMITS.
+A refused call raises RuntimeError, as NAOqi's proxies do.
+
+Runs under Python 2.7 and Python 3. Test code only: it moves no robot.
+"""
+
+import json
+import math
+import os
+
+LOG_ENV = "STSC_FAKE_NAOQI_LOG"
+LIMITS_ENV = "STSC_FAKE_NAOQI_LIMITS"
+
+try:
+    _INTEGERS = (int, long)  # noqa: F821 (Python 2)
+    _STRINGS = (str, unicode)  # noqa: F821 (Python 2)
+except NameError:
+    _INTEGERS = (int,)
+    _STRINGS = (str,)
+
+# Slack for numbers printed with 6 significant digits or 5 decimals.
+_EPS = 1e-5
+
+# The robot's state: the last stiffness commanded per joint (0 at start:
+# a robot sitting relaxed on its chair).
+_stiffness = {}
+
+_CHAINS = {
+    "Head": ["HeadYaw", "HeadPitch"],
+    "LArm": ["LShoulderPitch", "LShoulderRoll", "LElbowYaw", "LElbowRoll", "LWristYaw", "LHand"],
+    "RArm": ["RShoulderPitch", "RShoulderRoll", "RElbowYaw", "RElbowRoll", "RWristYaw", "RHand"],
+    "LLeg": ["LHipYawPitch", "LHipRoll", "LHipPitch", "LKneePitch", "LAnklePitch", "LAnkleRoll"],
+    "RLeg": ["RHipYawPitch", "RHipRoll", "RHipPitch", "RKneePitch", "RAnklePitch", "RAnkleRoll"],
+}
+_CHAINS["Body"] = sum((_CHAINS[c] for c in ["Head", "LArm", "LLeg", "RLeg", "RArm"]), [])
+
+
+def log(entry):
+    """Appends one entry to the JSON log."""
+    path = os.environ.get(LOG_ENV)
+    if not path:
+        return
+    try:
+        with open(path) as f:
+            entries = json.load(f)
+    except (IOError, OSError, ValueError):
+        entries = []
+    entries.append(entry)
+    with open(path, "w") as f:
+        json.dump(entries, f)
+
+
+def refuse(entry, message):
+    entry["error"] = message
+    log(entry)
+    raise RuntimeError("ALMotion (stand-in): " + message)
+
+
+def limits():
+    path = os.environ.get(LIMITS_ENV)
+    if not path:
+        raise RuntimeError("ALMotion (stand-in): $%s is not set" % LIMITS_ENV)
+    with open(path) as f:
+        return json.load(f)
+
+
+def _is_number(x):
+    if isinstance(x, bool) or not isinstance(x, _INTEGERS + (float,)):
+        return False
+    return not (math.isinf(x) or math.isnan(x))
+
+
+def _joint_names(names, entry, allow_chains):
+    known = limits()
+    if isinstance(names, _STRINGS):
+        names = [names]
+    if not isinstance(names, (list, tuple)) or not names:
+        refuse(entry, "names must be a non-empty list of joint names, got %r" % (names,))
+    out = []
+    for name in names:
+        if not isinstance(name, _STRINGS):
+            refuse(entry, "joint name %r is not a string" % (name,))
+        if allow_chains and name in _CHAINS:
+            out.extend(_CHAINS[name])
+        elif name in known:
+            out.append(name)
+        else:
+            refuse(entry, "unknown joint name %r" % (name,))
+    if len(set(out)) != len(out):
+        refuse(entry, "a joint is named twice in %r" % (names,))
+    return out
+
+
+def _times(name, times, entry):
+    if not isinstance(times, (list, tuple)) or not times:
+        refuse(entry, "%s: times must be a non-empty list, got %r" % (name, times))
+    previous = 0.0
+    for i, t in enumerate(times):
+        if not _is_number(t):
+            refuse(entry, "%s: times[%d] = %r is not a finite number" % (name, i, t))
+        if t <= previous:
+            refuse(entry, "%s: times[%d] = %r is not after %r; times must be > 0 and strictly increasing"
+                   % (name, i, t, previous))
+        previous = t
+    return list(times)
+
+
+def _check_value(name, i, value, entry):
+    if not _is_number(value):
+        refuse(entry, "%s: key %d value %r is not a finite number" % (name, i, value))
+    lower, upper = limits()[name]
+    if value < lower - 1e-6 or value > upper + 1e-6:
+        refuse(entry, "%s: key %d value %r is outside the joint limits [%r, %r]" % (name, i, value, lower, upper))
+
+
+def _check_stiff(names, entry):
+    for name in names:
+        if _stiffness.get(name, 0.0) <= 0.0:
+            refuse(entry, "%s has stiffness 0: set the stiffness before moving it" % name)
+
+
+class FakeMotion(object):
+    """The calls of ALMotion that stsc's scripts make."""
+
+    def stiffnessInterpolation(self, names, stiffnessLists, timeLists):
+        entry = {"call": "stiffnessInterpolation", "names": names, "stiffness": stiffnessLists, "times": timeLists}
+        joints = _joint_names(names, entry, allow_chains=True)
+        targets = stiffnessLists if isinstance(stiffnessLists, (list, tuple)) else [stiffnessLists] * len(joints)
+        durations = timeLists if isinstance(timeLists, (list, tuple)) else [timeLists] * len(joints)
+        if len(targets) != len(joints) or len(durations) != len(joints):
+            refuse(entry, "stiffness and time lists must have one entry per joint")
+        for joint, target, duration in zip(joints, targets, durations):
+            if isinstance(target, (list, tuple)):
+                target = target[-1] if target else None
+            if isinstance(duration, (list, tuple)):
+                duration = duration[-1] if duration else None
+            if not _is_number(target) or not 0.0 <= target <= 1.0:
+                refuse(entry, "%s: stiffness %r is not in 0..1" % (joint, target))
+            if not _is_number(duration) or duration <= 0.0:
+                refuse(entry, "%s: stiffness ramp time %r must be > 0" % (joint, duration))
+            _stiffness[joint] = float(target)
+        log(entry)
+
+    def angleInterpolationBezier(self, jointNames, times, controlPoints):
+        entry = {"call": "angleInterpolationBezier", "names": jointNames, "times": times, "keys": controlPoints}
+        names = _joint_names(jointNames, entry, allow_chains=False)
+        if not isinstance(times, (list, tuple)) or not isinstance(controlPoints, (list, tuple)):
+            refuse(entry, "times and keys must be lists")
+        if not len(names) == len(times) == len(controlPoints):
+            refuse(entry, "len(names) = %d, len(times) = %d, len(keys) = %d; they must be equal"
+                   % (len(names), len(times), len(controlPoints)))
+        for name, joint_times, keys in zip(names, times, controlPoints):
+            joint_times = _times(name, joint_times, entry)
+            if not isinstance(keys, (list, tuple)) or len(keys) != len(joint_times):
+                refuse(entry, "%s: %d times but keys %r" % (name, len(joint_times), keys))
+            for i, key in enumerate(keys):
+                if not isinstance(key, (list, tuple)) or len(key) != 3:
+                    refuse(entry, "%s: key %d is %r; expected [value, handle, handle]" % (name, i, key))
+                _check_value(name, i, key[0], entry)
+                for side in (1, 2):
+                    handle = key[side]
+                    if not isinstance(handle, (list, tuple)) or len(handle) != 3:
+                        refuse(entry, "%s: key %d handle %r; expected [type, dt, dv]" % (name, i, handle))
+                    code = handle[0]
+                    if not isinstance(code, _INTEGERS) or isinstance(code, bool) or code not in (0, 1, 2, 3):
+                        refuse(entry, "%s: key %d handle type %r; expected 0, 1, 2 or 3" % (name, i, code))
+                    if not _is_number(handle[1]) or not _is_number(handle[2]):
+                        refuse(entry, "%s: key %d handle %r has a non-finite offset" % (name, i, handle))
+            # The time axis of every segment must stay monotonic.
+            for i in range(len(keys)):
+                before = joint_times[i] - (joint_times[i - 1] if i > 0 else 0.0)
+                left, right = keys[i][1][1], keys[i][2][1]
+                if left > _EPS or left < -before - _EPS * max(1.0, before):
+                    refuse(entry, "%s: key %d left handle dt %r is outside [-%r, 0]" % (name, i, left, before))
+                if right < -_EPS:
+                    refuse(entry, "%s: key %d right handle dt %r is negative" % (name, i, right))
+                if i + 1 < len(keys):
+                    d = joint_times[i + 1] - joint_times[i]
+                    if right - keys[i + 1][1][1] > d + _EPS * max(1.0, d):
+                        refuse(entry, "%s: handles of keys %d and %d overlap in a %r s segment" % (name, i, i + 1, d))
+        _check_stiff(names, entry)
+        log(entry)
+
+    def angleInterpolation(self, names, angleLists, timeLists, isAbsolute):
+        entry = {"call": "angleInterpolation", "names": names, "angles": angleLists, "times": timeLists,
+                 "absolute": isAbsolute}
+        joints = _joint_names(names, entry, allow_chains=False)
+        if not isinstance(isAbsolute, bool):
+            refuse(entry, "isAbsolute must be a bool, got %r" % (isAbsolute,))
+        if not isinstance(angleLists, (list, tuple)) or not isinstance(timeLists, (list, tuple)):
+            refuse(entry, "angle and time lists must be lists")
+        if not len(joints) == len(angleLists) == len(timeLists):
+            refuse(entry, "len(names) = %d, len(angles) = %d, len(times) = %d; they must be equal"
+                   % (len(joints), len(angleLists), len(timeLists)))
+        for name, angles, joint_times in zip(joints, angleLists, timeLists):
+            joint_times = _times(name, joint_times, entry)
+            if not isinstance(angles, (list, tuple)) or len(angles) != len(joint_times):
+                refuse(entry, "%s: %d times but angles %r" % (name, len(joint_times), angles))
+            for i, angle in enumerate(angles):
+                if isAbsolute:
+                    _check_value(name, i, angle, entry)
+                elif not _is_number(angle):
+                    refuse(entry, "%s: angle %d is %r" % (name, i, angle))
+        _check_stiff(joints, entry)
+        log(entry)
+
+    def __getattr__(self, method):
+        entry = {"call": method}
+        refuse(entry, "the stand-in does not implement ALMotion.%s" % method)

@@ -1,0 +1,430 @@
+//! Runs the generated Python exports under `python3` against the project's
+//! stand-ins for NAOqi and qi (`tests/python/`), which check every ALMotion
+//! call the way the robot needs it and log it; then checks the log against
+//! the timeline that was written. Also checks that the scripts are valid
+//! Python 2.7 (with parso 0.7's grammar) and Python 3.
+//!
+//! Needs `python3` (CI has it). The Python 2.7 grammar check needs the PyPI
+//! package `parso==0.7.1`; without it the check prints that it was skipped,
+//! unless `STSC_REQUIRE_PY2_CHECK=1`, which makes it fail. When a real
+//! Python 2.7 is found (`$STSC_PYTHON2`, `python2.7` or `python2`), the
+//! NAOqi scripts are also run under it.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+use stsc::emit::python::{PythonExport, PythonOptions, Runtime, write};
+use stsc::number::NumberStyle;
+use stsc::robot::Robot;
+use stsc::timeline::{Curve, Handle, Interpolation, Key, Timeline};
+
+/// A whole-body NAO V5 timeline: every joint of the robot, keys at frames
+/// 15, 40 and 70 (25 fps), inside the joint limits, with explicit Bezier
+/// handles at a third of each interval (type 2) and a non-zero slope at the
+/// middle key.
+fn whole_body() -> Timeline {
+    let robot = Robot::nao_v5();
+    let frames = [15.0, 40.0, 70.0];
+    let fractions = [0.35, 0.55, 0.7];
+    let curves = robot
+        .joints
+        .iter()
+        .enumerate()
+        .map(|(j, joint)| {
+            let (lo, hi) = (joint.limits.lower, joint.limits.upper);
+            let times: Vec<f64> = frames.iter().map(|f| f / 25.0).collect();
+            let values: Vec<f64> = fractions.iter().map(|p| lo + (hi - lo) * (p + 0.01 * j as f64).min(0.95)).collect();
+            let keys = (0..3)
+                .map(|i| {
+                    let before = if i == 0 { times[0] } else { times[i] - times[i - 1] };
+                    let after = if i < 2 { times[i + 1] - times[i] } else { 0.0 };
+                    let slope = if i == 1 { (values[2] - values[0]) / (times[2] - times[0]) * 0.5 } else { 0.0 };
+                    Key {
+                        time_s: times[i],
+                        value: values[i],
+                        left: Handle {
+                            interpolation: Interpolation::Bezier,
+                            dt_s: -before / 3.0,
+                            dv: -slope * before / 3.0,
+                        },
+                        right: Handle {
+                            interpolation: Interpolation::Bezier,
+                            dt_s: after / 3.0,
+                            dv: slope * after / 3.0,
+                        },
+                    }
+                })
+                .collect();
+            Curve { joint: joint.name.clone(), unit: joint.unit, muted: false, keys }
+        })
+        .collect();
+    Timeline { fps: 25, start_frame: 0, curves }
+}
+
+fn limits_json(robot: &Robot) -> String {
+    let map: serde_json::Map<String, Value> =
+        robot.joints.iter().map(|j| (j.name.clone(), serde_json::json!([j.limits.lower, j.limits.upper]))).collect();
+    Value::Object(map).to_string()
+}
+
+struct Sandbox {
+    dir: tempfile::TempDir,
+    limits: PathBuf,
+}
+
+impl Sandbox {
+    fn new() -> Sandbox {
+        let dir = tempfile::tempdir().expect("temporary folder");
+        let limits = dir.path().join("limits.json");
+        std::fs::write(&limits, limits_json(&Robot::nao_v5())).expect("write limits");
+        Sandbox { dir, limits }
+    }
+
+    fn script(&self, name: &str, text: &str) -> PathBuf {
+        let path = self.dir.path().join(name);
+        std::fs::write(&path, text).expect("write script");
+        path
+    }
+
+    /// Runs `python` on `script` with the stand-ins first on the path; the
+    /// log of ALMotion calls goes to a fresh file, returned with the output.
+    fn run(&self, python: &str, script: &Path, args: &[&str]) -> (Output, Vec<Value>) {
+        let log = self.dir.path().join(format!("{}.log.json", script.file_name().unwrap().to_string_lossy()));
+        let _ = std::fs::remove_file(&log);
+        let stand_ins = common::root().join("tests/python");
+        let mut path = stand_ins.into_os_string();
+        if let Some(existing) = std::env::var_os("PYTHONPATH") {
+            path.push(":");
+            path.push(existing);
+        }
+        let output = Command::new(python)
+            .arg(script)
+            .args(args)
+            .env("PYTHONPATH", path)
+            .env("PYTHONDONTWRITEBYTECODE", "1")
+            .env("STSC_FAKE_NAOQI_LOG", &log)
+            .env("STSC_FAKE_NAOQI_LIMITS", &self.limits)
+            .output()
+            .unwrap_or_else(|e| panic!("cannot run {python}: {e}"));
+        let entries = match std::fs::read_to_string(&log) {
+            Ok(text) => serde_json::from_str::<Vec<Value>>(&text).expect("the log is a JSON list"),
+            Err(_) => Vec::new(),
+        };
+        (output, entries)
+    }
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+/// How far a printed number may be from the timeline's: 6 significant
+/// digits or 5 decimals, plus single-precision rounding of times and values.
+fn close(got: f64, want: f64, style: NumberStyle) -> bool {
+    let printed = match style {
+        NumberStyle::G6 => 5e-6 * want.abs() + 1e-300,
+        NumberStyle::Fixed5 => 5e-6,
+    };
+    (got - want).abs() <= printed * (1.0 + 1e-9) + 6e-8 * want.abs()
+}
+
+fn numbers(value: &Value) -> Vec<f64> {
+    value.as_array().expect("a list").iter().map(|v| v.as_f64().expect("a number")).collect()
+}
+
+/// The lists ALMotion received equal the timeline, joint by joint, within
+/// the print precision.
+fn assert_lists_match(
+    timeline: &Timeline,
+    names: &Value,
+    times: &Value,
+    keys: &Value,
+    export: PythonExport,
+    style: NumberStyle,
+) {
+    let mut curves: Vec<&Curve> = timeline.curves.iter().collect();
+    curves.sort_by(|a, b| a.joint.cmp(&b.joint));
+    let names: Vec<&str> = names.as_array().unwrap().iter().map(|n| n.as_str().unwrap()).collect();
+    let want: Vec<&str> = curves.iter().map(|c| c.joint.as_str()).collect();
+    assert_eq!(names, want);
+    for (j, curve) in curves.iter().enumerate() {
+        let t = numbers(&times[j]);
+        assert_eq!(t.len(), curve.keys.len(), "{}", curve.joint);
+        for (k, key) in curve.keys.iter().enumerate() {
+            assert!(close(t[k], key.time_s, style), "{} times[{k}]: {} vs {}", curve.joint, t[k], key.time_s);
+            let got = &keys[j][k];
+            match export {
+                PythonExport::Simplified => {
+                    let v = got.as_f64().expect("a plain value");
+                    assert!(close(v, key.value, style), "{} keys[{k}]: {v} vs {}", curve.joint, key.value);
+                }
+                PythonExport::Bezier => {
+                    let v = got[0].as_f64().unwrap();
+                    assert!(close(v, key.value, style), "{} keys[{k}]: {v} vs {}", curve.joint, key.value);
+                    for (side, handle) in [(1, key.left), (2, key.right)] {
+                        let h = &got[side];
+                        assert_eq!(h[0].as_u64(), Some(u64::from(handle.interpolation.code())));
+                        let (dt, dv) = (h[1].as_f64().unwrap(), h[2].as_f64().unwrap());
+                        assert!(
+                            close(dt, handle.dt_s, style),
+                            "{} keys[{k}][{side}] dt {dt} vs {}",
+                            curve.joint,
+                            handle.dt_s
+                        );
+                        assert!(
+                            close(dv, handle.dv, style),
+                            "{} keys[{k}][{side}] dv {dv} vs {}",
+                            curve.joint,
+                            handle.dv
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
+fn options(export: PythonExport, numbers: NumberStyle, runtime: Runtime) -> PythonOptions {
+    PythonOptions { export, numbers, runtime, comments: vec!["test motion for stsc's runtime checks".into()] }
+}
+
+/// Checks the log of one run: the connection, the stiffness ramp over every
+/// driven joint (legs included) before the motion, and the motion itself.
+fn check_log(entries: &[Value], timeline: &Timeline, o: &PythonOptions, ip: &str, port: u64) {
+    let calls: Vec<&str> = entries.iter().map(|e| e["call"].as_str().unwrap()).collect();
+    let motion_call = match o.export {
+        PythonExport::Bezier => "angleInterpolationBezier",
+        PythonExport::Simplified => "angleInterpolation",
+    };
+    let connect = match o.runtime {
+        Runtime::Naoqi => vec!["ALProxy"],
+        Runtime::Qi => vec!["connect", "service"],
+        Runtime::None => unreachable!(),
+    };
+    let want: Vec<&str> = connect.iter().copied().chain(["stiffnessInterpolation", motion_call]).collect();
+    assert_eq!(calls, want, "{entries:#?}");
+    assert!(entries.iter().all(|e| e.get("error").is_none()), "{entries:#?}");
+    match o.runtime {
+        Runtime::Naoqi => {
+            assert_eq!(entries[0]["module"], "ALMotion");
+            assert_eq!(entries[0]["ip"], ip);
+            assert_eq!(entries[0]["port"].as_u64(), Some(port));
+        }
+        _ => {
+            assert_eq!(entries[0]["url"], format!("tcp://{ip}:{port}"));
+            assert_eq!(entries[1]["name"], "ALMotion");
+        }
+    }
+    let stiffness = &entries[connect.len()];
+    let stiff: Vec<&str> = stiffness["names"].as_array().unwrap().iter().map(|n| n.as_str().unwrap()).collect();
+    for curve in &timeline.curves {
+        assert!(stiff.contains(&curve.joint.as_str()), "{} is not stiffened", curve.joint);
+    }
+    for leg in ["LHipPitch", "RHipPitch", "LKneePitch", "RKneePitch", "LAnklePitch", "RAnklePitch"] {
+        assert!(stiff.contains(&leg), "leg joint {leg} not stiffened");
+    }
+    assert_eq!(stiffness["stiffness"].as_f64(), Some(1.0));
+    assert!(stiffness["times"].as_f64().is_some_and(|t| t >= 0.5), "a gentle ramp, not a jump");
+    let motion = &entries[connect.len() + 1];
+    match o.export {
+        PythonExport::Bezier => {
+            assert_lists_match(timeline, &motion["names"], &motion["times"], &motion["keys"], o.export, o.numbers)
+        }
+        PythonExport::Simplified => {
+            assert_eq!(motion["absolute"], true);
+            assert_lists_match(timeline, &motion["names"], &motion["times"], &motion["angles"], o.export, o.numbers)
+        }
+    }
+}
+
+#[test]
+fn every_runtime_and_export_plays_on_the_stand_ins() {
+    let sandbox = Sandbox::new();
+    let timeline = whole_body();
+    assert_eq!(timeline.curves.len(), 26);
+    for export in [PythonExport::Bezier, PythonExport::Simplified] {
+        for numbers in [NumberStyle::G6, NumberStyle::Fixed5] {
+            for runtime in [Runtime::Naoqi, Runtime::Qi] {
+                let o = options(export, numbers, runtime);
+                let text = write(&timeline, &o).expect("a valid timeline");
+                let script = sandbox.script(&format!("{export:?}-{numbers:?}-{runtime:?}.py"), &text);
+                let (output, entries) = sandbox.run("python3", &script, &[]);
+                assert!(output.status.success(), "{}: {}", script.display(), stderr(&output));
+                check_log(&entries, &timeline, &o, "127.0.0.1", 9559);
+                // --ip and --port reach the connection.
+                let (output, entries) = sandbox.run("python3", &script, &["--ip", "192.0.2.7", "--port", "9600"]);
+                assert!(output.status.success(), "{}: {}", script.display(), stderr(&output));
+                check_log(&entries, &timeline, &o, "192.0.2.7", 9600);
+            }
+        }
+    }
+}
+
+#[test]
+fn runtime_none_only_defines_the_lists() {
+    let sandbox = Sandbox::new();
+    let timeline = whole_body();
+    for export in [PythonExport::Bezier, PythonExport::Simplified] {
+        for numbers in [NumberStyle::G6, NumberStyle::Fixed5] {
+            let o = options(export, numbers, Runtime::None);
+            let script = sandbox.script(&format!("none-{export:?}-{numbers:?}.py"), &write(&timeline, &o).unwrap());
+            let (output, entries) = sandbox.run("python3", &script, &[]);
+            assert!(output.status.success(), "{}", stderr(&output));
+            assert!(entries.is_empty(), "no ALMotion call: {entries:?}");
+            // The lists as Python builds them.
+            let dump = sandbox.dir.path().join("lists.json");
+            let extract = "import json, runpy, sys\n\
+                g = runpy.run_path(sys.argv[1])\n\
+                json.dump({'names': g['names'], 'times': g['times'], 'keys': g['keys']}, open(sys.argv[2], 'w'))\n";
+            let extractor = sandbox.script("extract.py", extract);
+            let status = Command::new("python3").arg(&extractor).arg(&script).arg(&dump).status().unwrap();
+            assert!(status.success());
+            let lists: Value = serde_json::from_str(&std::fs::read_to_string(&dump).unwrap()).unwrap();
+            assert_lists_match(&timeline, &lists["names"], &lists["times"], &lists["keys"], export, numbers);
+        }
+    }
+}
+
+/// The stand-ins can fail: each broken call is refused, and the script
+/// exits with an error.
+#[test]
+fn the_stand_ins_refuse_what_almotion_would() {
+    let sandbox = Sandbox::new();
+    let timeline = whole_body();
+    let lists = write(&timeline, &options(PythonExport::Bezier, NumberStyle::G6, Runtime::None)).unwrap();
+    let play = "from naoqi import ALProxy\nmotion = ALProxy(\"ALMotion\", \"127.0.0.1\", 9559)\n";
+    let stiffen = "motion.stiffnessInterpolation(names, 1.0, 1.0)\n";
+    let bezier = "motion.angleInterpolationBezier(names, times, keys)\n";
+    let cases = [
+        ("", "has stiffness 0"),
+        ("names[0] = 'Tail'\n", "unknown joint name"),
+        ("times[3] = [1.6, 0.6, 2.8]\n", "is not after"),
+        ("times[3][0] = 0.0\n", "times must be > 0"),
+        ("keys.pop()\n", "they must be equal"),
+        ("keys[2] = keys[2][:2]\n", "3 times but keys"),
+        ("keys[1][0][1][0] = 4\n", "expected 0, 1, 2 or 3"),
+        ("keys[1][0][0] = 10.0\n", "outside the joint limits"),
+        ("keys[1][1][2][1] = 1.1\n", "overlap"),
+        ("keys[1][1][1][1] = 0.5\n", "left handle dt"),
+        ("keys[1][0] = [0.1, [2, 0, 0]]\n", "expected [value, handle, handle]"),
+    ];
+    for (i, (edit, want)) in cases.iter().enumerate() {
+        let prelude = if edit.is_empty() { "" } else { stiffen };
+        let text = format!("{lists}\n{play}{prelude}{edit}{bezier}");
+        let script = sandbox.script(&format!("broken-{i}.py"), &text);
+        let (output, entries) = sandbox.run("python3", &script, &[]);
+        assert!(!output.status.success(), "case {i} ({edit:?}) was accepted");
+        let err = stderr(&output);
+        assert!(err.contains(want), "case {i}: expected {want:?} in {err}");
+        let last = entries.last().expect("the refused call is logged");
+        assert!(last["error"].as_str().is_some_and(|e| e.contains(want)), "{last}");
+    }
+    // A generated script whose motion breaks a limit fails cleanly through
+    // its footer, with a one-line message and status 1.
+    let mut outside = timeline.clone();
+    outside.curves[0].keys[1].value = 9.0;
+    let text = write(&outside, &options(PythonExport::Bezier, NumberStyle::G6, Runtime::Naoqi)).unwrap();
+    let script = sandbox.script("outside.py", &text);
+    let (output, _) = sandbox.run("python3", &script, &[]);
+    assert_eq!(output.status.code(), Some(1));
+    assert!(stderr(&output).starts_with("the motion failed: ALMotion (stand-in): "), "{}", stderr(&output));
+}
+
+fn all_variants() -> Vec<(String, String)> {
+    let timeline = whole_body();
+    let mut out = Vec::new();
+    for export in [PythonExport::Bezier, PythonExport::Simplified] {
+        for numbers in [NumberStyle::G6, NumberStyle::Fixed5] {
+            for runtime in [Runtime::Naoqi, Runtime::Qi, Runtime::None] {
+                let o = options(export, numbers, runtime);
+                out.push((format!("{export:?}-{numbers:?}-{runtime:?}.py"), write(&timeline, &o).unwrap()));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn generated_scripts_are_valid_python_2_7_and_3() {
+    let sandbox = Sandbox::new();
+    let scripts: Vec<PathBuf> = all_variants().iter().map(|(name, text)| sandbox.script(name, text)).collect();
+
+    // Python 3: compile every variant.
+    let compile =
+        sandbox.script("compile3.py", "import sys\nfor p in sys.argv[1:]:\n    compile(open(p).read(), p, 'exec')\n");
+    let output = Command::new("python3").arg(&compile).args(&scripts).output().unwrap();
+    assert!(output.status.success(), "{}", stderr(&output));
+    // The check can fail: Choregraphe's own footer is not Python 3.
+    let choregraphe =
+        sandbox.script("choregraphe_footer.py", "try:\n  pass\nexcept BaseException, err:\n  print err\n");
+    let output = Command::new("python3").arg(&compile).arg(&choregraphe).output().unwrap();
+    assert!(!output.status.success(), "Python 3 must refuse Choregraphe's Python 2 footer");
+
+    // Python 2.7: parso 0.7's grammar.
+    let checker = sandbox.script(
+        "check27.py",
+        "import sys\n\
+         try:\n    import parso\nexcept ImportError:\n    sys.exit(3)\n\
+         if not parso.__version__.startswith('0.7'):\n    sys.exit(3)\n\
+         grammar = parso.load_grammar(version='2.7')\n\
+         bad = 0\n\
+         for path in sys.argv[1:]:\n\
+         \x20   for e in grammar.iter_errors(grammar.parse(open(path).read())):\n\
+         \x20       bad += 1\n\
+         \x20       print('%s:%d:%d: %s' % (path, e.start_pos[0], e.start_pos[1] + 1, e.message))\n\
+         sys.exit(1 if bad else 0)\n",
+    );
+    let output = Command::new("python3").arg(&checker).args(&scripts).output().unwrap();
+    if output.status.code() == Some(3) {
+        let required = std::env::var_os("STSC_REQUIRE_PY2_CHECK").is_some_and(|v| v == "1");
+        assert!(
+            !required,
+            "the Python 2.7 grammar check is required (STSC_REQUIRE_PY2_CHECK=1) but parso 0.7 is not importable"
+        );
+        eprintln!(
+            "generated_scripts_are_valid_python_2_7_and_3: Python 2.7 grammar check skipped, parso 0.7 is not installed (pip install parso==0.7.1)"
+        );
+        return;
+    }
+    assert!(output.status.success(), "{}{}", String::from_utf8_lossy(&output.stdout), stderr(&output));
+    // The check can fail: Python-3-only syntax is refused.
+    let py3_only = sandbox.script("py3_only.py", "def f(*, a):\n    return a\nprint(1, end='')\n");
+    let output = Command::new("python3").arg(&checker).arg(&py3_only).output().unwrap();
+    assert_eq!(output.status.code(), Some(1), "parso's 2.7 grammar must refuse keyword-only arguments");
+}
+
+/// A Python 2.7 interpreter, if this machine has one.
+fn python2() -> Option<String> {
+    let mut candidates: Vec<String> = std::env::var("STSC_PYTHON2").ok().into_iter().collect();
+    candidates.extend(["python2.7".to_string(), "python2".to_string()]);
+    candidates.into_iter().find(|p| {
+        Command::new(p)
+            .args(["-c", "import sys; sys.exit(0 if sys.version_info[:2] == (2, 7) else 1)"])
+            .output()
+            .is_ok_and(|o| o.status.success())
+    })
+}
+
+#[test]
+fn naoqi_scripts_run_under_python_2_7_when_available() {
+    let Some(python) = python2() else {
+        eprintln!(
+            "naoqi_scripts_run_under_python_2_7_when_available: skipped, no Python 2.7 interpreter (set STSC_PYTHON2)"
+        );
+        return;
+    };
+    let sandbox = Sandbox::new();
+    let timeline = whole_body();
+    for export in [PythonExport::Bezier, PythonExport::Simplified] {
+        for runtime in [Runtime::Naoqi, Runtime::Qi] {
+            let o = options(export, NumberStyle::G6, runtime);
+            let script = sandbox.script(&format!("py2-{export:?}-{runtime:?}.py"), &write(&timeline, &o).unwrap());
+            let (output, entries) = sandbox.run(&python, &script, &[]);
+            assert!(output.status.success(), "{}", stderr(&output));
+            check_log(&entries, &timeline, &o, "127.0.0.1", 9559);
+        }
+    }
+}
