@@ -88,8 +88,11 @@ pub enum Runtime {
 /// How [`write()`] writes a timeline.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct PythonOptions {
+    /// Bezier (with handles) or simplified (values only).
     pub export: PythonExport,
+    /// How every number is printed: `%g` (Choregraphe 2.x) or `%.5f`.
     pub numbers: NumberStyle,
+    /// What the script does after defining the lists.
     pub runtime: Runtime,
     /// Provenance lines, written as `# ...` comments after the header (and
     /// after the import line). Line breaks inside an entry start a new
