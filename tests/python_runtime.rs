@@ -12,8 +12,10 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::{Command, Output};
+
+use common::Sandbox;
 
 use serde_json::Value;
 use stsc::emit::python::{PythonExport, PythonOptions, Runtime, write};
@@ -62,59 +64,6 @@ fn whole_body() -> Timeline {
         })
         .collect();
     Timeline { fps: 25, start_frame: 0, curves }
-}
-
-fn limits_json(robot: &Robot) -> String {
-    let map: serde_json::Map<String, Value> =
-        robot.joints.iter().map(|j| (j.name.clone(), serde_json::json!([j.limits.lower, j.limits.upper]))).collect();
-    Value::Object(map).to_string()
-}
-
-struct Sandbox {
-    dir: tempfile::TempDir,
-    limits: PathBuf,
-}
-
-impl Sandbox {
-    fn new() -> Sandbox {
-        let dir = tempfile::tempdir().expect("temporary folder");
-        let limits = dir.path().join("limits.json");
-        std::fs::write(&limits, limits_json(&Robot::nao_v5())).expect("write limits");
-        Sandbox { dir, limits }
-    }
-
-    fn script(&self, name: &str, text: &str) -> PathBuf {
-        let path = self.dir.path().join(name);
-        std::fs::write(&path, text).expect("write script");
-        path
-    }
-
-    /// Runs `python` on `script` with the stand-ins first on the path; the
-    /// log of ALMotion calls goes to a fresh file, returned with the output.
-    fn run(&self, python: &str, script: &Path, args: &[&str]) -> (Output, Vec<Value>) {
-        let log = self.dir.path().join(format!("{}.log.json", script.file_name().unwrap().to_string_lossy()));
-        let _ = std::fs::remove_file(&log);
-        let stand_ins = common::root().join("tests/python");
-        let mut path = stand_ins.into_os_string();
-        if let Some(existing) = std::env::var_os("PYTHONPATH") {
-            path.push(":");
-            path.push(existing);
-        }
-        let output = Command::new(python)
-            .arg(script)
-            .args(args)
-            .env("PYTHONPATH", path)
-            .env("PYTHONDONTWRITEBYTECODE", "1")
-            .env("STSC_FAKE_NAOQI_LOG", &log)
-            .env("STSC_FAKE_NAOQI_LIMITS", &self.limits)
-            .output()
-            .unwrap_or_else(|e| panic!("cannot run {python}: {e}"));
-        let entries = match std::fs::read_to_string(&log) {
-            Ok(text) => serde_json::from_str::<Vec<Value>>(&text).expect("the log is a JSON list"),
-            Err(_) => Vec::new(),
-        };
-        (output, entries)
-    }
 }
 
 fn stderr(output: &Output) -> String {
@@ -188,7 +137,13 @@ fn assert_lists_match(
 }
 
 fn options(export: PythonExport, numbers: NumberStyle, runtime: Runtime) -> PythonOptions {
-    PythonOptions { export, numbers, runtime, comments: vec!["test motion for stsc's runtime checks".into()] }
+    PythonOptions {
+        export,
+        numbers,
+        runtime,
+        comments: vec!["test motion for stsc's runtime checks".into()],
+        monitor: None,
+    }
 }
 
 /// Checks the log of one run: the connection, the stiffness ramp over every
@@ -342,6 +297,12 @@ fn all_variants() -> Vec<(String, String)> {
                 let o = options(export, numbers, runtime);
                 out.push((format!("{export:?}-{numbers:?}-{runtime:?}.py"), write(&timeline, &o).unwrap()));
             }
+        }
+        // The runtime monitor adds code to both runtimes.
+        for runtime in [Runtime::Naoqi, Runtime::Qi] {
+            let mut o = options(export, NumberStyle::G6, runtime);
+            o.monitor = stsc::emit::python::Monitor::for_robot(&Robot::nao_v5(), (-0.02, 0.02), 3.0);
+            out.push((format!("{export:?}-monitor-{runtime:?}.py"), write(&timeline, &o).unwrap()));
         }
     }
     out

@@ -53,6 +53,18 @@ pub struct CompileArgs {
     #[arg(long, value_enum, default_value_t = NumberStyleArg::G6)]
     number_style: NumberStyleArg,
 
+    /// Add the runtime monitor to the generated script: the paper's CoP
+    /// region controller on the foot pressure sensors (stop and hold at the
+    /// edge of the feet; bounded ankle corrections into the Middle region
+    /// after the motion).
+    #[arg(long)]
+    monitor: bool,
+
+    /// With --monitor: seconds the script keeps balancing after the motion
+    /// (the script's own `--hold` overrides it).
+    #[arg(long, value_name = "S", default_value_t = 3.0, requires = "monitor")]
+    monitor_hold: f64,
+
     /// Refuse to write the motion unless the check's verdict is at least
     /// this good (exit status 3) [default: warn only].
     #[arg(long, value_enum, value_name = "VERDICT")]
@@ -126,6 +138,26 @@ impl CompileArgs {
             (None, Some(path)) => format_from_extension(path)?,
         };
         let request = self.plan.into_request(chair)?;
+        if !self.monitor_hold.is_finite() || !(0.0..=600.0).contains(&self.monitor_hold) {
+            return Err(Error::Usage(format!(
+                "`--monitor-hold` must be between 0 and 600 s, got `{}`",
+                self.monitor_hold
+            )));
+        }
+        if self.monitor && self.runtime == RuntimeArg::None {
+            return Err(Error::Usage("`--monitor` needs a runtime to run in: use `--runtime naoqi` or `qi`".into()));
+        }
+        let monitor = if self.monitor {
+            let m = python::Monitor::for_robot(&request.robot, request.check.regions_m, self.monitor_hold);
+            Some(m.ok_or_else(|| {
+                Error::Usage(format!(
+                    "`--monitor`: the robot `{}` defines no foot pressure sensors (frames `LFsrFL` .. `RFsrRR`)",
+                    request.robot.name
+                ))
+            })?)
+        } else {
+            None
+        };
         let python = python::PythonOptions {
             export: python::PythonExport::Bezier,
             numbers: match self.number_style {
@@ -138,6 +170,7 @@ impl CompileArgs {
                 RuntimeArg::None => python::Runtime::None,
             },
             comments: Vec::new(),
+            monitor,
         };
         Ok(CompileConfig {
             request,

@@ -5,13 +5,11 @@
 //! error type. Writers return bytes (or, for folders, a list of files);
 //! putting them on disk atomically is [`crate::io`]'s job.
 
-pub mod python;
-pub mod webots;
-
 use serde::Serialize;
 
 pub mod json;
 pub mod python;
+pub mod webots;
 
 /// A format stsc writes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

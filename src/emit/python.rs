@@ -46,6 +46,7 @@ const BLOCKS: &str = include_str!("../../templates/python/blocks.py.j2");
 const FOOTER_NAOQI: &str = include_str!("../../templates/python/footer-naoqi.py.j2");
 const FOOTER_QI: &str = include_str!("../../templates/python/footer-qi.py.j2");
 const FOOTER_NONE: &str = include_str!("../../templates/python/footer-none.py.j2");
+const MONITOR: &str = include_str!("../../templates/python/monitor.py.j2");
 
 /// Slack on time comparisons, seconds: a first key may sit this far before
 /// one frame, and handles may reach this far past their segment.
@@ -85,8 +86,71 @@ pub enum Runtime {
     None,
 }
 
+/// The runtime monitor the scripts can carry (`stsc compile --monitor`):
+/// the paper's CoP region controller (section III, Table 1) on NAO's foot
+/// pressure sensors. While the motion plays, a CoP at the edge of loaded
+/// feet stops the motion (ALMotion holds the pose reached) and the script
+/// exits with status 3; after the motion, bounded ankle steps bring a Back
+/// or Front CoP into the Middle region for `hold_s` seconds.
+///
+/// The FSRs only see the CoP between the rearmost and frontmost sensors
+/// (-30 .. +70 mm of the ankle on NAO V5), inside the support polygon, so
+/// "leaving the polygon" is detected as reaching those sensors.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Monitor {
+    /// ALMemory key and x position (m, in front of the ankle axes) of every
+    /// foot pressure sensor.
+    pub sensors: Vec<(String, f64)>,
+    /// Table 1's Back/Middle and Middle/Front boundaries, m.
+    pub regions_m: (f64, f64),
+    /// Stop when the CoP is behind / in front of these, m.
+    pub stop_back_m: f64,
+    pub stop_front_m: f64,
+    /// The feet count as carrying the robot above this summed reading, kg.
+    pub loaded_kg: f64,
+    /// Ankle step per m of CoP outside the Middle region, rad/m.
+    pub gain_rad_per_m: f64,
+    /// Largest ankle step per control period, rad.
+    pub max_step_rad: f64,
+    /// Largest total ankle correction, rad.
+    pub max_total_rad: f64,
+    /// Control period, s.
+    pub period_s: f64,
+    /// How long to balance after the motion, s (the script's `--hold`).
+    pub hold_s: f64,
+}
+
+impl Monitor {
+    /// The monitor for `robot`'s foot pressure sensors (frames `LFsrFL` ..
+    /// `RFsrRR`), with Table 1's `regions_m`; `None` if the description has
+    /// no such frames.
+    pub fn for_robot(robot: &crate::robot::Robot, regions_m: (f64, f64), hold_s: f64) -> Option<Monitor> {
+        let mut sensors = Vec::new();
+        for (side, foot) in [("L", "LFoot"), ("R", "RFoot")] {
+            for (short, long) in [("FL", "FrontLeft"), ("FR", "FrontRight"), ("RL", "RearLeft"), ("RR", "RearRight")] {
+                let frame = robot.frames.iter().find(|f| f.name == format!("{side}Fsr{short}"))?;
+                sensors.push((format!("Device/SubDeviceList/{foot}/FSR/{long}/Sensor/Value"), frame.origin_m.x));
+            }
+        }
+        let rear = sensors.iter().map(|s| s.1).fold(f64::INFINITY, f64::min);
+        let front = sensors.iter().map(|s| s.1).fold(f64::NEG_INFINITY, f64::max);
+        Some(Monitor {
+            sensors,
+            regions_m,
+            stop_back_m: rear + 0.005,
+            stop_front_m: front - 0.005,
+            loaded_kg: 0.6 * robot.total_mass_kg(),
+            gain_rad_per_m: 0.5,
+            max_step_rad: 0.005,
+            max_total_rad: 0.05,
+            period_s: 0.05,
+            hold_s,
+        })
+    }
+}
+
 /// How [`write()`] writes a timeline.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct PythonOptions {
     /// Bezier (with handles) or simplified (values only).
     pub export: PythonExport,
@@ -100,6 +164,8 @@ pub struct PythonOptions {
     /// `\u{...}` escapes, because Python 2 refuses non-ASCII source text
     /// without an encoding declaration.
     pub comments: Vec<String>,
+    /// The runtime monitor, for the `naoqi` and `qi` runtimes.
+    pub monitor: Option<Monitor>,
 }
 
 impl Default for PythonOptions {
@@ -111,6 +177,7 @@ impl Default for PythonOptions {
             numbers: NumberStyle::G6,
             runtime: Runtime::Naoqi,
             comments: Vec::new(),
+            monitor: None,
         }
     }
 }
@@ -208,7 +275,38 @@ pub fn write(timeline: &Timeline, options: &PythonOptions) -> Result<String, Pyt
         Runtime::Qi => "footer-qi",
         Runtime::None => "footer-none",
     };
-    out.push_str(&env.get_template(footer)?.render(context! { simplified => simplified })?);
+    let monitor = options.monitor.as_ref().filter(|_| options.runtime != Runtime::None);
+    if let Some(m) = monitor {
+        let f = |x: f64| crate::number::format_g(x, 6);
+        #[derive(Serialize)]
+        struct Sensor<'a> {
+            key: &'a str,
+        }
+        let sensors: Vec<Sensor<'_>> = m.sensors.iter().map(|(key, _)| Sensor { key }).collect();
+        if let Some((key, _)) =
+            m.sensors.iter().find(|(k, _)| !k.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'/'))
+        {
+            return Err(PythonError::Template(format!("monitor sensor key {key:?} is not a plain ALMemory key")));
+        }
+        out.push_str(&env.get_template("monitor")?.render(context! {
+            sensors => Serde(&sensors),
+            sensors_x => m.sensors.iter().map(|(_, x)| f(*x)).collect::<Vec<_>>().join(", "),
+            back => f(m.regions_m.0),
+            front => f(m.regions_m.1),
+            stop_back => f(m.stop_back_m),
+            stop_front => f(m.stop_front_m),
+            loaded => f(m.loaded_kg),
+            gain => f(m.gain_rad_per_m),
+            max_step => f(m.max_step_rad),
+            max_total => f(m.max_total_rad),
+            period => f(m.period_s),
+        })?);
+    }
+    out.push_str(&env.get_template(footer)?.render(context! {
+        simplified => simplified,
+        monitor => monitor.is_some(),
+        hold => monitor.map(|m| crate::number::format_g(m.hold_s, 6)),
+    })?);
     Ok(out)
 }
 
@@ -221,6 +319,7 @@ fn environment() -> Result<Environment<'static>, PythonError> {
     env.add_template("footer-naoqi", FOOTER_NAOQI)?;
     env.add_template("footer-qi", FOOTER_QI)?;
     env.add_template("footer-none", FOOTER_NONE)?;
+    env.add_template("monitor", MONITOR)?;
     Ok(env)
 }
 
@@ -410,7 +509,7 @@ mod tests {
     }
 
     fn options(export: PythonExport, numbers: NumberStyle, runtime: Runtime) -> PythonOptions {
-        PythonOptions { export, numbers, runtime, comments: Vec::new() }
+        PythonOptions { export, numbers, runtime, comments: Vec::new(), monitor: None }
     }
 
     fn none_g6() -> PythonOptions {

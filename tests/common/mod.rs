@@ -1,7 +1,11 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+use stsc::robot::Robot;
 
 /// The repository root.
 pub fn root() -> PathBuf {
@@ -23,4 +27,67 @@ pub fn corpus(test: &str) -> Option<PathBuf> {
     }
     eprintln!("{test}: skipped, the corpus {} is not on this machine", dir.display());
     None
+}
+
+fn limits_json(robot: &Robot) -> String {
+    let map: serde_json::Map<String, Value> =
+        robot.joints.iter().map(|j| (j.name.clone(), serde_json::json!([j.limits.lower, j.limits.upper]))).collect();
+    Value::Object(map).to_string()
+}
+
+/// A temporary folder to run generated scripts in, with the stand-in
+/// NAOqi modules of `tests/python/` on the path and NAO V5's joint limits
+/// for them to check against.
+pub struct Sandbox {
+    pub dir: tempfile::TempDir,
+    limits: PathBuf,
+}
+
+impl Sandbox {
+    pub fn new() -> Sandbox {
+        let dir = tempfile::tempdir().expect("temporary folder");
+        let limits = dir.path().join("limits.json");
+        std::fs::write(&limits, limits_json(&Robot::nao_v5())).expect("write limits");
+        Sandbox { dir, limits }
+    }
+
+    pub fn script(&self, name: &str, text: &str) -> PathBuf {
+        let path = self.dir.path().join(name);
+        std::fs::write(&path, text).expect("write script");
+        path
+    }
+
+    /// Runs `python` on `script` with the stand-ins first on the path; the
+    /// log of ALMotion calls goes to a fresh file, returned with the output.
+    pub fn run(&self, python: &str, script: &Path, args: &[&str]) -> (Output, Vec<Value>) {
+        self.run_with(python, script, args, &[])
+    }
+
+    /// [`Sandbox::run`] with extra environment variables (the stand-ins'
+    /// scripted sensor values, for example).
+    pub fn run_with(&self, python: &str, script: &Path, args: &[&str], env: &[(&str, &str)]) -> (Output, Vec<Value>) {
+        let log = self.dir.path().join(format!("{}.log.json", script.file_name().unwrap().to_string_lossy()));
+        let _ = std::fs::remove_file(&log);
+        let stand_ins = root().join("tests/python");
+        let mut path = stand_ins.into_os_string();
+        if let Some(existing) = std::env::var_os("PYTHONPATH") {
+            path.push(":");
+            path.push(existing);
+        }
+        let output = Command::new(python)
+            .arg(script)
+            .args(args)
+            .env("PYTHONPATH", path)
+            .env("PYTHONDONTWRITEBYTECODE", "1")
+            .env("STSC_FAKE_NAOQI_LOG", &log)
+            .env("STSC_FAKE_NAOQI_LIMITS", &self.limits)
+            .envs(env.iter().copied())
+            .output()
+            .unwrap_or_else(|e| panic!("cannot run {python}: {e}"));
+        let entries = match std::fs::read_to_string(&log) {
+            Ok(text) => serde_json::from_str::<Vec<Value>>(&text).expect("the log is a JSON list"),
+            Err(_) => Vec::new(),
+        };
+        (output, entries)
+    }
 }

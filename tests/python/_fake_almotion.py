@@ -15,6 +15,14 @@ import os
 
 LOG_ENV = "STSC_FAKE_NAOQI_LOG"
 LIMITS_ENV = "STSC_FAKE_NAOQI_LIMITS"
+# Foot pressure readings ALMemory returns, one list per getListData call
+# (JSON list of lists; the last one repeats); and how many times a posted
+# motion reports itself running before it finishes.
+FSR_ENV = "STSC_FAKE_FSR"
+POLLS_ENV = "STSC_FAKE_MOTION_POLLS"
+
+FSR_KEYS = ["Device/SubDeviceList/%s/FSR/%s/Sensor/Value" % (foot, place)
+            for foot in ("LFoot", "RFoot") for place in ("FrontLeft", "FrontRight", "RearLeft", "RearRight")]
 
 try:
     _INTEGERS = (int, long)  # noqa: F821 (Python 2)
@@ -146,7 +154,10 @@ class FakeMotion(object):
             _stiffness[joint] = float(target)
         log(entry)
 
-    def angleInterpolationBezier(self, jointNames, times, controlPoints):
+    def angleInterpolationBezier(self, jointNames, times, controlPoints, _async=False):
+        if _async:
+            self.angleInterpolationBezier(jointNames, times, controlPoints)
+            return FakeFuture(_post_task("angleInterpolationBezier"))
         entry = {"call": "angleInterpolationBezier", "names": jointNames, "times": times, "keys": controlPoints}
         names = _joint_names(jointNames, entry, allow_chains=False)
         if not isinstance(times, (list, tuple)) or not isinstance(controlPoints, (list, tuple)):
@@ -186,7 +197,10 @@ class FakeMotion(object):
         _check_stiff(names, entry)
         log(entry)
 
-    def angleInterpolation(self, names, angleLists, timeLists, isAbsolute):
+    def angleInterpolation(self, names, angleLists, timeLists, isAbsolute, _async=False):
+        if _async:
+            self.angleInterpolation(names, angleLists, timeLists, isAbsolute)
+            return FakeFuture(_post_task("angleInterpolation"))
         entry = {"call": "angleInterpolation", "names": names, "angles": angleLists, "times": timeLists,
                  "absolute": isAbsolute}
         joints = _joint_names(names, entry, allow_chains=False)
@@ -209,6 +223,102 @@ class FakeMotion(object):
         _check_stiff(joints, entry)
         log(entry)
 
+    # Non-blocking calls and what the monitor of generated scripts uses.
+
+    @property
+    def post(self):
+        return _Post(self)
+
+    def isRunning(self, task):
+        entry = {"call": "isRunning", "task": task}
+        if task not in _tasks:
+            refuse(entry, "no task %r was posted" % (task,))
+        _tasks[task] -= 1
+        entry["running"] = _tasks[task] >= 0
+        log(entry)
+        return entry["running"]
+
+    def killTasksUsingResources(self, names):
+        entry = {"call": "killTasksUsingResources", "names": names}
+        _joint_names(names, entry, allow_chains=True)
+        for task in _tasks:
+            _tasks[task] = -1
+        log(entry)
+
+    def changeAngles(self, names, changes, fractionMaxSpeed):
+        entry = {"call": "changeAngles", "names": names, "changes": changes, "fraction": fractionMaxSpeed}
+        joints = _joint_names(names, entry, allow_chains=False)
+        if not isinstance(changes, (list, tuple)) or len(changes) != len(joints):
+            refuse(entry, "one change per joint is needed, got %r" % (changes,))
+        for joint, change in zip(joints, changes):
+            if not _is_number(change):
+                refuse(entry, "%s: change %r is not a finite number" % (joint, change))
+        if not _is_number(fractionMaxSpeed) or not 0.0 < fractionMaxSpeed <= 1.0:
+            refuse(entry, "fractionMaxSpeed %r is not in (0, 1]" % (fractionMaxSpeed,))
+        _check_stiff(joints, entry)
+        log(entry)
+
     def __getattr__(self, method):
         entry = {"call": method}
         refuse(entry, "the stand-in does not implement ALMotion.%s" % method)
+
+
+# Posted tasks: id -> polls left before the task reports it has finished.
+_tasks = {}
+
+
+def _post_task(call):
+    task = len(_tasks) + 1
+    _tasks[task] = int(os.environ.get(POLLS_ENV, "3"))
+    return task
+
+
+class _Post(object):
+    """ALMotion's `post` proxy: the same checks, then a task id."""
+
+    def __init__(self, motion):
+        self._motion = motion
+
+    def angleInterpolationBezier(self, jointNames, times, controlPoints):
+        self._motion.angleInterpolationBezier(jointNames, times, controlPoints)
+        return _post_task("angleInterpolationBezier")
+
+    def angleInterpolation(self, names, angleLists, timeLists, isAbsolute):
+        self._motion.angleInterpolation(names, angleLists, timeLists, isAbsolute)
+        return _post_task("angleInterpolation")
+
+
+class FakeFuture(object):
+    """A qi future of a posted task."""
+
+    def __init__(self, task):
+        self._task = task
+
+    def isFinished(self):
+        entry = {"call": "isFinished", "task": self._task}
+        _tasks[self._task] -= 1
+        entry["finished"] = _tasks[self._task] < 0
+        log(entry)
+        return entry["finished"]
+
+
+class FakeMemory(object):
+    """ALMemory with scripted foot pressure readings."""
+
+    def __init__(self):
+        self._calls = 0
+
+    def getListData(self, keys):
+        entry = {"call": "getListData", "keys": keys}
+        if list(keys) != FSR_KEYS:
+            refuse(entry, "the stand-in only knows the eight FSR keys, in order; got %r" % (keys,))
+        script = json.loads(os.environ.get(FSR_ENV, "[[0, 0, 0, 0, 0, 0, 0, 0]]"))
+        values = script[min(self._calls, len(script) - 1)]
+        self._calls += 1
+        entry["values"] = values
+        log(entry)
+        return list(values)
+
+    def __getattr__(self, method):
+        entry = {"call": method}
+        refuse(entry, "the stand-in does not implement ALMemory.%s" % method)

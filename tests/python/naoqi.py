@@ -1,12 +1,12 @@
 """Stand-in for the NAOqi Python SDK's `naoqi` module (see _fake_almotion)."""
 
-from _fake_almotion import FakeMotion, _INTEGERS, _STRINGS, log, refuse
+from _fake_almotion import FakeMemory, FakeMotion, _INTEGERS, _STRINGS, log, refuse
 
 
 def ALProxy(module, ip=None, port=None):
-    """A proxy to `module`; only ALMotion exists here."""
+    """A proxy to `module`; ALMotion and ALMemory exist here."""
     entry = {"call": "ALProxy", "module": module, "ip": ip, "port": port}
-    if module != "ALMotion":
+    if module not in ("ALMotion", "ALMemory"):
         refuse(entry, "no module %r in the stand-in" % (module,))
     if (ip is None) != (port is None):
         refuse(entry, "give both the address and the port, or neither")
@@ -15,4 +15,4 @@ def ALProxy(module, ip=None, port=None):
     if port is not None and (not isinstance(port, _INTEGERS) or isinstance(port, bool) or not 0 < port < 65536):
         refuse(entry, "port %r is not a TCP port" % (port,))
     log(entry)
-    return FakeMotion()
+    return FakeMotion() if module == "ALMotion" else FakeMemory()

@@ -2,7 +2,7 @@
 
 import re
 
-from _fake_almotion import FakeMotion, _STRINGS, log, refuse
+from _fake_almotion import FakeMemory, FakeMotion, _STRINGS, log, refuse
 
 
 class Session(object):
@@ -23,7 +23,7 @@ class Session(object):
         entry = {"call": "service", "name": name}
         if self._url is None:
             refuse(entry, "the session is not connected")
-        if name != "ALMotion":
+        if name not in ("ALMotion", "ALMemory"):
             refuse(entry, "no service %r in the stand-in" % (name,))
         log(entry)
-        return FakeMotion()
+        return FakeMotion() if name == "ALMotion" else FakeMemory()
