@@ -67,6 +67,14 @@ pub fn format_fixed(x: f64, decimals: usize) -> String {
     drop_negative_zero(format!("{x:.decimals$}"))
 }
 
+/// A number as Choregraphe writes it in `.xar` attributes (`frame`, `value`,
+/// `abscissaParam`, `ordinateParam`): Qt's default `QString::number`, which
+/// is `%g` with 6 significant digits (values like `-22.5`, `48.1235`,
+/// `-8.33333` in real files). Negative zero prints as `0`.
+pub fn format_xar(x: f64) -> String {
+    format_g(x, 6)
+}
+
 /// Rounds to the nearest `f32`, the precision Choregraphe computes times and
 /// values in (formats.md §2.5), and widens back.
 pub fn f32_round(x: f64) -> f64 {
@@ -148,6 +156,21 @@ mod tests {
                 assert!(((back - v) / v).abs() <= 5e-6, "{v:e} printed as {}", format_g(v, 6));
             }
             x *= 3.7;
+        }
+    }
+
+    #[test]
+    fn xar_numbers_match_choregraphe_files() {
+        // The shapes of real behavior.xar tokens (formats.md §4.5): short
+        // decimals stay short, long ones keep 6 significant digits.
+        for (x, want) in [
+            (-22.5, "-22.5"),
+            (48.123_456, "48.1235"),
+            (-25.0 / 3.0, "-8.33333"),
+            (0.123_456_7, "0.123457"),
+            (-0.0, "0"),
+        ] {
+            assert_eq!(format_xar(x), want);
         }
     }
 

@@ -5,6 +5,10 @@
 //! error type. Writers return bytes (or, for folders, a list of files);
 //! putting them on disk atomically is [`crate::io`]'s job.
 
+pub mod cbl;
+pub mod project;
+pub mod xar;
+
 use serde::Serialize;
 
 /// A format stsc writes.

@@ -8,6 +8,12 @@
 //! dispatches; each format module also has a free `read` function over text
 //! or bytes for tests and for callers that know the format.
 
+pub mod archive;
+pub mod project;
+pub mod xap;
+pub mod xar;
+pub(crate) mod xml;
+
 use std::path::Path;
 
 use serde::Serialize;
