@@ -90,6 +90,14 @@ pub fn round_significant(x: f64, digits: u32) -> f64 {
     if rounded == 0.0 { 0.0 } else { rounded }
 }
 
+/// A number as Choregraphe writes it in `.xar` attributes (`frame`, `value`,
+/// `abscissaParam`, `ordinateParam`): Qt's default `QString::number`, which
+/// is `%g` with 6 significant digits (values like `-22.5`, `48.1235`,
+/// `-8.33333` in real files). Negative zero prints as `0`.
+pub fn format_xar(x: f64) -> String {
+    format_g(x, 6)
+}
+
 /// Rounds to the nearest `f32`, the precision Choregraphe computes times and
 /// values in (formats.md §2.5), and widens back.
 pub fn f32_round(x: f64) -> f64 {
@@ -184,6 +192,21 @@ mod tests {
         assert_eq!(round_significant(-0.0, 10).to_bits(), 0.0f64.to_bits(), "no negative zero");
         assert_eq!(round_significant(2.5e-11, 2), 2.5e-11);
         assert_eq!(round_significant(1.7e-15, 10), 0.0, "noise below 1e-12 is zero");
+    }
+
+    #[test]
+    fn xar_numbers_match_choregraphe_files() {
+        // The shapes of real behavior.xar tokens (formats.md §4.5): short
+        // decimals stay short, long ones keep 6 significant digits.
+        for (x, want) in [
+            (-22.5, "-22.5"),
+            (48.123_456, "48.1235"),
+            (-25.0 / 3.0, "-8.33333"),
+            (0.123_456_7, "0.123457"),
+            (-0.0, "0"),
+        ] {
+            assert_eq!(format_xar(x), want);
+        }
     }
 
     #[test]

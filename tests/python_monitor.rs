@@ -69,7 +69,7 @@ fn a_cop_at_the_heels_of_loaded_feet_stops_the_motion() {
     let heels = readings(&monitor, -0.0299, 4.0);
     assert!(cop(&monitor, &heels) < monitor.stop_back_m);
     for runtime in [Runtime::Naoqi, Runtime::Qi] {
-        let (output, log, _) = run(runtime, &[heels.clone()], "0.2");
+        let (output, log, _) = run(runtime, std::slice::from_ref(&heels), "0.2");
         assert_no_refusals(&log, &output);
         assert_eq!(output.status.code(), Some(3), "{runtime:?}: {}", String::from_utf8_lossy(&output.stderr));
         assert!(String::from_utf8_lossy(&output.stderr).contains("the CoP reached the heels"));
