@@ -35,6 +35,14 @@ use crate::timeline::Timeline;
 /// Standard gravity, m/s^2.
 pub const GRAVITY_M_S2: f64 = 9.80665;
 
+/// ALMotion's command period on NAO V5, s (nao-model.md §10): the CoM's
+/// accelerations are differentiated over it.
+pub const ALMOTION_PERIOD_S: f64 = 0.02;
+
+/// A joint value counts as beyond its limit only past this, rad (0.06 deg:
+/// keys recorded at a limit and printed with 6 digits are at the limit).
+pub const LIMIT_TOLERANCE_RAD: f64 = 1e-3;
+
 /// What to check and how strictly.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CheckOptions {
@@ -264,16 +272,19 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
     let seat_hip = chair.map(|h| h + clearance);
 
     let polygon_at = |b: &Body| support_polygon(robot, b);
+    let span = ((ALMOTION_PERIOD_S / step).round() as usize).max(1);
     let mut samples = Vec::with_capacity(times.len());
     let mut feet = FootTracker::default();
     let mut seat_depth = DepthTracker::default();
     for (k, (&t, body)) in times.iter().zip(&bodies).enumerate() {
         let com = body.com_m;
-        // Second derivatives by central differences (zero at the ends: the
-        // robot holds before the first key and after the last).
-        let (ax, ay, az) = if k > 0 && k + 1 < bodies.len() {
-            let (p, q) = (bodies[k - 1].com_m, bodies[k + 1].com_m);
-            let h2 = step * step;
+        // Second derivatives by central differences over ALMotion's 20 ms
+        // command period (a key's kink reaches the motors spread over at
+        // least one period), zero at the ends: the robot holds before the
+        // first key and after the last.
+        let (ax, ay, az) = if k >= span && k + span < bodies.len() {
+            let (p, q) = (bodies[k - span].com_m, bodies[k + span].com_m);
+            let h2 = (span as f64 * step).powi(2);
             ((p.x - 2.0 * com.x + q.x) / h2, (p.y - 2.0 * com.y + q.y) / h2, (p.z - 2.0 * com.z + q.z) / h2)
         } else {
             (0.0, 0.0, 0.0)
@@ -521,7 +532,7 @@ impl LimitTracker {
         const TOLERANCE: f64 = 1e-6;
         let lim = joint.limits;
         let excess = (lim.lower - value).max(value - lim.upper);
-        if excess > TOLERANCE {
+        if excess > LIMIT_TOLERANCE_RAD {
             let limit = if value < lim.lower { lim.lower } else { lim.upper };
             self.record(Rule::JointLimit, &joint.name, t, value, limit, excess, |v, l| {
                 format!(
@@ -588,8 +599,12 @@ struct FootTracker {
 }
 
 impl FootTracker {
-    const TOLERANCE_M: f64 = 0.002;
-    const TILT_TOLERANCE_RAD: f64 = 0.035;
+    /// One sole higher than the other by more than this is off the floor, m
+    /// (recorded motions have a few millimetres of asymmetry that the robot's
+    /// compliance absorbs).
+    const TOLERANCE_M: f64 = 0.005;
+    /// Soles tilted against each other by more than this, rad (3 deg).
+    const TILT_TOLERANCE_RAD: f64 = 0.052;
 
     fn sample(&mut self, robot: &Robot, body: &Body, t: f64) {
         let l = &robot.frames[robot.left_sole];
@@ -738,6 +753,22 @@ mod tests {
         let falling = check(&nao, &standing(-0.55), &CheckOptions::default());
         assert_eq!(falling.verdict, Verdict::Infeasible, "{}", falling.reason);
         assert!(falling.reason.contains("tip forwards"), "{}", falling.reason);
+    }
+
+    #[test]
+    fn one_bent_knee_lifts_a_foot() {
+        let nao = Robot::nao_v5();
+        let legs = |knee_l: f64, knee_r: f64| Timeline {
+            fps: 25,
+            start_frame: 0,
+            curves: vec![hold("LKneePitch", knee_l, 1.0), hold("RKneePitch", knee_r, 1.0)],
+        };
+        let level = check(&nao, &legs(0.3, 0.3), &CheckOptions::default());
+        assert!(level.violations.iter().all(|v| v.rule != Rule::FootOffFloor), "{:?}", level.violations);
+        let lifted = check(&nao, &legs(0.0, 0.6), &CheckOptions::default());
+        let v = lifted.violations.iter().find(|v| v.rule == Rule::FootOffFloor).expect("a foot is off the floor");
+        assert!(v.worst_value > 0.005, "{v:?}");
+        assert_eq!(lifted.verdict, Verdict::Infeasible);
     }
 
     #[test]

@@ -66,6 +66,70 @@ pub struct ReadMotion {
 }
 
 /// Reads any supported motion file (or project folder).
+///
+/// A folder is a Choregraphe project (with a `.pml`) or a 1.14-era behaviour
+/// folder. A file's format follows its extension (`.py`, `.xar`, `.pml`,
+/// `.crg`, `.cbl`, `.motion`, `.xap`); any other extension is sniffed from
+/// the first bytes: an `ar` archive, Choregraphe XML (behaviour or pose
+/// library), a Webots header, or a Python export.
 pub fn read_file(path: &Path) -> Result<ReadMotion, Error> {
-    Err(Error::Read { path: path.display().to_string(), reason: "reading motion files is not implemented yet".into() })
+    if path.is_dir() {
+        return project::read_path(path);
+    }
+    let origin = path.display().to_string();
+    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    match ext.as_deref() {
+        Some("pml") => return project::read_path(path),
+        Some("xar") => return xar::read_path(path),
+        Some("xap") => return xap::read_path(path),
+        Some("crg") => return archive::read_crg_path(path),
+        Some("cbl") => return archive::read_cbl_path(path),
+        _ => {}
+    }
+    let bytes = crate::io::read_bytes(path, crate::io::MAX_MOTION_BYTES)?;
+    if bytes.starts_with(b"!<arch>\n") {
+        return archive::read_archive(&bytes, &origin);
+    }
+    let text = String::from_utf8(bytes).map_err(|e| Error::Read {
+        path: origin.clone(),
+        reason: format!("not UTF-8 text (invalid byte at offset {})", e.utf8_error().valid_up_to()),
+    })?;
+    match ext.as_deref() {
+        Some("py") => return python::read(&text, &origin),
+        Some("motion") => return webots::read(&text, &origin),
+        _ => {}
+    }
+    let head: String = text.trim_start_matches('\u{feff}').trim_start().chars().take(4096).collect();
+    if head.starts_with("#WEBOTS_MOTION") {
+        webots::read(&text, &origin)
+    } else if head.starts_with('<') && head.contains("ChoregraphePositionLibrary") {
+        xap::read(&text, &origin)
+    } else if head.starts_with('<') {
+        xar::read(&text, &origin)
+    } else if head.contains("names") && (head.contains(".append(") || head.contains("Choregraphe")) {
+        python::read(&text, &origin)
+    } else {
+        Err(Error::Read {
+            path: origin,
+            reason: "not a motion file stsc knows: expected a Choregraphe export (.py), behaviour (.xar), project \
+                     (.pml or folder), archive (.crg, .cbl), pose library (.xap) or Webots motion (.motion)"
+                .into(),
+        })
+    }
+}
+
+impl InputFormat {
+    /// A short human name for the format.
+    pub fn describe(self) -> &'static str {
+        match self {
+            InputFormat::PythonBezier => "Choregraphe bezier export in Python",
+            InputFormat::PythonSimplified => "Choregraphe simplified export in Python",
+            InputFormat::Xar => "Choregraphe behaviour (.xar)",
+            InputFormat::Project => "Choregraphe project",
+            InputFormat::Crg => "Choregraphe project archive (.crg)",
+            InputFormat::Cbl => "Choregraphe box library (.cbl)",
+            InputFormat::WebotsMotion => "Webots motion",
+            InputFormat::Xap => "Choregraphe pose library (.xap)",
+        }
+    }
 }
