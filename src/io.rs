@@ -96,6 +96,91 @@ pub fn write_file_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     Ok(())
 }
 
+/// Writes a folder of `files` (paths relative to `path`) atomically: the
+/// files go to a temporary folder beside the target, which is renamed into
+/// place when complete. An existing non-empty folder is replaced only with
+/// `force` (and then only once the new one is complete).
+pub fn write_folder_atomic(path: &Path, files: &[crate::emit::OutputFile], force: bool) -> Result<(), Error> {
+    let write_err = |e: std::io::Error| Error::Write { path: path.display().to_string(), reason: describe_io(&e) };
+    let shown = path.display().to_string();
+    if path.is_file() {
+        return Err(Error::Write { path: shown, reason: "it is a file, not a folder".into() });
+    }
+    let occupied = path.is_dir() && std::fs::read_dir(path).map_err(write_err)?.next().is_some();
+    if occupied && !force {
+        return Err(Error::Write {
+            path: shown,
+            reason: "the folder exists and is not empty; pass `--force` to replace it".into(),
+        });
+    }
+    let trimmed = path.components().collect::<PathBuf>();
+    let parent = match trimmed.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let tmp = tempfile::Builder::new().prefix(".stsc-").tempdir_in(&parent).map_err(write_err)?;
+    for file in files {
+        let rel = Path::new(&file.path);
+        let safe = rel.components().all(|c| matches!(c, std::path::Component::Normal(_)));
+        if !safe {
+            return Err(Error::Write {
+                path: shown,
+                reason: format!("refusing to write `{}` outside the folder", file.path),
+            });
+        }
+        let target = tmp.path().join(rel);
+        if let Some(dir) = target.parent() {
+            std::fs::create_dir_all(dir).map_err(write_err)?;
+        }
+        std::fs::write(&target, &file.bytes).map_err(write_err)?;
+    }
+    let staged = tmp.keep();
+    let result = (|| {
+        if path.is_dir() {
+            // Move the old folder aside, the new one in, then drop the old.
+            let aside = tempfile::Builder::new().prefix(".stsc-old-").tempdir_in(&parent)?.keep();
+            std::fs::remove_dir(&aside)?;
+            std::fs::rename(&trimmed, &aside)?;
+            if let Err(e) = std::fs::rename(&staged, &trimmed) {
+                let _ = std::fs::rename(&aside, &trimmed);
+                return Err(e);
+            }
+            std::fs::remove_dir_all(&aside)
+        } else {
+            std::fs::rename(&staged, &trimmed)
+        }
+    })();
+    if let Err(e) = result {
+        let _ = std::fs::remove_dir_all(&staged);
+        return Err(write_err(e));
+    }
+    Ok(())
+}
+
+/// Writes what a writer produced: a file (atomically, or to standard
+/// output) or a folder.
+pub fn write_written(dest: &Destination, written: &crate::emit::Written, force: bool) -> Result<(), Error> {
+    match (written, dest) {
+        (crate::emit::Written::File(bytes), _) => write_output(dest, bytes),
+        (crate::emit::Written::Folder(files), Destination::File(path)) => write_folder_atomic(path, files, force),
+        (crate::emit::Written::Folder(_), Destination::Stdout) => {
+            Err(Error::Usage("a project folder cannot go to standard output; give `-o FOLDER`".into()))
+        }
+    }
+}
+
+/// Refuses an output that would overwrite one of the command's inputs.
+pub fn ensure_not_an_input(dest: &Destination, inputs: &[&Path]) -> Result<(), Error> {
+    let Some(out) = dest.path() else { return Ok(()) };
+    let Ok(out) = std::fs::canonicalize(out) else { return Ok(()) };
+    for input in inputs {
+        if std::fs::canonicalize(input).is_ok_and(|i| i == out || i.starts_with(&out)) {
+            return Err(Error::Usage(format!("refusing to overwrite the input `{}` with the output", input.display())));
+        }
+    }
+    Ok(())
+}
+
 /// An I/O error in words, without the "(os error N)" suffix.
 pub fn describe_io(err: &std::io::Error) -> String {
     use std::io::ErrorKind;
@@ -129,6 +214,43 @@ mod tests {
         // A missing folder is an error, and nothing is created.
         let missing = dir.path().join("nope").join("out.py");
         assert!(matches!(write_file_atomic(&missing, b"x"), Err(Error::Write { .. })));
+    }
+
+    #[test]
+    fn folders_are_written_whole_and_replaced_only_with_force() {
+        use crate::emit::OutputFile;
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("stand");
+        let files = |text: &str| {
+            vec![
+                OutputFile { path: "stand.pml".into(), bytes: text.as_bytes().to_vec() },
+                OutputFile { path: "behavior_1/behavior.xar".into(), bytes: b"<xml/>".to_vec() },
+            ]
+        };
+        write_folder_atomic(&target, &files("one"), false).unwrap();
+        assert_eq!(std::fs::read_to_string(target.join("stand.pml")).unwrap(), "one");
+        assert!(target.join("behavior_1/behavior.xar").is_file());
+        let err = write_folder_atomic(&target, &files("two"), false).unwrap_err().to_string();
+        assert!(err.contains("--force"), "{err}");
+        assert_eq!(std::fs::read_to_string(target.join("stand.pml")).unwrap(), "one", "untouched without --force");
+        write_folder_atomic(&target, &files("two"), true).unwrap();
+        assert_eq!(std::fs::read_to_string(target.join("stand.pml")).unwrap(), "two");
+        // Nothing else is left in the parent folder.
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        let escape = vec![OutputFile { path: "../evil".into(), bytes: vec![] }];
+        assert!(write_folder_atomic(&dir.path().join("x"), &escape, false).is_err());
+        assert!(!dir.path().join("evil").exists());
+    }
+
+    #[test]
+    fn outputs_never_overwrite_inputs() {
+        let dir = tempfile::tempdir().unwrap();
+        let input = dir.path().join("in.py");
+        std::fs::write(&input, "x").unwrap();
+        let same = Destination::File(dir.path().join(".").join("in.py"));
+        assert!(ensure_not_an_input(&same, &[&input]).is_err());
+        let other = Destination::File(dir.path().join("out.py"));
+        assert!(ensure_not_an_input(&other, &[&input]).is_ok());
     }
 
     #[test]

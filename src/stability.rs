@@ -228,37 +228,20 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
         .filter(|c| !c.muted)
         .filter_map(|c| robot.joint_index(&c.joint).map(|i| (i, c)))
         .collect();
-    let mut violations: Vec<Violation> = Vec::new();
-    for c in timeline.curves.iter().filter(|c| !c.muted && robot.joint_index(&c.joint).is_none()) {
-        violations.push(Violation {
-            rule: Rule::UnknownJoint,
-            joint: Some(c.joint.clone()),
-            first_s: 0.0,
-            worst_s: 0.0,
-            worst_value: 0.0,
-            limit: 0.0,
-            message: format!("`{}` is not a joint of `{}`", c.joint, robot.name),
-        });
-    }
-    let duration = timeline.duration_s();
     let step = if options.step_s > 0.0 && options.step_s.is_finite() { options.step_s } else { 0.01 };
-    let n = (duration / step).ceil().max(0.0) as usize;
-    let times: Vec<f64> = (0..=n).map(|i| (i as f64 * step).min(duration)).collect();
+    let mut violations = limit_violations(robot, timeline, step);
+    let times = sample_times(timeline.duration_s(), step);
+    let duration = timeline.duration_s();
 
     // Kinematics of every sample.
     let mut bodies = Vec::with_capacity(times.len());
-    let mut tracker = LimitTracker::default();
     for &t in &times {
         let mut pose = rest.clone();
         for &(i, curve) in &curves {
-            let s = curve.sample(t);
-            pose.set(i, s.value);
-            let joint = &robot.joints[i];
-            tracker.joint(joint, t, s.value, s.slope_per_s);
+            pose.set(i, curve.evaluate(t));
         }
         bodies.push(Body::new(robot, &pose));
     }
-    violations.extend(tracker.violations);
 
     let straight_hip = Body::new(robot, &Pose::zeros(robot)).hip_m(robot).z;
     let clearance = robot.seat.hip_above_seat_m;
@@ -430,6 +413,45 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
         violations,
         samples,
     }
+}
+
+/// Sample times from 0 to `duration` (inclusive) every `step` seconds.
+fn sample_times(duration: f64, step: f64) -> Vec<f64> {
+    let n = (duration / step).ceil().max(0.0) as usize;
+    (0..=n).map(|i| (i as f64 * step).min(duration)).collect()
+}
+
+/// Joints the robot does not have, and joint and speed limits exceeded,
+/// sampling every unmuted curve every `step_s` seconds as ALMotion plays it
+/// (so overshoot between keys counts too). One violation per rule and
+/// joint: where it first happened and where it was worst.
+pub fn limit_violations(robot: &Robot, timeline: &Timeline, step_s: f64) -> Vec<Violation> {
+    let mut violations = Vec::new();
+    for c in timeline.curves.iter().filter(|c| !c.muted && robot.joint_index(&c.joint).is_none()) {
+        violations.push(Violation {
+            rule: Rule::UnknownJoint,
+            joint: Some(c.joint.clone()),
+            first_s: 0.0,
+            worst_s: 0.0,
+            worst_value: 0.0,
+            limit: 0.0,
+            message: format!("`{}` is not a joint of `{}`", c.joint, robot.name),
+        });
+    }
+    let mut tracker = LimitTracker::default();
+    for curve in timeline.curves.iter().filter(|c| !c.muted && !c.keys.is_empty()) {
+        let Some(joint) = robot.joint(&curve.joint) else { continue };
+        let end = curve.keys[curve.keys.len() - 1].time_s;
+        for t in sample_times(end, step_s) {
+            let s = curve.sample(t);
+            tracker.joint(joint, t, s.value, s.slope_per_s);
+        }
+        for key in &curve.keys {
+            tracker.joint(joint, key.time_s, key.value, 0.0);
+        }
+    }
+    violations.extend(tracker.violations);
+    violations
 }
 
 fn describe_margin(margin: f64, required: f64) -> String {

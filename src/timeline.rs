@@ -191,27 +191,52 @@ impl Curve {
     /// [`Interpolation::BezierAuto`]. With `virtual_frame_zero`, the first
     /// key's left handle reaches back to frame 0 as Choregraphe's exporter
     /// does (`start_frame` is the frame at time 0); otherwise it has zero
-    /// length, as the runtime builds it.
+    /// length, as the runtime builds it. Computed in double precision.
     pub fn rebuild_auto_handles(&mut self, fps: u32, start_frame: u32, virtual_frame_zero: bool) {
-        let fps = f64::from(fps);
-        // Work in frames, as Choregraphe does.
-        let frames: Vec<f64> = self.keys.iter().map(|k| k.time_s * fps + f64::from(start_frame)).collect();
-        let values: Vec<f64> = self.keys.iter().map(|k| k.value).collect();
+        self.auto_handles(fps, start_frame, virtual_frame_zero, None);
+    }
+
+    /// [`Curve::rebuild_auto_handles`] as Choregraphe's exporter computes it:
+    /// with the exporter's virtual frame-0 neighbour and in single precision,
+    /// on the values in the file's unit (`unit_scale` turns them into the
+    /// curve's: π/180 for degrees, 1 for ratios). Converting a `.xar` this
+    /// way reproduces the handles Choregraphe exports, to the printed digit.
+    pub fn rebuild_auto_handles_as_choregraphe(&mut self, fps: u32, start_frame: u32, unit_scale: f64) {
+        self.auto_handles(fps, start_frame, true, Some(unit_scale));
+    }
+
+    fn auto_handles(&mut self, fps: u32, start_frame: u32, virtual_frame_zero: bool, single: Option<f64>) {
+        // Every intermediate result rounded to f32 in single mode: the same
+        // result as f32 arithmetic, since f64 holds any f32 sum, product or
+        // quotient before rounding.
+        let r = |x: f64| if single.is_some() { crate::number::f32_round(x) } else { x };
+        let scale = single.map_or(1.0, r);
+        let fps = r(f64::from(fps));
+        // Work in frames and file units, as Choregraphe does.
+        let frames: Vec<f64> = self.keys.iter().map(|k| r((k.time_s * fps).round() + f64::from(start_frame))).collect();
+        let frames: Vec<f64> = if single.is_some() {
+            frames
+        } else {
+            self.keys.iter().map(|k| k.time_s * fps + f64::from(start_frame)).collect()
+        };
+        let values: Vec<f64> = self.keys.iter().map(|k| r(k.value / single.unwrap_or(1.0))).collect();
         let n = self.keys.len();
+        let alpha = r(1.0 / 3.0);
         for i in 0..n {
             let (f, v) = (frames[i], values[i]);
-            let alpha = 1.0 / 3.0;
             let mut beta = 0.0;
             if i > 0 && i + 1 < n {
                 let (fm, vm, fp, vp) = (frames[i - 1], values[i - 1], frames[i + 1], values[i + 1]);
                 let between = (v < vp || v < vm) && (v > vp || v > vm);
                 if between {
-                    beta = (vp - vm) / (fp - fm);
-                    if (alpha * (fp - f) * beta).abs() > (vp - v).abs() {
-                        beta *= (vp - v) / (alpha * (fp - f) * beta);
+                    beta = r(r(vp - vm) / r(fp - fm));
+                    let reach = r(r(alpha * r(fp - f)) * beta);
+                    if reach.abs() > r(vp - v).abs() {
+                        beta = r(beta * r(r(vp - v) / reach));
                     }
-                    if (alpha * (f - fm) * beta).abs() > (v - vm).abs() {
-                        beta *= (v - vm) / (alpha * (f - fm) * beta);
+                    let reach = r(r(alpha * r(f - fm)) * beta);
+                    if reach.abs() > r(v - vm).abs() {
+                        beta = r(beta * r(r(v - vm) / reach));
                     }
                 }
             }
@@ -223,16 +248,17 @@ impl Curve {
                 f
             };
             let f_right = if i + 1 < n { frames[i + 1] } else { f };
+            let (dl, dr) = (r(f - f_left), r(f_right - f));
             let key = &mut self.keys[i];
             key.left = Handle {
                 interpolation: Interpolation::BezierAuto,
-                dt_s: -alpha * (f - f_left) / fps,
-                dv: -alpha * beta * (f - f_left),
+                dt_s: r(-r(alpha * dl) / fps),
+                dv: r(-r(r(alpha * beta) * dl) * scale),
             };
             key.right = Handle {
                 interpolation: Interpolation::BezierAuto,
-                dt_s: alpha * (f_right - f) / fps,
-                dv: alpha * beta * (f_right - f),
+                dt_s: r(r(alpha * dr) / fps),
+                dv: r(r(r(alpha * beta) * dr) * scale),
             };
         }
     }

@@ -1,15 +1,13 @@
 //! `stsc compile`.
 
-use std::path::Path;
-
 use clap::{Args, ValueEnum};
 
+use super::output::{OutputArgs, OutputConfig};
 use super::plan::{PlanArgs, chair_m};
 use crate::compile::{CompileRequest, compile};
-use crate::emit::{OutputFormat, python};
+use crate::emit::{OutputFormat, Written, write_timeline};
 use crate::error::Error;
-use crate::io::{Destination, write_output};
-use crate::number::NumberStyle;
+use crate::io::{ensure_not_an_input, write_written};
 use crate::stability::Verdict;
 use crate::stages::phase_plan::{Motion, PhaseSet};
 
@@ -20,6 +18,9 @@ Examples:
   stsc compile --chair 11 --model paper --phases transfer -o halfway.py
   stsc compile --chair 11 --motion sit --runtime qi -o sit.py
   stsc compile --chair 11 --format json -o plan.json
+  stsc compile --chair 11 -o stand.xar                 a Choregraphe behaviour
+  stsc compile --chair 11 -o stand/                    a Choregraphe project folder
+  stsc compile --chair 11 --pose-from sit.xar:last -o stand.py
 
 Defaults marked \"from the model\" come from the robot description's
 [planner] section (robots/nao-v5.toml, robots/paper.toml).";
@@ -30,40 +31,11 @@ pub struct CompileArgs {
     #[arg(long, value_name = "CM", allow_negative_numbers = true)]
     chair: f64,
 
-    /// Output file, or `-` for standard output; the format follows the
-    /// extension (`.py`, `.json`) unless `--format` says.
-    #[arg(short, long, value_name = "PATH", default_value = "-")]
-    output: String,
-
-    /// Output format [default: from the extension, `python` for stdout].
-    #[arg(long, value_enum, value_name = "FORMAT")]
-    format: Option<FormatArg>,
+    #[command(flatten)]
+    output: OutputArgs,
 
     #[command(flatten)]
     plan: PlanArgs,
-
-    /// How the generated Python runs: `naoqi` (ALProxy, Python 2.7 on the
-    /// robot), `qi` (qi.Session, Python 3 SDK), `none` (the lists alone, to
-    /// paste into a Choregraphe script box).
-    #[arg(long, value_enum, default_value_t = RuntimeArg::Naoqi)]
-    runtime: RuntimeArg,
-
-    /// Number format in generated Python: `g6` (`%g`, Choregraphe 2.x) or
-    /// `fixed5` (`%.5f`, older Choregraphe and the paper's figures).
-    #[arg(long, value_enum, default_value_t = NumberStyleArg::G6)]
-    number_style: NumberStyleArg,
-
-    /// Add the runtime monitor to the generated script: the paper's CoP
-    /// region controller on the foot pressure sensors (stop and hold at the
-    /// edge of the feet; bounded ankle corrections into the Middle region
-    /// after the motion).
-    #[arg(long)]
-    monitor: bool,
-
-    /// With --monitor: seconds the script keeps balancing after the motion
-    /// (the script's own `--hold` overrides it).
-    #[arg(long, value_name = "S", default_value_t = 3.0, requires = "monitor")]
-    monitor_hold: f64,
 
     /// Refuse to write the motion unless the check's verdict is at least
     /// this good (exit status 3) [default: warn only].
@@ -73,27 +45,6 @@ pub struct CompileArgs {
     /// Print nothing but errors.
     #[arg(short, long)]
     quiet: bool,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum FormatArg {
-    /// Choregraphe bezier export in Python, with a runtime footer.
-    Python,
-    /// The plan, every stage's values and the keyframes as JSON.
-    Json,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum RuntimeArg {
-    Naoqi,
-    Qi,
-    None,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum NumberStyleArg {
-    G6,
-    Fixed5,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -120,9 +71,7 @@ impl RequireArg {
 pub struct CompileConfig {
     pub request: CompileRequest,
     pub require: Option<Verdict>,
-    pub output: Destination,
-    pub format: OutputFormat,
-    pub python: python::PythonOptions,
+    pub output: OutputConfig,
     pub quiet: bool,
 }
 
@@ -130,68 +79,16 @@ impl CompileArgs {
     /// Checks every value and loads every file the compile needs.
     pub fn into_config(self) -> Result<CompileConfig, Error> {
         let chair = chair_m("--chair", self.chair)?;
-        let output = Destination::parse(&self.output);
-        let format = match (self.format, output.path()) {
-            (Some(FormatArg::Python), _) => OutputFormat::Python,
-            (Some(FormatArg::Json), _) => OutputFormat::Json,
-            (None, None) => OutputFormat::Python,
-            (None, Some(path)) => format_from_extension(path)?,
-        };
+        let inputs = self.plan.input_files();
         let request = self.plan.into_request(chair)?;
-        if !self.monitor_hold.is_finite() || !(0.0..=600.0).contains(&self.monitor_hold) {
-            return Err(Error::Usage(format!(
-                "`--monitor-hold` must be between 0 and 600 s, got `{}`",
-                self.monitor_hold
-            )));
-        }
-        if self.monitor && self.runtime == RuntimeArg::None {
-            return Err(Error::Usage("`--monitor` needs a runtime to run in: use `--runtime naoqi` or `qi`".into()));
-        }
-        let monitor = if self.monitor {
-            let m = python::Monitor::for_robot(&request.robot, request.check.regions_m, self.monitor_hold);
-            Some(m.ok_or_else(|| {
-                Error::Usage(format!(
-                    "`--monitor`: the robot `{}` defines no foot pressure sensors (frames `LFsrFL` .. `RFsrRR`)",
-                    request.robot.name
-                ))
-            })?)
-        } else {
-            None
+        let box_name = match request.motion {
+            Motion::Stand => "Stand up",
+            Motion::Sit => "Sit down",
         };
-        let python = python::PythonOptions {
-            export: python::PythonExport::Bezier,
-            numbers: match self.number_style {
-                NumberStyleArg::G6 => NumberStyle::G6,
-                NumberStyleArg::Fixed5 => NumberStyle::Fixed5,
-            },
-            runtime: match self.runtime {
-                RuntimeArg::Naoqi => python::Runtime::Naoqi,
-                RuntimeArg::Qi => python::Runtime::Qi,
-                RuntimeArg::None => python::Runtime::None,
-            },
-            comments: Vec::new(),
-            monitor,
-        };
-        Ok(CompileConfig {
-            request,
-            require: self.require.map(RequireArg::verdict),
-            output,
-            format,
-            python,
-            quiet: self.quiet,
-        })
-    }
-}
-
-fn format_from_extension(path: &Path) -> Result<OutputFormat, Error> {
-    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-    match ext.as_deref() {
-        Some("py") => Ok(OutputFormat::Python),
-        Some("json") => Ok(OutputFormat::Json),
-        _ => Err(Error::Usage(format!(
-            "cannot tell the format of `{}` from its extension; use `.py` or `.json`, or pass `--format`",
-            path.display()
-        ))),
+        let output = self.output.into_config(&request.robot, request.check.regions_m, box_name)?;
+        let inputs: Vec<&std::path::Path> = inputs.iter().map(|p| p.as_path()).collect();
+        ensure_not_an_input(&output.dest, &inputs)?;
+        Ok(CompileConfig { request, require: self.require.map(RequireArg::verdict), output, quiet: self.quiet })
     }
 }
 
@@ -200,7 +97,7 @@ pub fn run(args: CompileArgs) -> Result<(), Error> {
     let mut config = args.into_config()?;
     let compiled = compile(&config.request)?;
     let request = &config.request;
-    config.python.comments = vec![
+    config.output.emit.python.comments = vec![
         format!("Generated by stsc {}: {}", env!("CARGO_PKG_VERSION"), describe(request)),
         format!("Model `{}`, {} fps, {:.2} s.", request.model.name, request.fps, compiled.timeline.duration_s()),
     ];
@@ -220,14 +117,15 @@ pub fn run(args: CompileArgs) -> Result<(), Error> {
             )));
         }
     }
-    let bytes = match config.format {
-        OutputFormat::Json => crate::emit::json::write(request, &compiled).into_bytes(),
-        _ => python::write(&compiled.timeline, &config.python)?.into_bytes(),
+    let out = &config.output;
+    let written = match out.format {
+        OutputFormat::Json => Written::File(crate::emit::json::write(request, &compiled).into_bytes()),
+        format => write_timeline(&compiled.timeline, format, &out.emit)?,
     };
-    write_output(&config.output, &bytes)?;
+    write_written(&out.dest, &written, out.force)?;
     if !config.quiet {
         let keys: usize = compiled.timeline.curves.iter().map(|c| c.keys.len()).sum();
-        let target = match config.output.path() {
+        let target = match config.output.dest.path() {
             Some(p) => format!("`{}`", p.display()),
             None => "standard output".into(),
         };

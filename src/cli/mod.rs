@@ -3,6 +3,9 @@
 
 mod check;
 mod compile;
+mod convert;
+mod inspect;
+mod output;
 mod plan;
 mod sweep;
 
@@ -38,6 +41,12 @@ enum Command {
     /// Compile a motion that stands NAO up from a chair (or sits it down).
     #[command(after_help = compile::EXAMPLES)]
     Compile(Box<compile::CompileArgs>),
+    /// Summarise a motion file: format, timing, joints, key counts, limits.
+    #[command(after_help = inspect::EXAMPLES)]
+    Inspect(Box<inspect::InspectArgs>),
+    /// Convert a motion between Choregraphe, Webots and stsc's formats.
+    #[command(after_help = convert::EXAMPLES)]
+    Convert(Box<convert::ConvertArgs>),
     /// Check a motion for stability and limits on the whole-body robot model.
     #[command(after_help = check::EXAMPLES)]
     Check(Box<check::CheckCommandArgs>),
@@ -71,6 +80,8 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Compile(args) => compile::run(*args),
         Command::Sweep(args) => sweep::run(*args),
         Command::Check(args) => check::run(*args),
+        Command::Inspect(args) => inspect::run(*args),
+        Command::Convert(args) => convert::run(*args),
     }
 }
 

@@ -1,7 +1,7 @@
 //! The options that define a plan, shared by `compile`, `sweep`, `check`
 //! and `simulate`.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 
@@ -38,6 +38,12 @@ pub struct PlanArgs {
     /// derived from the chair height].
     #[arg(long, value_name = "FILE")]
     pose: Option<PathBuf>,
+
+    /// Take the seated pose from a frame of an existing timeline (any format
+    /// `stsc inspect` reads): `FILE`, `FILE:first` (the default) or
+    /// `FILE:last`; `--pose` overrides single joints on top.
+    #[arg(long, value_name = "FILE[:first|:last]")]
+    pose_from: Option<String>,
 
     /// Posture the motion stands up to (or sits down from): a posture of the
     /// description, e.g. `standinit`, `stand` [default: from the model].
@@ -201,14 +207,19 @@ impl PlanArgs {
             }
             planner.rise_waypoints = n;
         }
-        let (pose_overrides, pose_source) = match &self.pose {
-            Some(path) => {
-                let file = read_pose_file(path, &model)?;
-                let values = file.values.iter().map(|(i, v)| (model.joints[*i].name.clone(), *v)).collect();
-                (values, path.display().to_string())
-            }
-            None => (Vec::new(), "derived".to_string()),
-        };
+        let mut pose_overrides: Vec<(String, f64)> = Vec::new();
+        let mut sources = Vec::new();
+        if let Some(spec) = &self.pose_from {
+            let (path, frame) = split_pose_from(spec);
+            pose_overrides.extend(pose_from_timeline(Path::new(path), frame, &model)?);
+            sources.push(format!("{path}:{}", if frame == Frame::First { "first" } else { "last" }));
+        }
+        if let Some(path) = &self.pose {
+            let file = read_pose_file(path, &model)?;
+            pose_overrides.extend(file.values.iter().map(|(i, v)| (model.joints[*i].name.clone(), *v)));
+            sources.push(path.display().to_string());
+        }
+        let pose_source = if sources.is_empty() { "derived".to_string() } else { sources.join(" + ") };
         let mut request = CompileRequest::new(model, chair_m);
         request.robot = robot;
         request.motion = match self.motion {
@@ -228,6 +239,71 @@ impl PlanArgs {
         request.check = self.check.into_options()?;
         Ok(request)
     }
+}
+
+impl PlanArgs {
+    /// The files the plan reads (an output must not overwrite them).
+    pub fn input_files(&self) -> Vec<PathBuf> {
+        let mut files: Vec<PathBuf> = self.pose.iter().cloned().chain(self.robot.iter().cloned()).collect();
+        files.extend(self.pose_from.as_deref().map(|s| PathBuf::from(split_pose_from(s).0)));
+        files
+    }
+}
+
+/// Which key of a timeline `--pose-from` takes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Frame {
+    First,
+    Last,
+}
+
+/// `FILE`, `FILE:first` or `FILE:last`.
+fn split_pose_from(spec: &str) -> (&str, Frame) {
+    match spec.rsplit_once(':') {
+        Some((path, "first")) => (path, Frame::First),
+        Some((path, "last")) => (path, Frame::Last),
+        _ => (spec, Frame::First),
+    }
+}
+
+/// The values of every joint a timeline drives, at its first or last key
+/// (the earliest first key, or the latest last key, over all curves),
+/// checked against the model's limits.
+fn pose_from_timeline(path: &Path, frame: Frame, model: &Robot) -> Result<Vec<(String, f64)>, Error> {
+    let motion = crate::read::read_file(path)?;
+    let item = motion
+        .items
+        .first()
+        .ok_or_else(|| Error::Usage(format!("`--pose-from`: `{}` holds no motion timeline", path.display())))?;
+    let curves: Vec<_> = item.timeline.curves.iter().filter(|c| !c.muted && !c.keys.is_empty()).collect();
+    let time = match frame {
+        Frame::First => curves.iter().map(|c| c.keys[0].time_s).fold(f64::INFINITY, f64::min),
+        Frame::Last => item.timeline.duration_s(),
+    };
+    let mut values = Vec::new();
+    for curve in curves {
+        let Some(joint) = model.joint(&curve.joint) else {
+            return Err(Error::Usage(format!(
+                "`--pose-from`: `{}` drives `{}`, which the model `{}` does not have",
+                path.display(),
+                curve.joint,
+                model.name
+            )));
+        };
+        let value = curve.evaluate(time);
+        if !joint.limits.contains(value) {
+            return Err(Error::Usage(format!(
+                "`--pose-from`: at {time:.2} s `{}` = {:.2} deg in `{}` is outside its limits {:.2} .. {:.2} deg",
+                curve.joint,
+                value.to_degrees(),
+                path.display(),
+                joint.limits.lower.to_degrees(),
+                joint.limits.upper.to_degrees()
+            )));
+        }
+        values.push((curve.joint.clone(), value));
+    }
+    Ok(values)
 }
 
 fn unknown_posture(model: &Robot, flag: &str, name: &str) -> Error {

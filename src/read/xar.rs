@@ -592,7 +592,7 @@ impl<'a> Parser<'a> {
             .collect();
         let mut out = Curve { joint: curve.actuator.clone(), unit: curve.unit, muted: curve.muted, keys };
         let mut auto = out.clone();
-        auto.rebuild_auto_handles(fps, start_frame, true);
+        auto.rebuild_auto_handles_as_choregraphe(fps, start_frame, curve.scale);
         let mut wrong_way = 0;
         for ((key, raw), auto_key) in out.keys.iter_mut().zip(&curve.keys).zip(&auto.keys) {
             if raw.tangents.is_empty() {
@@ -824,9 +824,12 @@ mod tests {
         assert_eq!(times, [1.0, 2.0, 3.0]);
         assert!((c.keys[1].value - PI / 4.0).abs() < 1e-15);
         // Exporter rule: first key reaches back to the virtual frame 0
-        // (26 frames, a third of it), the middle key has slope -45°/50 frames.
-        assert!((c.keys[0].left.dt_s - -26.0 / 75.0).abs() < 1e-12);
-        assert!((c.keys[1].right.dv - -(PI / 4.0) / 3.0).abs() < 1e-12);
+        // (26 frames, a third of it), the middle key has slope -45°/50 frames;
+        // computed in single precision as Choregraphe does.
+        let single = crate::number::f32_round;
+        assert_eq!(c.keys[0].left.dt_s, single(-single(single(1.0 / 3.0) * 26.0) / 25.0));
+        assert!((c.keys[0].left.dt_s - -26.0 / 75.0).abs() < 5e-8);
+        assert!((c.keys[1].right.dv - -(PI / 4.0) / 3.0).abs() < 1e-7);
         assert_eq!(c.keys[2].right.dt_s, 0.0);
         assert!(c.keys.iter().all(|k| k.left.interpolation == Interpolation::BezierAuto));
     }
@@ -869,7 +872,7 @@ mod tests {
         assert_eq!(k[2].left.interpolation, Interpolation::Linear);
         // Auto keys next to explicit ones keep the exporter rule.
         assert_eq!(k[0].right.interpolation, Interpolation::BezierAuto);
-        assert!((k[0].right.dt_s - 10.0 / 75.0).abs() < 1e-12);
+        assert!((k[0].right.dt_s - 10.0 / 75.0).abs() < 2e-8);
     }
 
     #[test]

@@ -1,0 +1,196 @@
+//! `stsc inspect`.
+
+use std::path::PathBuf;
+
+use clap::Args;
+use serde::Serialize;
+
+use crate::error::Error;
+use crate::io::{Destination, write_output};
+use crate::number::format_fixed;
+use crate::read::{ReadMotion, read_file};
+use crate::robot::Robot;
+use crate::stability::{Violation, limit_violations};
+use crate::timeline::{CurveUnit, Timeline};
+
+pub const EXAMPLES: &str = "\
+Examples:
+  stsc inspect stand.py
+  stsc inspect arm_dance.crg --json
+  stsc inspect MyProject/                 a Choregraphe project folder";
+
+#[derive(Debug, Args)]
+pub struct InspectArgs {
+    /// A motion file or project folder.
+    #[arg(value_name = "FILE")]
+    file: PathBuf,
+
+    /// Robot description to check the joints and limits against [default:
+    /// the built-in NAO V5].
+    #[arg(long, value_name = "FILE")]
+    robot: Option<PathBuf>,
+
+    /// Write the summary as JSON.
+    #[arg(long)]
+    json: bool,
+
+    /// Output file, or `-` for standard output.
+    #[arg(short, long, value_name = "PATH", default_value = "-")]
+    output: String,
+}
+
+/// What `inspect` reports about one file.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    pub format: crate::read::InputFormat,
+    pub format_name: &'static str,
+    pub generation: Option<String>,
+    pub robot: String,
+    pub timelines: Vec<TimelineSummary>,
+    pub warnings: Vec<String>,
+}
+
+/// One timeline of the file.
+#[derive(Debug, Clone, Serialize)]
+pub struct TimelineSummary {
+    pub name: Option<String>,
+    pub fps: u32,
+    pub start_frame: u32,
+    pub duration_s: f64,
+    pub keys: usize,
+    pub joints: Vec<JointSummary>,
+    /// Unknown joints and joint or speed limits exceeded on the robot.
+    pub violations: Vec<Violation>,
+}
+
+/// One curve: how many keys, when, and the range of its key values
+/// (radians, or the hands' ratio).
+#[derive(Debug, Clone, Serialize)]
+pub struct JointSummary {
+    pub name: String,
+    pub unit: CurveUnit,
+    pub muted: bool,
+    pub keys: usize,
+    pub first_s: Option<f64>,
+    pub last_s: Option<f64>,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+}
+
+/// Summarises what a reader found.
+pub fn summarize(motion: &ReadMotion, robot: &Robot) -> Summary {
+    let timelines =
+        motion.items.iter().map(|item| summarize_timeline(item.name.clone(), &item.timeline, robot)).collect();
+    Summary {
+        format: motion.format,
+        format_name: motion.format.describe(),
+        generation: motion.generation.clone(),
+        robot: robot.name.clone(),
+        timelines,
+        warnings: motion.warnings.clone(),
+    }
+}
+
+fn summarize_timeline(name: Option<String>, timeline: &Timeline, robot: &Robot) -> TimelineSummary {
+    let joints = timeline
+        .curves
+        .iter()
+        .map(|c| {
+            let values = c.keys.iter().map(|k| k.value);
+            JointSummary {
+                name: c.joint.clone(),
+                unit: c.unit,
+                muted: c.muted,
+                keys: c.keys.len(),
+                first_s: c.keys.first().map(|k| k.time_s),
+                last_s: c.keys.last().map(|k| k.time_s),
+                min: values.clone().reduce(f64::min),
+                max: values.reduce(f64::max),
+            }
+        })
+        .collect();
+    TimelineSummary {
+        name,
+        fps: timeline.fps,
+        start_frame: timeline.start_frame,
+        duration_s: timeline.duration_s(),
+        keys: timeline.curves.iter().map(|c| c.keys.len()).sum(),
+        joints,
+        violations: limit_violations(robot, timeline, 0.01),
+    }
+}
+
+/// The summary as text.
+pub fn render_text(summary: &Summary) -> String {
+    let mut out = String::new();
+    let generation = summary.generation.as_ref().map_or(String::new(), |g| format!(", {g}"));
+    out.push_str(&format!("format      {}{generation}\n", summary.format_name));
+    out.push_str(&format!("timelines   {}\n", summary.timelines.len()));
+    for t in &summary.timelines {
+        let name = t.name.as_deref().unwrap_or("(unnamed)");
+        out.push_str(&format!(
+            "\n{name}: {} fps, start frame {}, {} s, {} joints, {} keys\n",
+            t.fps,
+            t.start_frame,
+            format_fixed(t.duration_s, 2),
+            t.joints.len(),
+            t.keys
+        ));
+        out.push_str(&format!(
+            "  {:<16} {:>5} {:>8} {:>8} {:>9} {:>9}\n",
+            "joint", "keys", "first s", "last s", "min", "max"
+        ));
+        for j in &t.joints {
+            let time = |x: Option<f64>| x.map_or("-".to_string(), |v| format_fixed(v, 2));
+            let (scale, unit) = match j.unit {
+                CurveUnit::Radian => (180.0 / std::f64::consts::PI, "deg"),
+                CurveUnit::Ratio => (1.0, "ratio"),
+            };
+            let value = |x: Option<f64>| x.map_or("-".to_string(), |v| format_fixed(v * scale, 2));
+            let muted = if j.muted { " (muted)" } else { "" };
+            out.push_str(&format!(
+                "  {:<16} {:>5} {:>8} {:>8} {:>9} {:>9} {unit}{muted}\n",
+                j.name,
+                j.keys,
+                time(j.first_s),
+                time(j.last_s),
+                value(j.min),
+                value(j.max)
+            ));
+        }
+        if t.violations.is_empty() {
+            out.push_str(&format!("  limits: every joint within the limits of `{}`\n", summary.robot));
+        } else {
+            out.push_str(&format!("  limits: {} problem(s) on `{}`\n", t.violations.len(), summary.robot));
+            for v in &t.violations {
+                out.push_str(&format!("  - {}\n", v.message));
+            }
+        }
+    }
+    if !summary.warnings.is_empty() {
+        out.push('\n');
+        for w in &summary.warnings {
+            out.push_str(&format!("warning: {w}\n"));
+        }
+    }
+    out
+}
+
+/// Runs `stsc inspect`.
+pub fn run(args: InspectArgs) -> Result<(), Error> {
+    let robot = match &args.robot {
+        Some(path) => Robot::from_file(path)?,
+        None => Robot::nao_v5(),
+    };
+    let output = Destination::parse(&args.output);
+    crate::io::ensure_not_an_input(&output, &[args.file.as_path()])?;
+    let motion = read_file(&args.file)?;
+    let summary = summarize(&motion, &robot);
+    let text = if args.json {
+        let value = serde_json::to_value(&summary).expect("summaries serialise");
+        crate::emit::json::to_pretty(&crate::emit::json::rounded(value))
+    } else {
+        render_text(&summary)
+    };
+    write_output(&output, text.as_bytes())
+}

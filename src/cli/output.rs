@@ -1,0 +1,202 @@
+//! Output options shared by `compile` and `convert`: where, in which
+//! format, and how each format is written.
+
+use std::path::Path;
+
+use clap::{Args, ValueEnum};
+
+use crate::emit::{EmitOptions, OutputFormat, python, xar::XarOptions};
+use crate::error::Error;
+use crate::io::Destination;
+use crate::number::NumberStyle;
+use crate::robot::Robot;
+
+#[derive(Debug, Clone, Args)]
+pub struct OutputArgs {
+    /// Output file or folder, or `-` for standard output; the format follows
+    /// the extension (`.py`, `.json`, `.xar`, `.cbl`, `.motion`; a folder
+    /// name ending in `/` or a `.pml` is a Choregraphe project) unless
+    /// `--format` says.
+    #[arg(short, long, value_name = "PATH", default_value = "-")]
+    pub output: String,
+
+    /// Output format [default: from the extension, `python` for stdout].
+    #[arg(long, value_enum, value_name = "FORMAT")]
+    pub format: Option<FormatArg>,
+
+    /// How generated Python runs: `naoqi` (ALProxy, Python 2.7 on the
+    /// robot), `qi` (qi.Session, Python 3 SDK), `none` (the lists alone, to
+    /// paste into a Choregraphe script box).
+    #[arg(long, value_enum, default_value_t = RuntimeArg::Naoqi)]
+    pub runtime: RuntimeArg,
+
+    /// Number format in generated Python: `g6` (`%g`, Choregraphe 2.x) or
+    /// `fixed5` (`%.5f`, older Choregraphe and the paper's figures).
+    #[arg(long, value_enum, default_value_t = NumberStyleArg::G6)]
+    pub number_style: NumberStyleArg,
+
+    /// Add the runtime monitor to generated Python: the paper's CoP region
+    /// controller on the foot pressure sensors (stop and hold at the edge of
+    /// the feet; bounded ankle corrections into the Middle region after the
+    /// motion).
+    #[arg(long)]
+    pub monitor: bool,
+
+    /// With --monitor: seconds the script keeps balancing after the motion
+    /// (the script's own `--hold` overrides it).
+    #[arg(long, value_name = "S", default_value_t = 3.0, requires = "monitor")]
+    pub monitor_hold: f64,
+
+    /// Name of the Timeline box in `.xar`, project and `.cbl` outputs
+    /// [default: `Stand up`, `Sit down`, or the input's box].
+    #[arg(long, value_name = "NAME")]
+    pub box_name: Option<String>,
+
+    /// Name of the project or box library [default: the output's file
+    /// name].
+    #[arg(long, value_name = "NAME")]
+    pub name: Option<String>,
+
+    /// Sampling period of Webots `.motion` outputs, milliseconds.
+    #[arg(long, value_name = "MS", default_value_t = 40)]
+    pub webots_step: u32,
+
+    /// Replace an existing, non-empty project folder.
+    #[arg(long)]
+    pub force: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FormatArg {
+    /// Choregraphe bezier export in Python, with a runtime footer.
+    Python,
+    /// Choregraphe simplified export in Python (values only).
+    PySimplified,
+    /// The plan, every stage's values, the keyframes and the check (compile only).
+    Json,
+    /// A Choregraphe behavior.xar with one Timeline box.
+    Xar,
+    /// A Choregraphe project folder: `<name>.pml`, `manifest.xml`, `behavior_1/`.
+    Project,
+    /// A Choregraphe box library archive.
+    Cbl,
+    /// A Webots `.motion` file.
+    Motion,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum RuntimeArg {
+    Naoqi,
+    Qi,
+    None,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum NumberStyleArg {
+    G6,
+    Fixed5,
+}
+
+/// Where and how to write, validated.
+#[derive(Debug, Clone)]
+pub struct OutputConfig {
+    pub dest: Destination,
+    pub format: OutputFormat,
+    pub emit: EmitOptions,
+    pub force: bool,
+}
+
+impl OutputArgs {
+    /// Checks the options; `robot` supplies the monitor's sensors,
+    /// `regions_m` its Table 1 boundaries, `box_name` the default box name.
+    pub fn into_config(self, robot: &Robot, regions_m: (f64, f64), box_name: &str) -> Result<OutputConfig, Error> {
+        let dest = Destination::parse(&self.output);
+        let format = match (self.format, dest.path()) {
+            (Some(f), _) => match f {
+                FormatArg::Python => OutputFormat::Python,
+                FormatArg::PySimplified => OutputFormat::PySimplified,
+                FormatArg::Json => OutputFormat::Json,
+                FormatArg::Xar => OutputFormat::Xar,
+                FormatArg::Project => OutputFormat::Project,
+                FormatArg::Cbl => OutputFormat::Cbl,
+                FormatArg::Motion => OutputFormat::WebotsMotion,
+            },
+            (None, None) => OutputFormat::Python,
+            (None, Some(path)) => OutputFormat::from_path(path).ok_or_else(|| {
+                Error::Usage(format!(
+                    "cannot tell the format of `{}` from its extension; use `.py`, `.json`, `.xar`, `.cbl`, `.motion` \
+                     or a folder name ending in `/`, or pass `--format`",
+                    path.display()
+                ))
+            })?,
+        };
+        let dest = match (&dest, format) {
+            // `-o stand.pml` writes the project folder `stand/`.
+            (Destination::File(p), OutputFormat::Project) if has_extension(p, "pml") => {
+                Destination::File(p.with_extension(""))
+            }
+            _ => dest,
+        };
+        if format == OutputFormat::Project && dest == Destination::Stdout {
+            return Err(Error::Usage("a project folder cannot go to standard output; give `-o FOLDER/`".into()));
+        }
+        if !self.monitor_hold.is_finite() || !(0.0..=600.0).contains(&self.monitor_hold) {
+            return Err(Error::Usage(format!(
+                "`--monitor-hold` must be between 0 and 600 s, got `{}`",
+                self.monitor_hold
+            )));
+        }
+        if !(10..=10_000).contains(&self.webots_step) {
+            return Err(Error::Usage(format!(
+                "`--webots-step` must be between 10 and 10000 ms, got `{}`",
+                self.webots_step
+            )));
+        }
+        if self.monitor && self.runtime == RuntimeArg::None {
+            return Err(Error::Usage("`--monitor` needs a runtime to run in: use `--runtime naoqi` or `qi`".into()));
+        }
+        if self.monitor && !matches!(format, OutputFormat::Python | OutputFormat::PySimplified) {
+            return Err(Error::Usage("`--monitor` is part of the generated Python; it needs a `.py` output".into()));
+        }
+        let monitor = if self.monitor {
+            Some(python::Monitor::for_robot(robot, regions_m, self.monitor_hold).ok_or_else(|| {
+                Error::Usage(format!(
+                    "`--monitor`: the robot `{}` defines no foot pressure sensors (frames `LFsrFL` .. `RFsrRR`)",
+                    robot.name
+                ))
+            })?)
+        } else {
+            None
+        };
+        let python = python::PythonOptions {
+            export: python::PythonExport::Bezier,
+            numbers: match self.number_style {
+                NumberStyleArg::G6 => NumberStyle::G6,
+                NumberStyleArg::Fixed5 => NumberStyle::Fixed5,
+            },
+            runtime: match self.runtime {
+                RuntimeArg::Naoqi => python::Runtime::Naoqi,
+                RuntimeArg::Qi => python::Runtime::Qi,
+                RuntimeArg::None => python::Runtime::None,
+            },
+            comments: Vec::new(),
+            monitor,
+        };
+        let name = match (self.name, dest.path()) {
+            (Some(n), _) => n,
+            (None, Some(p)) => p
+                .file_stem()
+                .or_else(|| p.components().next_back().map(|c| c.as_os_str()))
+                .map_or("stsc".into(), |s| s.to_string_lossy().into_owned()),
+            (None, None) => "stsc".into(),
+        };
+        let xar =
+            XarOptions { box_name: self.box_name.unwrap_or_else(|| box_name.to_string()), ..XarOptions::default() };
+        let emit = EmitOptions { python, xar, name, webots_step_s: f64::from(self.webots_step) / 1000.0 };
+        Ok(OutputConfig { dest, format, emit, force: self.force })
+    }
+}
+
+fn has_extension(path: &Path, ext: &str) -> bool {
+    path.extension().is_some_and(|e| e.eq_ignore_ascii_case(ext))
+}
