@@ -38,6 +38,30 @@ fn paper_model_is_reported_honestly() {
 }
 
 #[test]
+fn docs_show_the_tables_stsc_computes() {
+    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/sweep.md")).unwrap();
+    for model in [Robot::nao_v5(), Robot::paper()] {
+        let name = model.name.clone();
+        let (_, md) = table(model);
+        assert!(
+            doc.contains(&md),
+            "docs/sweep.md does not show the current `{name}` table; regenerate it with `stsc sweep`"
+        );
+    }
+    // The README quotes rows of the default table.
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let (_, md) = table(Robot::nao_v5());
+    let quoted: Vec<&str> = readme
+        .lines()
+        .filter(|l| l.starts_with("| ") && (l.ends_with(" stands |") || l.ends_with(" infeasible |")))
+        .collect();
+    assert!(quoted.len() >= 5, "the README quotes sweep rows");
+    for row in quoted {
+        assert!(md.lines().any(|l| l == row), "README row not in the current sweep: {row}");
+    }
+}
+
+#[test]
 fn cli_sweep_writes_csv_without_a_progress_bar_off_a_terminal() {
     let out = Command::cargo_bin("stsc")
         .unwrap()
