@@ -165,7 +165,7 @@ fn unknown_extensions_and_options_are_usage_errors() {
         .args(["compile", "--chair", "11", "-o", "stand.txt"])
         .assert()
         .code(2)
-        .stderr(predicate::str::contains("`.py` or `.json`"));
+        .stderr(predicate::str::contains("cannot tell the format of `stand.txt`").and(predicate::str::contains("`.xar`")));
     stsc()
         .args(["compile", "--chair", "11", "--final", "dance"])
         .assert()
