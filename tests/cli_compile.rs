@@ -161,11 +161,9 @@ fn warnings_do_not_fail_the_compile() {
 
 #[test]
 fn unknown_extensions_and_options_are_usage_errors() {
-    stsc()
-        .args(["compile", "--chair", "11", "-o", "stand.txt"])
-        .assert()
-        .code(2)
-        .stderr(predicate::str::contains("cannot tell the format of `stand.txt`").and(predicate::str::contains("`.xar`")));
+    stsc().args(["compile", "--chair", "11", "-o", "stand.txt"]).assert().code(2).stderr(
+        predicate::str::contains("cannot tell the format of `stand.txt`").and(predicate::str::contains("`.xar`")),
+    );
     stsc()
         .args(["compile", "--chair", "11", "--final", "dance"])
         .assert()
