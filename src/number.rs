@@ -73,6 +73,18 @@ pub fn format_fixed(x: f64, decimals: usize) -> String {
     drop_negative_zero(format!("{x:.decimals$}"))
 }
 
+/// C's `%.{decimals}f` with trailing zeros and a trailing point removed,
+/// never a negative zero: `1.50` prints `1.5`, `-0.004` at 2 decimals `0`.
+/// For coordinates and labels in pictures, where short text matters and
+/// a fixed number of decimals keeps the bytes stable.
+pub fn format_trimmed(x: f64, decimals: usize) -> String {
+    if !x.is_finite() {
+        return non_finite(x);
+    }
+    let text = format!("{x:.decimals$}");
+    drop_negative_zero(trim_fraction(&text).to_string())
+}
+
 /// Rounds `x` to `digits` significant decimal digits, and magnitudes below
 /// 1e-12 to 0 (for JSON reports, where the last bits of `sin` and friends
 /// may differ between platforms' maths libraries; 10 digits keep 0.1 nm and
@@ -155,6 +167,17 @@ mod tests {
         assert_eq!(format_g(-1e-12, 6), "-1e-12", "format_g itself keeps tiny numbers");
         assert_eq!(NumberStyle::G6.format(-4.4e-18), "0", "the styles print noise as 0");
         assert_eq!(NumberStyle::G6.format(4.19617e-5), "4.19617e-05");
+    }
+
+    #[test]
+    fn trimmed_drops_zeros_and_signs_of_zero() {
+        assert_eq!(format_trimmed(1.5, 2), "1.5");
+        assert_eq!(format_trimmed(2.0, 2), "2");
+        assert_eq!(format_trimmed(-0.004, 2), "0");
+        assert_eq!(format_trimmed(-0.006, 2), "-0.01");
+        assert_eq!(format_trimmed(123.456, 2), "123.46");
+        assert_eq!(format_trimmed(100.0, 0), "100", "no fraction: nothing to trim");
+        assert_eq!(format_trimmed(f64::NAN, 2), "nan");
     }
 
     #[test]

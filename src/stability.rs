@@ -153,6 +153,9 @@ pub struct CheckSample {
     /// Signed distance from the CoP to the support polygon's edge, positive
     /// inside.
     pub margin_m: f64,
+    /// The support polygon's extent along x (back, front) at this sample,
+    /// m from the ankles (for plots; NAO V5 with flat feet: -0.05, 0.11).
+    pub support_x_m: [f64; 2],
     pub seated: bool,
     /// Top of the head above the floor.
     pub head_floor_m: f64,
@@ -207,13 +210,33 @@ pub struct StabilityReport {
     pub samples: Vec<CheckSample>,
 }
 
-/// Checks `timeline` on `robot`. Joints the timeline does not drive hold
-/// the description's `standinit` posture (0 if it has none).
-pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> StabilityReport {
+/// The pose joints hold when a timeline does not drive them: the
+/// description's `standinit` posture, 0 (rad) for joints it does not list.
+pub fn rest_pose(robot: &Robot) -> Pose {
     let mut rest = Pose::zeros(robot);
     if let Some(p) = robot.posture("standinit") {
         rest.apply(p);
     }
+    rest
+}
+
+/// The whole-body pose `timeline` plays at `time_s` (seconds), as [`check`]
+/// evaluates it: every unmuted curve of one of the robot's joints, the
+/// other joints at [`rest_pose`]. Curves of unknown joints are ignored.
+pub fn pose_at(robot: &Robot, timeline: &Timeline, time_s: f64) -> Pose {
+    let mut pose = rest_pose(robot);
+    for c in timeline.curves.iter().filter(|c| !c.muted) {
+        if let Some(i) = robot.joint_index(&c.joint) {
+            pose.set(i, c.evaluate(time_s));
+        }
+    }
+    pose
+}
+
+/// Checks `timeline` on `robot`. Joints the timeline does not drive hold
+/// the description's `standinit` posture (0 if it has none).
+pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> StabilityReport {
+    let rest = rest_pose(robot);
     let curves: Vec<(usize, &crate::timeline::Curve)> = timeline
         .curves
         .iter()
@@ -305,6 +328,7 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
             cop_m: cop,
             region,
             margin_m: margin,
+            support_x_m: x_extent(&polygon),
             seated,
             head_floor_m: body.head_top_m(robot).z,
             hip_seat_m: chair.map(|h| hip.z - clearance - h),
@@ -443,6 +467,14 @@ fn extent_of(samples: &[CheckSample], f: impl Fn(&CheckSample) -> f64) -> Extent
         }
     }
     e
+}
+
+/// The smallest and largest x of a polygon's corners (0, 0 when it has none).
+fn x_extent(polygon: &[[f64; 2]]) -> [f64; 2] {
+    if polygon.is_empty() {
+        return [0.0, 0.0];
+    }
+    polygon.iter().fold([f64::INFINITY, f64::NEG_INFINITY], |[lo, hi], p| [lo.min(p[0]), hi.max(p[0])])
 }
 
 /// The convex hull of both soles on the floor, counter-clockwise (x, y).
@@ -710,6 +742,27 @@ mod tests {
         for s in &report.samples {
             assert!((s.cop_m[0] - s.com_m[0]).abs() < 1e-12 && (s.cop_m[1] - s.com_m[1]).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn samples_carry_the_polygon_extent_and_pose_at_replays_them() {
+        let nao = Robot::nao_v5();
+        let mut knee = hold("LKneePitch", 0.1, 1.0);
+        knee.keys[1].value = 0.6;
+        let timeline = Timeline { fps: 25, start_frame: 0, curves: vec![knee, hold("RKneePitch", 0.1, 1.0)] };
+        let report = check(&nao, &timeline, &CheckOptions::default());
+        let s = report.samples[50];
+        // The extent is that of the hull of both soles, wherever FK puts them.
+        let body = Body::new(&nao, &pose_at(&nao, &timeline, s.time_s));
+        let poly = support_polygon(&nao, &body);
+        assert_eq!(s.support_x_m, x_extent(&poly));
+        assert!(s.support_x_m[0] < s.support_x_m[1]);
+        assert!((body.com_m.x - s.com_m[0]).abs() < 1e-15 && (body.com_m.z - s.com_m[2]).abs() < 1e-15);
+        assert_eq!(pose_at(&nao, &timeline, 0.0), pose_at(&nao, &timeline, 0.04), "holds before the first key");
+        let flat = Body::new(&nao, &Pose::zeros(&nao));
+        let [lo, hi] = x_extent(&support_polygon(&nao, &flat));
+        assert!((lo + 0.05).abs() < 1e-9 && (hi - 0.11).abs() < 1e-9, "{lo} {hi}");
+        assert_eq!(x_extent(&[]), [0.0, 0.0]);
     }
 
     #[test]
