@@ -5,6 +5,7 @@ pub mod emit;
 pub mod error;
 pub mod io;
 pub mod number;
+pub mod plot;
 pub mod pose;
 pub mod read;
 pub mod robot;

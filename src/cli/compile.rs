@@ -209,7 +209,7 @@ pub fn run(args: CompileArgs) -> Result<(), Error> {
     Ok(())
 }
 
-fn describe(request: &CompileRequest) -> String {
+pub(crate) fn describe(request: &CompileRequest) -> String {
     let what = match (request.motion, request.phases) {
         (Motion::Stand, PhaseSet::All) => "stand up from",
         (Motion::Stand, PhaseSet::Transfer) => "halfway up from",

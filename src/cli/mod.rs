@@ -3,6 +3,7 @@
 
 mod compile;
 mod plan;
+mod plot;
 mod sweep;
 
 use std::process::ExitCode;
@@ -19,6 +20,7 @@ Examples:
   stsc compile --chair 11 --motion sit -o sit.py       sit down instead
   stsc compile --chair 11 --format json -o plan.json   every stage's values
   stsc compile --chair 11 -o - | less                  to standard output
+  stsc plot --chair 11 -o stand.html                   pictures of the motion and its check
 
 Exit status: 0 success (warnings go to stderr), 1 internal error, 2 bad input,
 3 a required check failed, 4 the output could not be written.";
@@ -40,6 +42,9 @@ enum Command {
     /// Compile and check a motion for a range of chair heights, one table row each.
     #[command(after_help = sweep::EXAMPLES)]
     Sweep(Box<sweep::SweepArgs>),
+    /// Draw a motion: joint curves, balance against the support polygon, side views of NAO (SVG or HTML).
+    #[command(after_help = plot::EXAMPLES)]
+    Plot(Box<plot::PlotArgs>),
 }
 
 /// Runs stsc with the process's arguments and returns its exit status.
@@ -66,6 +71,7 @@ fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
         Command::Compile(args) => compile::run(*args),
         Command::Sweep(args) => sweep::run(*args),
+        Command::Plot(args) => plot::run(*args),
     }
 }
 

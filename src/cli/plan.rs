@@ -230,6 +230,19 @@ impl PlanArgs {
     }
 }
 
+impl PlanArgs {
+    /// The robot to check on (`--robot`, or the built-in NAO V5) and the
+    /// check options, for commands that check a motion they did not plan
+    /// (the other planning options do not apply there).
+    pub fn check_setup(self) -> Result<(Robot, crate::stability::CheckOptions), Error> {
+        let robot = match &self.robot {
+            Some(path) => Robot::from_file(path)?,
+            None => Robot::nao_v5(),
+        };
+        Ok((robot, self.check.into_options()?))
+    }
+}
+
 fn unknown_posture(model: &Robot, flag: &str, name: &str) -> Error {
     let known: Vec<_> = model.postures.keys().map(|k| format!("`{k}`")).collect();
     Error::Usage(format!("`{flag}`: the model `{}` has no posture `{name}`; it has {}", model.name, known.join(", ")))

@@ -1,0 +1,213 @@
+//! `stsc plot`.
+
+use std::path::{Path, PathBuf};
+
+use clap::{Args, ValueEnum};
+
+use super::plan::{PlanArgs, chair_m};
+use crate::compile::compile;
+use crate::error::Error;
+use crate::io::{Destination, write_output};
+use crate::plot::{PlotData, PlotFormat, View, render};
+use crate::stability::check;
+
+pub const EXAMPLES: &str = "\
+Examples:
+  stsc plot --chair 11 -o stand.svg                   all three pictures, stacked
+  stsc plot --chair 11 -o stand.html                  one page with a summary table
+  stsc plot --chair 11 --view balance -o balance.svg
+  stsc plot --chair 11 --motion sit --model paper -o sit.svg
+  stsc plot stand.py -o stand.svg                     a motion file (the chair is inferred)
+  stsc plot library.cbl --item StandUp --chair 11 -o stand.html
+
+Render a picture to PNG with scripts/render-plots.sh (headless Chromium).";
+
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    /// A motion file to plot (any format stsc reads); without it, `--chair`
+    /// compiles the motion to plot.
+    #[arg(value_name = "FILE")]
+    file: Option<PathBuf>,
+
+    /// Seat height above the floor, centimetres: the chair to compile for
+    /// (without FILE), or the chair FILE's motion uses [default with FILE:
+    /// inferred from a seated first pose].
+    #[arg(long, value_name = "CM", allow_negative_numbers = true)]
+    chair: Option<f64>,
+
+    /// The timeline of FILE to plot, by name [default: the first].
+    #[arg(long, value_name = "NAME")]
+    item: Option<String>,
+
+    /// Output file, or `-` for standard output; the format follows the
+    /// extension (`.svg`, `.html`) unless `--format` says.
+    #[arg(short, long, value_name = "PATH", default_value = "-")]
+    output: String,
+
+    /// Output format [default: from the extension, `svg` for stdout].
+    #[arg(long, value_enum, value_name = "FORMAT")]
+    format: Option<FormatArg>,
+
+    /// Which picture: all three stacked, or one.
+    #[arg(long, value_enum, default_value_t = ViewArg::All)]
+    view: ViewArg,
+
+    /// Planning options (with FILE only `--robot` and the check options
+    /// apply).
+    #[command(flatten)]
+    plan: PlanArgs,
+
+    /// Print nothing but errors.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum FormatArg {
+    /// One SVG document.
+    Svg,
+    /// One self-contained HTML page (inline SVG and CSS) with a summary table.
+    Html,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum ViewArg {
+    /// Joint curves, balance and side view, stacked.
+    All,
+    /// Every driven joint's angle over time.
+    Curves,
+    /// CoM and CoP against the support polygon and Table 1's regions.
+    Balance,
+    /// Side view of NAO at several instants.
+    Figure,
+}
+
+fn format_from_extension(path: &Path) -> Result<PlotFormat, Error> {
+    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    match ext.as_deref() {
+        Some("svg") => Ok(PlotFormat::Svg),
+        Some("html" | "htm") => Ok(PlotFormat::Html),
+        _ => Err(Error::Usage(format!(
+            "cannot tell the format of `{}` from its extension; use `.svg` or `.html`, or pass `--format`",
+            path.display()
+        ))),
+    }
+}
+
+/// Runs `stsc plot`.
+pub fn run(args: PlotArgs) -> Result<(), Error> {
+    let output = Destination::parse(&args.output);
+    let format = match (args.format, output.path()) {
+        (Some(FormatArg::Svg), _) | (None, None) => PlotFormat::Svg,
+        (Some(FormatArg::Html), _) => PlotFormat::Html,
+        (None, Some(path)) => format_from_extension(path)?,
+    };
+    let view = match args.view {
+        ViewArg::All => View::All,
+        ViewArg::Curves => View::Curves,
+        ViewArg::Balance => View::Balance,
+        ViewArg::Figure => View::Figure,
+    };
+    let chair = args.chair.map(|cm| chair_m("--chair", cm)).transpose()?;
+    let (text, what, verdict) = match (&args.file, chair) {
+        (None, None) => {
+            return Err(Error::Usage("`stsc plot` needs a motion FILE or `--chair CM` to compile one".into()));
+        }
+        (None, Some(chair)) => {
+            if args.item.is_some() {
+                return Err(Error::Usage("`--item` picks a timeline of a FILE; there is none".into()));
+            }
+            let request = args.plan.into_request(chair)?;
+            let compiled = compile(&request)?;
+            if !args.quiet {
+                super::print_warnings(compiled.warnings.iter().map(|w| w.message.as_str()));
+            }
+            let title = super::compile::describe(&request);
+            let data = PlotData::compiled(&request.robot, &compiled, &title);
+            (render(&data, view, format), title, compiled.check.verdict)
+        }
+        (Some(path), chair) => {
+            let (robot, mut options) = args.plan.check_setup()?;
+            options.chair_height_m = chair;
+            let motion = crate::read::read_file(path)?;
+            if !args.quiet {
+                super::print_warnings(motion.warnings.iter().map(String::as_str));
+            }
+            let index = pick_item(path, &motion.items, args.item.as_deref())?;
+            let item = &motion.items[index];
+            let report = check(&robot, &item.timeline, &options);
+            let title = match &item.name {
+                Some(name) => format!("`{}`, item `{name}`", path.display()),
+                None => format!("`{}`", path.display()),
+            };
+            let data = PlotData::new(&robot, &item.timeline, &report, &title);
+            (render(&data, view, format), title, report.verdict)
+        }
+    };
+    write_output(&output, text.as_bytes())?;
+    if !args.quiet {
+        let target = match output.path() {
+            Some(p) => format!("`{}`", p.display()),
+            None => "standard output".into(),
+        };
+        let kind = match format {
+            PlotFormat::Svg => "SVG",
+            PlotFormat::Html => "HTML",
+        };
+        eprintln!("stsc: wrote {target}: {kind} plot of {what} (check: {})", verdict.name());
+    }
+    Ok(())
+}
+
+/// The index of the item to plot: the one named `wanted`, or the first.
+fn pick_item(path: &Path, items: &[crate::read::Item], wanted: Option<&str>) -> Result<usize, Error> {
+    if items.is_empty() {
+        return Err(Error::Invalid {
+            location: Some(crate::error::Location::file(&path.display().to_string())),
+            message: "the file holds no timeline to plot".into(),
+        });
+    }
+    let Some(wanted) = wanted else { return Ok(0) };
+    if let Some(i) = items.iter().position(|it| it.name.as_deref() == Some(wanted)) {
+        return Ok(i);
+    }
+    let names: Vec<String> = items.iter().filter_map(|it| it.name.as_ref()).map(|n| format!("`{n}`")).collect();
+    let known = if names.is_empty() {
+        "its timelines have no names".to_string()
+    } else {
+        format!("it has {}", names.join(", "))
+    };
+    Err(Error::Usage(format!("`--item`: `{}` has no timeline named `{wanted}`; {known}", path.display())))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::read::Item;
+    use crate::timeline::Timeline;
+
+    fn item(name: Option<&str>) -> Item {
+        Item { name: name.map(str::to_string), timeline: Timeline { fps: 25, start_frame: 0, curves: vec![] } }
+    }
+
+    #[test]
+    fn items_are_picked_by_name_or_first() {
+        let path = Path::new("lib.cbl");
+        let items = vec![item(Some("Sit")), item(Some("Stand"))];
+        assert_eq!(pick_item(path, &items, None).unwrap(), 0);
+        assert_eq!(pick_item(path, &items, Some("Stand")).unwrap(), 1);
+        let err = pick_item(path, &items, Some("Walk")).unwrap_err().to_string();
+        assert!(err.contains("`Walk`") && err.contains("`Sit`, `Stand`"), "{err}");
+        assert!(pick_item(path, &[], None).is_err());
+        let unnamed = pick_item(path, &[item(None)], Some("x")).unwrap_err().to_string();
+        assert!(unnamed.contains("no names"), "{unnamed}");
+    }
+
+    #[test]
+    fn extensions_pick_the_format() {
+        assert_eq!(format_from_extension(Path::new("a.SVG")).unwrap(), PlotFormat::Svg);
+        assert_eq!(format_from_extension(Path::new("a.htm")).unwrap(), PlotFormat::Html);
+        assert!(format_from_extension(Path::new("a.png")).is_err());
+        assert!(format_from_extension(Path::new("noext")).is_err());
+    }
+}
