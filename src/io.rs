@@ -92,6 +92,13 @@ pub fn write_file_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     let mut tmp = tempfile::Builder::new().prefix(".stsc-").suffix(".tmp").tempfile_in(&folder).map_err(write_err)?;
     tmp.write_all(bytes).map_err(write_err)?;
     tmp.flush().map_err(write_err)?;
+    // The temporary file is private; the output keeps the target's
+    // permissions if it exists, else gets those of an ordinary new file.
+    match std::fs::metadata(path) {
+        Ok(meta) => std::fs::set_permissions(tmp.path(), meta.permissions()),
+        Err(_) => set_ordinary_permissions(tmp.path(), false),
+    }
+    .map_err(write_err)?;
     tmp.persist(path).map_err(|e| write_err(e.error))?;
     Ok(())
 }
@@ -135,6 +142,20 @@ pub fn write_folder_atomic(path: &Path, files: &[crate::emit::OutputFile], force
         std::fs::write(&target, &file.bytes).map_err(write_err)?;
     }
     let staged = tmp.keep();
+    // The temporary folder is private (0700): give the folder and what it
+    // holds ordinary permissions.
+    let mut dirs = vec![staged.clone()];
+    while let Some(dir) = dirs.pop() {
+        set_ordinary_permissions(&dir, true).map_err(write_err)?;
+        for entry in std::fs::read_dir(&dir).map_err(write_err)? {
+            let entry = entry.map_err(write_err)?.path();
+            if entry.is_dir() {
+                dirs.push(entry);
+            } else {
+                set_ordinary_permissions(&entry, false).map_err(write_err)?;
+            }
+        }
+    }
     let result = (|| {
         if path.is_dir() {
             // Move the old folder aside, the new one in, then drop the old.
@@ -155,6 +176,22 @@ pub fn write_folder_atomic(path: &Path, files: &[crate::emit::OutputFile], force
         return Err(write_err(e));
     }
     Ok(())
+}
+
+/// Gives a new file (0644) or folder (0755) ordinary permissions on Unix,
+/// where temporary files are private (0600, 0700); elsewhere they already
+/// are ordinary.
+fn set_ordinary_permissions(path: &Path, folder: bool) -> std::io::Result<()> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(path, std::fs::Permissions::from_mode(if folder { 0o755 } else { 0o644 }))
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = (path, folder);
+        Ok(())
+    }
 }
 
 /// Writes what a writer produced: a file (atomically, or to standard
@@ -240,6 +277,24 @@ mod tests {
         let escape = vec![OutputFile { path: "../evil".into(), bytes: vec![] }];
         assert!(write_folder_atomic(&dir.path().join("x"), &escape, false).is_err());
         assert!(!dir.path().join("evil").exists());
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn outputs_get_ordinary_permissions() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("stand.py");
+        write_file_atomic(&path, b"x").unwrap();
+        assert_eq!(std::fs::metadata(&path).unwrap().permissions().mode() & 0o777, 0o644);
+        std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o755)).unwrap();
+        write_file_atomic(&path, b"y").unwrap();
+        assert_eq!(std::fs::metadata(&path).unwrap().permissions().mode() & 0o777, 0o755, "kept");
+        let folder = dir.path().join("Stand");
+        let files = vec![crate::emit::OutputFile { path: "a/b.xar".into(), bytes: vec![] }];
+        write_folder_atomic(&folder, &files, false).unwrap();
+        assert_eq!(std::fs::metadata(&folder).unwrap().permissions().mode() & 0o777, 0o755);
+        assert_eq!(std::fs::metadata(folder.join("a")).unwrap().permissions().mode() & 0o777, 0o755);
     }
 
     #[test]

@@ -7,6 +7,7 @@ mod convert;
 mod inspect;
 mod output;
 mod plan;
+mod plot;
 mod sweep;
 
 use std::process::ExitCode;
@@ -23,6 +24,7 @@ Examples:
   stsc compile --chair 11 --motion sit -o sit.py       sit down instead
   stsc compile --chair 11 --format json -o plan.json   every stage's values
   stsc compile --chair 11 -o - | less                  to standard output
+  stsc plot --chair 11 -o stand.html                   pictures of the motion and its check
 
 Exit status: 0 success (warnings go to stderr), 1 internal error, 2 bad input,
 3 a required check failed, 4 the output could not be written.";
@@ -53,6 +55,9 @@ enum Command {
     /// Compile and check a motion for a range of chair heights, one table row each.
     #[command(after_help = sweep::EXAMPLES)]
     Sweep(Box<sweep::SweepArgs>),
+    /// Draw a motion: joint curves, balance against the support polygon, side views of NAO (SVG or HTML).
+    #[command(after_help = plot::EXAMPLES)]
+    Plot(Box<plot::PlotArgs>),
 }
 
 /// Runs stsc with the process's arguments and returns its exit status.
@@ -82,6 +87,7 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Check(args) => check::run(*args),
         Command::Inspect(args) => inspect::run(*args),
         Command::Convert(args) => convert::run(*args),
+        Command::Plot(args) => plot::run(*args),
     }
 }
 

@@ -248,6 +248,17 @@ impl PlanArgs {
         files.extend(self.pose_from.as_deref().map(|s| PathBuf::from(split_pose_from(s).0)));
         files
     }
+
+    /// The robot to check on (`--robot`, or the built-in NAO V5) and the
+    /// check options, for commands that check a motion they did not plan
+    /// (the other planning options do not apply there).
+    pub fn check_setup(self) -> Result<(Robot, crate::stability::CheckOptions), Error> {
+        let robot = match &self.robot {
+            Some(path) => Robot::from_file(path)?,
+            None => Robot::nao_v5(),
+        };
+        Ok((robot, self.check.into_options()?))
+    }
 }
 
 /// Which key of a timeline `--pose-from` takes.
