@@ -129,7 +129,8 @@ impl Error {
 
     /// A JSON syntax or schema error from `file`.
     pub fn json(file: &str, err: &serde_json::Error) -> Error {
-        let location = if err.line() > 0 { Location::at(file, err.line(), err.column()) } else { Location::file(file) };
+        let location =
+            if err.line() > 0 { Location::at(file, err.line(), err.column().max(1)) } else { Location::file(file) };
         // serde_json appends " at line L column C"; the location says it already.
         let text = err.to_string();
         let message = match text.rfind(" at line ") {

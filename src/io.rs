@@ -31,13 +31,19 @@ pub fn read_bytes(path: &Path, max_bytes: u64) -> Result<Vec<u8>, Error> {
     if meta.is_dir() {
         return Err(Error::Read { path: path.display().to_string(), reason: "it is a folder, not a file".into() });
     }
+    let too_big = || Error::Read {
+        path: path.display().to_string(),
+        reason: format!("larger than the {} MiB stsc reads", max_bytes >> 20),
+    };
+    // Refuse an over-large regular file before reading a byte of it; a
+    // stream (a pipe) is capped while reading.
+    if meta.is_file() && meta.len() > max_bytes {
+        return Err(too_big());
+    }
     let mut bytes = Vec::with_capacity(meta.len().min(max_bytes) as usize);
     file.take(max_bytes + 1).read_to_end(&mut bytes).map_err(read_err)?;
     if bytes.len() as u64 > max_bytes {
-        return Err(Error::Read {
-            path: path.display().to_string(),
-            reason: format!("larger than the {} MiB stsc reads", max_bytes >> 20),
-        });
+        return Err(too_big());
     }
     Ok(bytes)
 }

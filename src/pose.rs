@@ -149,8 +149,8 @@ impl AngleUnit {
 
     fn show(self, rad: f64) -> String {
         match self {
-            AngleUnit::Degree => format!("{:.2} deg", rad.to_degrees()),
-            AngleUnit::Radian => format!("{rad:.5} rad"),
+            AngleUnit::Degree => format!("{} deg", crate::number::format_g(rad.to_degrees(), 6)),
+            AngleUnit::Radian => format!("{} rad", crate::number::format_g(rad, 6)),
         }
     }
 }
@@ -347,7 +347,7 @@ mod tests {
         let robot = Robot::nao_v5();
         let err =
             parse_json("{\n  \"unit\": \"deg\",\n  \"LKneePitch\": 130\n}", "p.json", &robot).unwrap_err().to_string();
-        assert_eq!(err, "p.json:3:3: `LKneePitch` = 130.00 deg is outside its limits -5.29 deg .. 121.04 deg");
+        assert_eq!(err, "p.json:3:3: `LKneePitch` = 130 deg is outside its limits -5.29 deg .. 121.04 deg");
     }
 
     #[test]

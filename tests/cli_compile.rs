@@ -102,7 +102,7 @@ fn bad_pose_files_name_file_line_and_joint() {
         .arg(&pose)
         .assert()
         .code(2)
-        .stderr(predicate::str::contains("pose.toml:2:1: `LKneePitch` = 150.00 deg is outside its limits"));
+        .stderr(predicate::str::contains("pose.toml:2:1: `LKneePitch` = 150 deg is outside its limits"));
     std::fs::write(&pose, "unit = \"deg\"\nLKneePitch = [95\n").unwrap();
     stsc()
         .args(["compile", "--chair", "11", "--pose"])

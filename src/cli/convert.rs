@@ -80,6 +80,11 @@ pub fn run(args: ConvertArgs) -> Result<(), Error> {
         ));
     }
     let mut timeline = item.timeline.clone();
+    notes.extend(
+        crate::stability::limit_violations(&robot, &timeline, 0.01)
+            .into_iter()
+            .map(|v| format!("{} (on `{}`; ALMotion clamps to the limits)", v.message, robot.name)),
+    );
     if matches!(out.format, OutputFormat::Python | OutputFormat::PySimplified) {
         if let Some(note) = shift_to_first_frame(&mut timeline) {
             notes.push(note);

@@ -237,12 +237,14 @@ fn prepare(timeline: &Timeline, options: &XarOptions) -> Result<Motion, XarError
             let finite = |what, x: f64| {
                 if x.is_finite() { Ok(()) } else { Err(XarError::NotFinite { joint: joint.clone(), index, what }) }
             };
-            finite("time", key.time_s)?;
-            finite("value", key.value)?;
-            finite("left handle", key.left.dt_s)?;
-            finite("left handle", key.left.dv)?;
-            finite("right handle", key.right.dt_s)?;
-            finite("right handle", key.right.dv)?;
+            // Finite in the file's units (degrees can overflow where radians
+            // did not).
+            finite("time", key.time_s * fps)?;
+            finite("value", to_xar(key.value))?;
+            finite("left handle", key.left.dt_s * fps)?;
+            finite("left handle", to_xar(key.left.dv))?;
+            finite("right handle", key.right.dt_s * fps)?;
+            finite("right handle", to_xar(key.right.dv))?;
             let exact = key.time_s * fps + f64::from(START_FRAME);
             let frame = exact.round();
             if (exact - frame).abs() > 1e-6 {
