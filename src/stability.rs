@@ -29,7 +29,9 @@ use serde::Serialize;
 
 use crate::pose::Pose;
 use crate::robot::Robot;
-use crate::robot::kinematics::Body;
+use nalgebra::Point3;
+
+use crate::robot::kinematics::{Body, Frame, Kinematics};
 use crate::timeline::Timeline;
 
 /// Standard gravity, m/s^2.
@@ -245,30 +247,44 @@ pub fn pose_at(robot: &Robot, timeline: &Timeline, time_s: f64) -> Pose {
 /// the description's `standinit` posture (0 if it has none).
 pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> StabilityReport {
     let rest = rest_pose(robot);
-    let curves: Vec<(usize, &crate::timeline::Curve)> = timeline
+    let mut curves: Vec<(usize, crate::timeline::CurveSampler<'_>)> = timeline
         .curves
         .iter()
         .filter(|c| !c.muted)
-        .filter_map(|c| robot.joint_index(&c.joint).map(|i| (i, c)))
+        .filter_map(|c| robot.joint_index(&c.joint).map(|i| (i, crate::timeline::CurveSampler::new(c))))
         .collect();
     let step = if options.step_s > 0.0 && options.step_s.is_finite() { options.step_s } else { 0.01 };
-    let mut violations = limit_violations(robot, timeline, step);
+    let mut violations = unknown_joints(robot, timeline);
     let times = sample_times(timeline.duration_s(), step);
     let duration = timeline.duration_s();
 
-    // Kinematics of every sample.
-    let mut bodies = Vec::with_capacity(times.len());
+    // Kinematics of every sample: what balance needs, in the ground frame.
+    let mut kin = Kinematics::new(robot);
+    let mut tracker = LimitTracker::default();
+    let mut pose = rest.clone();
+    let mut bodies: Vec<Kin> = Vec::with_capacity(times.len());
     for &t in &times {
-        let mut pose = rest.clone();
-        for &(i, curve) in &curves {
-            pose.set(i, curve.evaluate(t));
+        for (i, sampler) in &mut curves {
+            let s = sampler.sample(t);
+            pose.set(*i, s.value);
+            tracker.joint(&robot.joints[*i], t, s.value, s.slope_per_s);
         }
-        bodies.push(Body::new(robot, &pose));
+        kin.update(robot, &pose);
+        bodies.push(Kin::of(robot, &kin));
     }
+    // Keys themselves, where the sampling may fall between.
+    for curve in timeline.curves.iter().filter(|c| !c.muted) {
+        if let Some(joint) = robot.joint(&curve.joint) {
+            for key in &curve.keys {
+                tracker.joint(joint, key.time_s, key.value, 0.0);
+            }
+        }
+    }
+    violations.extend(tracker.violations);
 
     let straight_hip = Body::new(robot, &Pose::zeros(robot)).hip_m(robot).z;
     let clearance = robot.seat.hip_above_seat_m;
-    let first_hip = bodies.first().map_or(straight_hip, |b| b.hip_m(robot).z);
+    let first_hip = bodies.first().map_or(straight_hip, |b| b.hip.z);
     let (chair, inferred) = match options.chair_height_m {
         Some(h) => (Some(h), false),
         // A first pose with the hips well below standing height is seated.
@@ -277,19 +293,20 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
     };
     let seat_hip = chair.map(|h| h + clearance);
 
-    let polygon_at = |b: &Body| support_polygon(robot, b);
     let span = ((ALMOTION_PERIOD_S / step).round() as usize).max(1);
     let mut samples = Vec::with_capacity(times.len());
     let mut feet = FootTracker::default();
     let mut seat_depth = DepthTracker::default();
+    // The polygon only changes when the feet move against each other.
+    let mut polygon_cache: Option<(Frame, Frame, Vec<[f64; 2]>)> = None;
     for (k, (&t, body)) in times.iter().zip(&bodies).enumerate() {
-        let com = body.com_m;
+        let com = body.com;
         // Second derivatives by central differences over ALMotion's 20 ms
         // command period (a key's kink reaches the motors spread over at
         // least one period), zero at the ends: the robot holds before the
         // first key and after the last.
         let (ax, ay, az) = if k >= span && k + span < bodies.len() {
-            let (p, q) = (bodies[k - span].com_m, bodies[k + span].com_m);
+            let (p, q) = (bodies[k - span].com, bodies[k + span].com);
             let h2 = (span as f64 * step).powi(2);
             ((p.x - 2.0 * com.x + q.x) / h2, (p.y - 2.0 * com.y + q.y) / h2, (p.z - 2.0 * com.z + q.z) / h2)
         } else {
@@ -297,8 +314,14 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
         };
         let denom = (az + GRAVITY_M_S2).max(0.1 * GRAVITY_M_S2);
         let cop = [com.x - com.z * ax / denom, com.y - com.z * ay / denom];
-        let polygon = polygon_at(body);
-        let margin = signed_distance(&polygon, cop);
+        let polygon = match &polygon_cache {
+            Some((l, r, hull)) if same_frame(l, &body.left_sole) && same_frame(r, &body.right_sole) => hull,
+            _ => {
+                let hull = hull_of_soles(robot, &body.left_sole, &body.right_sole);
+                &polygon_cache.insert((body.left_sole, body.right_sole, hull)).2
+            }
+        };
+        let margin = signed_distance(polygon, cop);
         let region = if margin < 0.0 {
             Region::Outside
         } else if cop[0] < options.regions_m.0 {
@@ -308,23 +331,22 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
         } else {
             Region::Middle
         };
-        let hip = body.hip_m(robot);
+        let hip = body.hip;
         let seated = seat_hip.is_some_and(|s| hip.z <= s + options.seat_tolerance_m);
         if let Some(s) = seat_hip {
             seat_depth.sample(t, s - hip.z);
         }
-        feet.sample(robot, body, t);
-        let hat = body.hat_com_m(robot);
+        feet.sample(robot, &body.left_sole, &body.right_sole, t);
         samples.push(CheckSample {
             time_s: t,
             com_m: [com.x, com.y, com.z],
-            hat_com_m: [hat.x, hat.z],
+            hat_com_m: [body.hat.x, body.hat.z],
             cop_m: cop,
             region,
             margin_m: margin,
-            support_x_m: x_extent(&polygon),
+            support_x_m: x_extent(polygon),
             seated,
-            head_floor_m: body.head_top_m(robot).z,
+            head_floor_m: body.head.z,
             hip_seat_m: chair.map(|h| hip.z - clearance - h),
             hip_floor_m: hip.z,
         });
@@ -360,7 +382,7 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
     if let Some(mut v) = outside {
         let first = samples.iter().find(|s| s.time_s == v.first_s).expect("the violation's sample exists");
         let way = if first.cop_m[0] < 0.0 { "backwards" } else { "forwards" };
-        let worst_x = samples.iter().find(|s| s.time_s == v.worst_s).map_or(0.0, |s| s.cop_m[0] * 1000.0);
+        let worst_x = mm(samples.iter().find(|s| s.time_s == v.worst_s).map_or(0.0, |s| s.cop_m[0]));
         // A motion that starts with the hips above the seat it claims to
         // sit on: say so, it explains the rest.
         let start = match (&samples[0].hip_seat_m, options.chair_height_m) {
@@ -370,7 +392,7 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
             _ => String::new(),
         };
         v.message = format!(
-            "with the hips off the seat from {:.2} s{start} the CoP gets {} (at {:.2} s, {worst_x:.1} mm from the ankles): NAO would tip {way}",
+            "with the hips off the seat from {:.2} s{start} the CoP gets {} (at {:.2} s, {worst_x} mm from the ankles): NAO would tip {way}",
             v.first_s,
             describe_margin(v.worst_value, options.margin_m),
             v.worst_s,
@@ -393,15 +415,11 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
         }
     } else if upright && last.region == Region::Middle {
         let off = seat_off_s.map_or(String::new(), |t| format!(", seat-off at {t:.2} s"));
-        (Verdict::Stands, format!("upright with the CoP in the Middle region ({:.1} mm){off}", last.cop_m[0] * 1000.0))
+        (Verdict::Stands, format!("upright with the CoP in the Middle region ({} mm){off}", mm(last.cop_m[0])))
     } else if upright {
         (
             Verdict::Halfway,
-            format!(
-                "upright, but the CoP ends in the {} region ({:.1} mm)",
-                last.region.name(),
-                last.cop_m[0] * 1000.0
-            ),
+            format!("upright, but the CoP ends in the {} region ({} mm)", last.region.name(), mm(last.cop_m[0])),
         )
     } else {
         (
@@ -439,6 +457,61 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
     }
 }
 
+/// What the check needs of one sample's kinematics, ground frame.
+#[derive(Debug, Clone, Copy)]
+struct Kin {
+    com: Point3<f64>,
+    hat: Point3<f64>,
+    hip: Point3<f64>,
+    head: Point3<f64>,
+    left_sole: Frame,
+    right_sole: Frame,
+}
+
+impl Kin {
+    fn of(robot: &Robot, k: &Kinematics) -> Kin {
+        let sole = |i: usize| {
+            let f = &robot.frames[i];
+            let link = k.link_in_ground(f.link);
+            Frame { r: link.r, p: link.point(&f.origin_m) }
+        };
+        let head = match robot.frames.iter().position(|f| f.name == "head_top") {
+            Some(i) => k.frame_origin(robot, i),
+            None => k.point_in_ground(robot.link_index("Head").unwrap_or(robot.root), &nalgebra::Vector3::zeros()),
+        };
+        Kin {
+            com: k.com(robot),
+            hat: k.hat_com(robot),
+            hip: k.hip(robot),
+            head,
+            left_sole: sole(robot.left_sole),
+            right_sole: sole(robot.right_sole),
+        }
+    }
+}
+
+fn same_frame(a: &Frame, b: &Frame) -> bool {
+    (a.p - b.p).amax() < 1e-12 && (a.r - b.r).amax() < 1e-12
+}
+
+/// Joints the timeline drives that the robot does not have.
+fn unknown_joints(robot: &Robot, timeline: &Timeline) -> Vec<Violation> {
+    timeline
+        .curves
+        .iter()
+        .filter(|c| !c.muted && robot.joint_index(&c.joint).is_none())
+        .map(|c| Violation {
+            rule: Rule::UnknownJoint,
+            joint: Some(c.joint.clone()),
+            first_s: 0.0,
+            worst_s: 0.0,
+            worst_value: 0.0,
+            limit: 0.0,
+            message: format!("`{}` is not a joint of `{}`", c.joint, robot.name),
+        })
+        .collect()
+}
+
 /// Sample times from 0 to `duration` (inclusive) every `step` seconds.
 fn sample_times(duration: f64, step: f64) -> Vec<f64> {
     let n = (duration / step).ceil().max(0.0) as usize;
@@ -450,24 +523,14 @@ fn sample_times(duration: f64, step: f64) -> Vec<f64> {
 /// (so overshoot between keys counts too). One violation per rule and
 /// joint: where it first happened and where it was worst.
 pub fn limit_violations(robot: &Robot, timeline: &Timeline, step_s: f64) -> Vec<Violation> {
-    let mut violations = Vec::new();
-    for c in timeline.curves.iter().filter(|c| !c.muted && robot.joint_index(&c.joint).is_none()) {
-        violations.push(Violation {
-            rule: Rule::UnknownJoint,
-            joint: Some(c.joint.clone()),
-            first_s: 0.0,
-            worst_s: 0.0,
-            worst_value: 0.0,
-            limit: 0.0,
-            message: format!("`{}` is not a joint of `{}`", c.joint, robot.name),
-        });
-    }
+    let mut violations = unknown_joints(robot, timeline);
     let mut tracker = LimitTracker::default();
     for curve in timeline.curves.iter().filter(|c| !c.muted && !c.keys.is_empty()) {
         let Some(joint) = robot.joint(&curve.joint) else { continue };
         let end = curve.keys[curve.keys.len() - 1].time_s;
+        let mut sampler = crate::timeline::CurveSampler::new(curve);
         for t in sample_times(end, step_s) {
-            let s = curve.sample(t);
+            let s = sampler.sample(t);
             tracker.joint(joint, t, s.value, s.slope_per_s);
         }
         for key in &curve.keys {
@@ -476,6 +539,11 @@ pub fn limit_violations(robot: &Robot, timeline: &Timeline, step_s: f64) -> Vec<
     }
     violations.extend(tracker.violations);
     violations
+}
+
+/// Metres as millimetres with one decimal, never `-0.0`.
+fn mm(x_m: f64) -> String {
+    crate::number::format_fixed(x_m * 1000.0, 1)
 }
 
 fn describe_margin(margin: f64, required: f64) -> String {
@@ -512,14 +580,22 @@ fn x_extent(polygon: &[[f64; 2]]) -> [f64; 2] {
 
 /// The convex hull of both soles on the floor, counter-clockwise (x, y).
 pub fn support_polygon(robot: &Robot, body: &Body) -> Vec<[f64; 2]> {
+    let sole = |i: usize| {
+        let f = &robot.frames[i];
+        let iso = body.links[f.link] * nalgebra::Translation3::from(f.origin_m);
+        Frame { r: iso.rotation.to_rotation_matrix().into_inner(), p: iso.translation.vector }
+    };
+    hull_of_soles(robot, &sole(robot.left_sole), &sole(robot.right_sole))
+}
+
+/// The convex hull of the two soles placed at the given frames.
+fn hull_of_soles(robot: &Robot, left: &Frame, right: &Frame) -> Vec<[f64; 2]> {
     let s = robot.sole;
     let mut corners = Vec::with_capacity(8);
-    for (frame, outer_sign) in [(robot.left_sole, 1.0), (robot.right_sole, -1.0)] {
-        let f = &robot.frames[frame];
-        let iso = body.links[f.link] * nalgebra::Translation3::from(f.origin_m);
+    for (frame, outer_sign) in [(left, 1.0), (right, -1.0)] {
         for (x, y) in [(s.front_m, s.outer_m), (s.front_m, -s.inner_m), (-s.back_m, -s.inner_m), (-s.back_m, s.outer_m)]
         {
-            let p = iso * nalgebra::Point3::new(x, outer_sign * y, 0.0);
+            let p = frame.point(&nalgebra::Vector3::new(x, outer_sign * y, 0.0));
             corners.push([p.x, p.y]);
         }
     }
@@ -660,14 +736,10 @@ impl FootTracker {
     /// Soles tilted against each other by more than this, rad (3 deg).
     const TILT_TOLERANCE_RAD: f64 = 0.052;
 
-    fn sample(&mut self, robot: &Robot, body: &Body, t: f64) {
-        let l = &robot.frames[robot.left_sole];
-        let r = &robot.frames[robot.right_sole];
-        let left = body.links[l.link] * nalgebra::Translation3::from(l.origin_m);
-        let right = body.links[r.link] * nalgebra::Translation3::from(r.origin_m);
-        let lift = (right.translation.z - left.translation.z).abs();
+    fn sample(&mut self, robot: &Robot, left: &Frame, right: &Frame, t: f64) {
+        let lift = (right.p.z - left.p.z).abs();
         // Tilt only: the angle between the soles' normals (toe-out yaw is fine).
-        let (nl, nr) = (left.rotation * nalgebra::Vector3::z(), right.rotation * nalgebra::Vector3::z());
+        let (nl, nr) = (left.r.column(2).into_owned(), right.r.column(2).into_owned());
         let tilt = nl.angle(&nr);
         // A tilt lifts the sole's far edge: count it as the height it gives.
         let tilt_lift = if tilt > Self::TILT_TOLERANCE_RAD { tilt.sin() * robot.sole.front_m } else { 0.0 };

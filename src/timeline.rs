@@ -264,6 +264,100 @@ impl Curve {
     }
 }
 
+/// Evaluates a curve many times, fast: each segment's polynomial in time
+/// is precomputed where ALMath's time axis is linear (one-third handles, as
+/// Choregraphe and stsc write them, or straight lines), and a cursor makes
+/// increasing times cost no search. Other segments fall back to solving the
+/// time cubic. Gives the same values as [`Curve::sample`].
+#[derive(Debug, Clone)]
+pub struct CurveSampler<'c> {
+    curve: &'c Curve,
+    segments: Vec<Piece>,
+    cursor: usize,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Piece {
+    t0: f64,
+    t1: f64,
+    /// `y = c0 + c1 τ + c2 τ² + c3 τ³` with `τ = t - t0`, or `None` for the
+    /// general solve.
+    poly: Option<[f64; 4]>,
+}
+
+impl<'c> CurveSampler<'c> {
+    pub fn new(curve: &'c Curve) -> CurveSampler<'c> {
+        let segments = curve
+            .keys
+            .windows(2)
+            .map(|w| Piece { t0: w[0].time_s, t1: w[1].time_s, poly: polynomial(&w[0], &w[1]) })
+            .collect();
+        CurveSampler { curve, segments, cursor: 0 }
+    }
+
+    /// Value and slope at `time_s`, as [`Curve::sample`].
+    pub fn sample(&mut self, time_s: f64) -> Sample {
+        let keys = &self.curve.keys;
+        let (Some(first), Some(last)) = (keys.first(), keys.last()) else {
+            return Sample { value: 0.0, slope_per_s: 0.0 };
+        };
+        if time_s <= first.time_s {
+            return Sample { value: first.value, slope_per_s: 0.0 };
+        }
+        if time_s >= last.time_s {
+            return Sample { value: last.value, slope_per_s: 0.0 };
+        }
+        // The segment holding `time_s`: the cursor's, a later one, or a search.
+        let n = self.segments.len();
+        let mut i = self.cursor.min(n - 1);
+        // At a key, the segment that starts there (as `Curve::sample`).
+        if self.segments[i].t0 > time_s {
+            i = self.segments.partition_point(|p| p.t1 <= time_s).min(n - 1);
+        }
+        while i + 1 < n && self.segments[i].t1 <= time_s {
+            i += 1;
+        }
+        self.cursor = i;
+        let piece = self.segments[i];
+        match piece.poly {
+            Some([c0, c1, c2, c3]) => {
+                let tau = time_s - piece.t0;
+                Sample {
+                    value: ((c3 * tau + c2) * tau + c1) * tau + c0,
+                    slope_per_s: (3.0 * c3 * tau + 2.0 * c2) * tau + c1,
+                }
+            }
+            None => segment_sample(&keys[i], &keys[i + 1], time_s - piece.t0),
+        }
+    }
+}
+
+/// The segment from `a` to `b` as a polynomial in local time, when ALMath's
+/// time axis is linear along it.
+fn polynomial(a: &Key, b: &Key) -> Option<[f64; 4]> {
+    let d = b.time_s - a.time_s;
+    if d <= 0.0 {
+        return None;
+    }
+    if a.right.interpolation == Interpolation::Constant {
+        return Some([a.value, 0.0, 0.0, 0.0]);
+    }
+    let linear_a = a.right.interpolation == Interpolation::Linear;
+    let linear_b = b.left.interpolation == Interpolation::Linear;
+    if linear_a && linear_b {
+        // Both control points on the keys: a straight line in (t, y).
+        return Some([a.value, (b.value - a.value) / d, 0.0, 0.0]);
+    }
+    let third = |dt: f64| (dt.abs() - d / 3.0).abs() <= 1e-12 * d.max(1.0);
+    if linear_a || linear_b || !third(a.right.dt_s) || !third(b.left.dt_s) || a.right.dt_s < 0.0 || b.left.dt_s > 0.0 {
+        return None;
+    }
+    // Bernstein to power basis with s = τ / d.
+    let (p0, p1, p2, p3) = (a.value, a.value + a.right.dv, b.value + b.left.dv, b.value);
+    let (k1, k2, k3) = (3.0 * (p1 - p0), 3.0 * (p2 - 2.0 * p1 + p0), p3 - 3.0 * p2 + 3.0 * p1 - p0);
+    Some([p0, k1 / d, k2 / (d * d), k3 / (d * d * d)])
+}
+
 /// Evaluates the segment from key `a` to key `b` at local time `tau` seconds
 /// (0 <= tau <= d) with ALMath's rule.
 pub fn segment_sample(a: &Key, b: &Key, tau: f64) -> Sample {
@@ -289,7 +383,16 @@ pub fn segment_sample(a: &Key, b: &Key, tau: f64) -> Sample {
     let value = u * u * u * y0 + 3.0 * u * u * s * y1 + 3.0 * u * s * s * y2 + s * s * s * y3;
     let dy_ds = 3.0 * (u * u * (y1 - y0) + 2.0 * u * s * (y2 - y1) + s * s * (y3 - y2));
     let dx_ds = 3.0 * cx * s * s + 2.0 * bx * s + ax;
-    let slope_per_s = if dx_ds.abs() > f64::EPSILON * d.max(1.0) { dy_ds / dx_ds } else { 0.0 };
+    let tiny = f64::EPSILON * d.max(1.0);
+    let slope_per_s = if dx_ds.abs() > tiny {
+        dy_ds / dx_ds
+    } else {
+        // Both first derivatives vanish (a control point on its key, as
+        // LINEAR handles put it): the slope is the ratio of the second ones.
+        let dx2 = 6.0 * cx * s + 2.0 * bx;
+        let dy2 = 6.0 * (u * (y2 - 2.0 * y1 + y0) + s * (y3 - 2.0 * y2 + y1));
+        if dx2.abs() > tiny { dy2 / dx2 } else { 0.0 }
+    };
     Sample { value, slope_per_s }
 }
 
@@ -489,6 +592,30 @@ mod tests {
         assert!((c.keys[0].left.dt_s + 1.0 / 3.0).abs() < 1e-12);
         assert_eq!(c.keys[0].left.dv, 0.0);
         assert_eq!(c.keys[2].right.dt_s, 0.0);
+    }
+
+    #[test]
+    fn the_sampler_agrees_with_the_evaluator_in_any_order() {
+        let mut c = curve(vec![
+            key(0.2, 0.1, (-0.2 / 3.0, 0.0), (0.1, 0.05)),
+            key(0.5, 0.4, (-0.1, -0.02), (0.1, 0.0)),
+            key(0.8, 0.2, (-0.3, 0.0), (0.05, 0.0)),
+            key(1.2, 0.6, (-0.1, 0.0), (0.0, 0.0)),
+        ]);
+        c.keys[2].right.interpolation = Interpolation::Linear;
+        c.keys[3].left.interpolation = Interpolation::Linear;
+        let mut sampler = CurveSampler::new(&c);
+        let times: Vec<f64> = (0..=140).map(|i| f64::from(i) / 100.0).chain([1.0, 0.3, 0.9, 0.21, 0.79]).collect();
+        for t in times {
+            let (a, b) = (c.sample(t), sampler.sample(t));
+            assert!((a.value - b.value).abs() < 1e-12, "value at {t}: {} vs {}", a.value, b.value);
+            assert!(
+                (a.slope_per_s - b.slope_per_s).abs() < 1e-9,
+                "slope at {t}: {} vs {}",
+                a.slope_per_s,
+                b.slope_per_s
+            );
+        }
     }
 
     #[test]

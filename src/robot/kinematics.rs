@@ -8,24 +8,200 @@
 //! Table 1 and of the support polygon (nao-model.md §6: "use the sole frame,
 //! not the torso frame").
 
-use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
 
 use super::Robot;
 use crate::pose::{LegAngles, Pose};
 
-/// Every link's pose in the root link's frame, indexed like `robot.links`.
-pub fn forward_kinematics(robot: &Robot, pose: &Pose) -> Vec<Isometry3<f64>> {
-    let mut frames = vec![Isometry3::identity(); robot.links.len()];
-    for &j in &robot.fk_order {
-        let joint = &robot.joints[j];
-        let rotation = UnitQuaternion::from_axis_angle(&joint.axis, pose.value(j));
-        let local = Isometry3::from_parts(Translation3::from(joint.origin_m), rotation);
-        frames[joint.child] = frames[joint.parent] * local;
-    }
-    frames
+/// A rigid transform held as a rotation matrix and a translation: NAO's
+/// joints turn about the x, y or z axis of their parent, and composing
+/// such rotations as matrices touches two columns only.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frame {
+    /// Orientation (columns: the frame's x, y, z axes in the parent).
+    pub r: Matrix3<f64>,
+    /// Origin, metres.
+    pub p: Vector3<f64>,
 }
 
-/// Whole-body centre of mass in the root frame, metres.
+impl Frame {
+    pub const IDENTITY: Frame =
+        Frame { r: Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0), p: Vector3::new(0.0, 0.0, 0.0) };
+
+    /// A point of this frame, in the parent's.
+    pub fn point(&self, local: &Vector3<f64>) -> Vector3<f64> {
+        self.p + self.r * local
+    }
+
+    /// `self` followed by a translation `o` and a rotation by `angle` about
+    /// `axis`, all in this frame.
+    fn child(&self, o: &Vector3<f64>, axis: &JointAxis, angle: f64) -> Frame {
+        let p = self.point(o);
+        let (s, c) = angle.sin_cos();
+        let mut r = self.r;
+        let rotate = |r: &mut Matrix3<f64>, i: usize, j: usize| {
+            // Columns i and j turn into each other: (i, j) -> (c i + s j, -s i + c j).
+            let (ci, cj) = (r.column(i).into_owned(), r.column(j).into_owned());
+            r.set_column(i, &(ci * c + cj * s));
+            r.set_column(j, &(cj * c - ci * s));
+        };
+        match axis {
+            JointAxis::X => rotate(&mut r, 1, 2),
+            JointAxis::Y => rotate(&mut r, 2, 0),
+            JointAxis::Z => rotate(&mut r, 0, 1),
+            JointAxis::Other(a) => r *= Rotation3::from_axis_angle(a, angle).matrix(),
+        }
+        Frame { r, p }
+    }
+
+    /// Expresses `other` (given in the same parent as `self`) in `self`.
+    pub fn relative(&self, other: &Frame) -> Frame {
+        let rt = self.r.transpose();
+        Frame { r: rt * other.r, p: rt * (other.p - self.p) }
+    }
+
+    /// The same transform as an [`Isometry3`].
+    pub fn isometry(&self) -> Isometry3<f64> {
+        let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(self.r));
+        Isometry3::from_parts(Translation3::from(self.p), rotation)
+    }
+}
+
+/// How a joint turns, precomputed from its axis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum JointAxis {
+    X,
+    Y,
+    Z,
+    Other(Unit<Vector3<f64>>),
+}
+
+impl JointAxis {
+    /// The kind of a unit axis: one of the frame's own axes, or any other.
+    pub fn of(axis: &Unit<Vector3<f64>>) -> JointAxis {
+        let near = |v: Vector3<f64>| (axis.into_inner() - v).norm() < 1e-12;
+        if near(Vector3::x()) {
+            JointAxis::X
+        } else if near(Vector3::y()) {
+            JointAxis::Y
+        } else if near(Vector3::z()) {
+            JointAxis::Z
+        } else {
+            JointAxis::Other(*axis)
+        }
+    }
+}
+
+/// Forward kinematics with reusable buffers: every link's frame in the root
+/// frame, then what balance needs (CoM, HAT CoM, named points) in the
+/// ground frame. [`Body`] is the convenient, allocating view of the same
+/// computation.
+#[derive(Debug, Clone)]
+pub struct Kinematics {
+    frames: Vec<Frame>,
+    leg: Vec<bool>,
+    mass_kg: f64,
+    hat_mass_kg: f64,
+    ground: Frame,
+}
+
+impl Kinematics {
+    /// Buffers for `robot`'s links.
+    pub fn new(robot: &Robot) -> Kinematics {
+        let leg = leg_links(robot);
+        let mass_kg = robot.links.iter().map(|l| l.mass_kg).sum();
+        let hat_mass_kg = robot.links.iter().zip(&leg).filter(|(_, l)| !**l).map(|(k, _)| k.mass_kg).sum();
+        Kinematics {
+            frames: vec![Frame::IDENTITY; robot.links.len()],
+            leg,
+            mass_kg,
+            hat_mass_kg,
+            ground: Frame::IDENTITY,
+        }
+    }
+
+    /// Computes `pose`.
+    pub fn update(&mut self, robot: &Robot, pose: &Pose) {
+        for &j in &robot.fk_order {
+            let joint = &robot.joints[j];
+            self.frames[joint.child] = self.frames[joint.parent].child(&joint.origin_m, &robot.axes[j], pose.value(j));
+        }
+        let sole = |i: usize| {
+            let f = &robot.frames[i];
+            self.frames[f.link].point(&f.origin_m)
+        };
+        let (left, right) = (sole(robot.left_sole), sole(robot.right_sole));
+        let left_link = self.frames[robot.frames[robot.left_sole].link];
+        self.ground = Frame { r: left_link.r, p: 0.5 * (left + right) };
+    }
+
+    /// Link `i`'s frame in the root frame.
+    pub fn root_frame(&self, i: usize) -> &Frame {
+        &self.frames[i]
+    }
+
+    /// Link `i`'s frame in the ground frame.
+    pub fn link_in_ground(&self, i: usize) -> Frame {
+        self.ground.relative(&self.frames[i])
+    }
+
+    /// A point of link `link` (its own frame) in the ground frame.
+    pub fn point_in_ground(&self, link: usize, local: &Vector3<f64>) -> Point3<f64> {
+        let root = self.frames[link].point(local);
+        Point3::from(self.ground.r.transpose() * (root - self.ground.p))
+    }
+
+    /// Whole-body centre of mass in the ground frame.
+    pub fn com(&self, robot: &Robot) -> Point3<f64> {
+        self.weighted(robot, |_| true, self.mass_kg)
+    }
+
+    /// Centre of mass of the links above the hips (the paper's HAT), in the
+    /// ground frame.
+    pub fn hat_com(&self, robot: &Robot) -> Point3<f64> {
+        if self.hat_mass_kg > 0.0 { self.weighted(robot, |i| !self.leg[i], self.hat_mass_kg) } else { self.com(robot) }
+    }
+
+    fn weighted(&self, robot: &Robot, take: impl Fn(usize) -> bool, mass: f64) -> Point3<f64> {
+        if mass <= 0.0 {
+            return self.point_in_ground(robot.root, &Vector3::zeros());
+        }
+        let mut sum = Vector3::zeros();
+        for (i, (link, frame)) in robot.links.iter().zip(&self.frames).enumerate() {
+            if link.mass_kg > 0.0 && take(i) {
+                sum += link.mass_kg * frame.point(&link.com_m);
+            }
+        }
+        Point3::from(self.ground.r.transpose() * (sum / mass - self.ground.p))
+    }
+
+    /// A joint's origin (its child link's frame origin) in the ground frame.
+    pub fn joint_origin(&self, robot: &Robot, joint: usize) -> Point3<f64> {
+        self.point_in_ground(robot.joints[joint].child, &Vector3::zeros())
+    }
+
+    /// Midpoint of the two hip pitch axes, ground frame.
+    pub fn hip(&self, robot: &Robot) -> Point3<f64> {
+        let c = &robot.chain;
+        midpoint(self.joint_origin(robot, c.l_hip), self.joint_origin(robot, c.r_hip))
+    }
+
+    /// A fixed frame's origin in the ground frame.
+    pub fn frame_origin(&self, robot: &Robot, frame: usize) -> Point3<f64> {
+        let f = &robot.frames[frame];
+        self.point_in_ground(f.link, &f.origin_m)
+    }
+}
+
+/// Every link's pose in the root link's frame, indexed like `robot.links`.
+pub fn forward_kinematics(robot: &Robot, pose: &Pose) -> Vec<Isometry3<f64>> {
+    let mut k = Kinematics::new(robot);
+    k.update(robot, pose);
+    k.frames.iter().map(Frame::isometry).collect()
+}
+
+/// Whole-body centre of mass in the frame of `frames` (e.g. the root frame
+/// of [`forward_kinematics`]), metres.
 pub fn center_of_mass(robot: &Robot, frames: &[Isometry3<f64>]) -> Point3<f64> {
     let mut weighted = Vector3::zeros();
     let mut mass = 0.0;
@@ -38,18 +214,12 @@ pub fn center_of_mass(robot: &Robot, frames: &[Isometry3<f64>]) -> Point3<f64> {
     if mass > 0.0 { Point3::from(weighted / mass) } else { Point3::origin() }
 }
 
-/// The ground frame's pose in the root frame (see the module docs).
-pub fn ground_in_root(robot: &Robot, frames: &[Isometry3<f64>]) -> Isometry3<f64> {
-    let left = frame_in_root(robot, frames, robot.left_sole);
-    let right = frame_in_root(robot, frames, robot.right_sole);
-    let mid = Point3::from(0.5 * (left.translation.vector + right.translation.vector));
-    Isometry3::from_parts(Translation3::from(mid.coords), left.rotation)
-}
-
-/// A fixed frame's pose in the root frame.
-pub fn frame_in_root(robot: &Robot, frames: &[Isometry3<f64>], frame: usize) -> Isometry3<f64> {
-    let f = &robot.frames[frame];
-    frames[f.link] * Translation3::from(f.origin_m)
+/// The whole-body centre of mass of `pose` in the ground frame: the
+/// planner's question, without building a [`Body`].
+pub fn com_in_ground(robot: &Robot, pose: &Pose) -> Point3<f64> {
+    let mut k = Kinematics::new(robot);
+    k.update(robot, pose);
+    k.com(robot)
 }
 
 /// The body in one pose, with the frames stsc's analyses need, all in the
@@ -65,11 +235,10 @@ pub struct Body {
 impl Body {
     /// Forward kinematics of `pose`, expressed in the ground frame.
     pub fn new(robot: &Robot, pose: &Pose) -> Body {
-        let root_frames = forward_kinematics(robot, pose);
-        let to_ground = ground_in_root(robot, &root_frames).inverse();
-        let links: Vec<_> = root_frames.iter().map(|f| to_ground * f).collect();
-        let com_m = center_of_mass(robot, &links);
-        Body { links, com_m }
+        let mut k = Kinematics::new(robot);
+        k.update(robot, pose);
+        let links = (0..robot.links.len()).map(|i| k.link_in_ground(i).isometry()).collect();
+        Body { links, com_m: k.com(robot) }
     }
 
     /// Origin of a joint (its child link's frame origin) in the ground frame.

@@ -20,6 +20,7 @@ pub mod kinematics;
 
 use std::collections::BTreeMap;
 use std::path::Path;
+use std::sync::OnceLock;
 
 use nalgebra::{Unit, Vector3};
 use serde::Deserialize;
@@ -70,6 +71,8 @@ pub struct Robot {
     pub planner: PlannerSettings,
     /// Joint indices, parents before children (forward-kinematics order).
     pub(crate) fk_order: Vec<usize>,
+    /// How each joint turns (indexed like `joints`).
+    pub(crate) axes: Vec<kinematics::JointAxis>,
     /// The sagittal chain's joint indices.
     pub(crate) chain: LegChain,
     pub(crate) left_sole: usize,
@@ -267,14 +270,25 @@ impl RobotSource {
 }
 
 impl Robot {
-    /// The built-in NAO V5 whole-body description.
+    /// The built-in NAO V5 whole-body description (parsed once per process).
     pub fn nao_v5() -> Robot {
-        Robot::from_toml(NAO_V5_TOML, "robots/nao-v5.toml").expect("the built-in nao-v5 description is valid")
+        static NAO_V5: OnceLock<Robot> = OnceLock::new();
+        NAO_V5
+            .get_or_init(|| {
+                Robot::from_toml(NAO_V5_TOML, "robots/nao-v5.toml").expect("the built-in nao-v5 description is valid")
+            })
+            .clone()
     }
 
-    /// The built-in description of the paper's HAT model.
+    /// The built-in description of the paper's HAT model (parsed once per
+    /// process).
     pub fn paper() -> Robot {
-        Robot::from_toml(PAPER_TOML, "robots/paper.toml").expect("the built-in paper description is valid")
+        static PAPER: OnceLock<Robot> = OnceLock::new();
+        PAPER
+            .get_or_init(|| {
+                Robot::from_toml(PAPER_TOML, "robots/paper.toml").expect("the built-in paper description is valid")
+            })
+            .clone()
     }
 
     /// Loads a built-in description or a file.
@@ -445,40 +459,40 @@ fn build(file: RobotFile, origin: &str, text: &str) -> Result<Robot, Error> {
     let mut joints: Vec<Joint> = Vec::with_capacity(file.joints.len());
     for j in &file.joints {
         let name = j.name.get_ref().clone();
-        let loc = at(j.name.span());
+        let loc = || at(j.name.span());
         if joints.iter().any(|x| x.name == name) {
-            return Err(bad(loc, format!("joint `{name}` is defined twice")));
+            return Err(bad(loc(), format!("joint `{name}` is defined twice")));
         }
         let parent = link_of(&j.parent)
-            .ok_or_else(|| bad(loc.clone(), format!("joint `{name}`: parent link `{}` is not defined", j.parent)))?;
+            .ok_or_else(|| bad(loc(), format!("joint `{name}`: parent link `{}` is not defined", j.parent)))?;
         let child = link_of(&j.child)
-            .ok_or_else(|| bad(loc.clone(), format!("joint `{name}`: child link `{}` is not defined", j.child)))?;
+            .ok_or_else(|| bad(loc(), format!("joint `{name}`: child link `{}` is not defined", j.child)))?;
         if child == root {
-            return Err(bad(loc, format!("joint `{name}`: the root link `{}` cannot be a child", file.root)));
+            return Err(bad(loc(), format!("joint `{name}`: the root link `{}` cannot be a child", file.root)));
         }
         if let Some(other) = joints.iter().find(|x| x.child == child) {
             return Err(bad(
-                loc,
+                loc(),
                 format!("joint `{name}`: link `{}` is already the child of joint `{}`", j.child, other.name),
             ));
         }
         let axis = Vector3::from(j.axis);
         if !(axis.iter().all(|v| v.is_finite()) && axis.norm() > 1e-9) {
-            return Err(bad(loc, format!("joint `{name}`: `axis` must be a non-zero finite vector")));
+            return Err(bad(loc(), format!("joint `{name}`: `axis` must be a non-zero finite vector")));
         }
         let finite = [j.lower_rad, j.upper_rad, j.effort_n_m, j.velocity_rad_s].iter().all(|v| v.is_finite())
             && j.origin_m.iter().all(|v| v.is_finite());
         if !finite {
-            return Err(bad(loc, format!("joint `{name}`: limits, effort, velocity and origin must be finite")));
+            return Err(bad(loc(), format!("joint `{name}`: limits, effort, velocity and origin must be finite")));
         }
         if j.lower_rad > j.upper_rad {
             return Err(bad(
-                loc,
+                loc(),
                 format!("joint `{name}`: `lower_rad` {} is above `upper_rad` {}", j.lower_rad, j.upper_rad),
             ));
         }
         if j.effort_n_m <= 0.0 || j.velocity_rad_s <= 0.0 {
-            return Err(bad(loc, format!("joint `{name}`: `effort_n_m` and `velocity_rad_s` must be positive")));
+            return Err(bad(loc(), format!("joint `{name}`: `effort_n_m` and `velocity_rad_s` must be positive")));
         }
         joints.push(Joint {
             name,
@@ -567,15 +581,15 @@ fn build(file: RobotFile, origin: &str, text: &str) -> Result<Robot, Error> {
         let mut list = Vec::with_capacity(values.len());
         for (jname, value) in values {
             let v = *value.get_ref();
-            let loc = at(value.span());
+            let loc = || at(value.span());
             let index = joints
                 .iter()
                 .position(|j| &j.name == jname)
-                .ok_or_else(|| bad(loc.clone(), format!("posture `{pname}`: unknown joint `{jname}`")))?;
+                .ok_or_else(|| bad(loc(), format!("posture `{pname}`: unknown joint `{jname}`")))?;
             let limits = joints[index].limits;
             if !(v.is_finite() && limits.contains(v)) {
                 return Err(bad(
-                    loc,
+                    loc(),
                     format!(
                         "posture `{pname}`: `{jname}` = {v} is outside its limits {} .. {}",
                         limits.lower, limits.upper
@@ -620,6 +634,7 @@ fn build(file: RobotFile, origin: &str, text: &str) -> Result<Robot, Error> {
         return Err(bad(whole(), "`estimate` is `whole-body` but no link has mass".into()));
     }
 
+    let joints_for_axes: Vec<Unit<Vector3<f64>>> = joints.iter().map(|j| j.axis).collect();
     let mut robot = Robot {
         name: file.name,
         description: file.description,
@@ -637,6 +652,7 @@ fn build(file: RobotFile, origin: &str, text: &str) -> Result<Robot, Error> {
         postures,
         estimate: file.estimate,
         planner: file.planner,
+        axes: joints_axes(&joints_for_axes),
         fk_order,
         chain,
         left_sole,
@@ -648,6 +664,10 @@ fn build(file: RobotFile, origin: &str, text: &str) -> Result<Robot, Error> {
         None => kinematics::knee_height_with_vertical_shank(&robot),
     };
     Ok(robot)
+}
+
+fn joints_axes(axes: &[Unit<Vector3<f64>>]) -> Vec<kinematics::JointAxis> {
+    axes.iter().map(kinematics::JointAxis::of).collect()
 }
 
 #[cfg(test)]

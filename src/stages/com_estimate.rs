@@ -25,7 +25,6 @@
 use serde::Serialize;
 
 use crate::pose::{LegAngles, Pose};
-use crate::robot::kinematics::Body;
 use crate::robot::{Estimate, Robot};
 
 /// What stage 3 reports.
@@ -61,7 +60,7 @@ pub fn reference_torso_rad(model: &Robot) -> f64 {
 pub fn com_xz(model: &Robot, pose: &Pose) -> (f64, f64) {
     match model.estimate {
         Estimate::WholeBody => {
-            let c = Body::new(model, pose).com_m;
+            let c = crate::robot::kinematics::com_in_ground(model, pose);
             (c.x, c.z)
         }
         Estimate::PaperHat { d_com_m, d_thigh_m, d_shank_m } => {
@@ -113,6 +112,7 @@ pub fn estimate_com(model: &Robot, pose: &Pose) -> ComEstimate {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::robot::kinematics::Body;
 
     fn paper_pose(hip_deg: f64, knee_deg: f64, ankle_deg: f64) -> (Robot, Pose) {
         let paper = Robot::paper();

@@ -100,7 +100,7 @@ pub fn update_joints(
             let f = |hip: f64| com_x(model, &start.with_legs(model, LegAngles { hip_rad: hip, ..legs })) - target;
             // Leaning forward (hip more negative) moves the CoM forward.
             let towards = if x_update >= 0.0 { -SEARCH_RANGE_RAD } else { SEARCH_RANGE_RAD };
-            first_root(legs.hip_rad, legs.hip_rad + towards, 180, f)
+            first_root(legs.hip_rad, legs.hip_rad + towards, 36, f)
         }
     };
     let wanted_hip = hip_unclamped.unwrap_or(if x_update >= 0.0 { f64::NEG_INFINITY } else { f64::INFINITY });
@@ -124,7 +124,7 @@ pub fn update_joints(
                 let f = |a: f64| {
                     com_x(model, &after_hip.with_legs(model, LegAngles { hip_rad: hip, ankle_rad: a, ..legs })) - target
                 };
-                first_root(legs.ankle_rad, legs.ankle_rad - SEARCH_RANGE_RAD, 180, f)
+                first_root(legs.ankle_rad, legs.ankle_rad - SEARCH_RANGE_RAD, 36, f)
             }
         };
         let wanted = ankle_unclamped.unwrap_or(f64::NEG_INFINITY);

@@ -48,9 +48,11 @@ impl Warning {
 }
 
 /// Finds `x` in `[lo, hi]` with `f(x) = 0` when `f(lo)` and `f(hi)` differ in
-/// sign, by bisection to `tol`; `None` otherwise.
+/// sign, to within `tol` in `x`; `None` otherwise. Regula falsi with the
+/// Illinois modification: it keeps the root bracketed like bisection and
+/// converges superlinearly on the smooth functions the stages solve.
 pub(crate) fn bisect(mut lo: f64, mut hi: f64, tol: f64, f: impl Fn(f64) -> f64) -> Option<f64> {
-    let (mut flo, fhi) = (f(lo), f(hi));
+    let (mut flo, mut fhi) = (f(lo), f(hi));
     if flo == 0.0 {
         return Some(lo);
     }
@@ -60,17 +62,51 @@ pub(crate) fn bisect(mut lo: f64, mut hi: f64, tol: f64, f: impl Fn(f64) -> f64)
     if !(flo.is_finite() && fhi.is_finite()) || flo.signum() == fhi.signum() {
         return None;
     }
+    let mut side = 0i8;
     for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        let fmid = f(mid);
-        if fmid == 0.0 || (hi - lo).abs() < tol {
-            return Some(mid);
+        if (hi - lo).abs() < tol {
+            break;
         }
-        if fmid.signum() == flo.signum() {
-            lo = mid;
-            flo = fmid;
+        let mut x = (lo * fhi - hi * flo) / (fhi - flo);
+        // Stay strictly inside; fall back to the midpoint on degenerate steps.
+        if !(x.is_finite() && x > lo.min(hi) && x < lo.max(hi)) {
+            x = 0.5 * (lo + hi);
+        }
+        let fx = f(x);
+        if fx == 0.0 || !fx.is_finite() {
+            return fx.is_finite().then_some(x).or(Some(0.5 * (lo + hi)));
+        }
+        if fx.signum() == fhi.signum() {
+            hi = x;
+            fhi = fx;
+            if side == -1 {
+                flo *= 0.5;
+            }
+            side = -1;
         } else {
-            hi = mid;
+            lo = x;
+            flo = fx;
+            if side == 1 {
+                fhi *= 0.5;
+            }
+            side = 1;
+        }
+        // Regula falsi can stall at one end: when the interval barely
+        // shrinks, the halved values above move it; near the tolerance
+        // take a bisection step too.
+        if (hi - lo).abs() < 4.0 * tol {
+            let mid = 0.5 * (lo + hi);
+            let fm = f(mid);
+            if fm == 0.0 {
+                return Some(mid);
+            }
+            if fm.signum() == fhi.signum() {
+                hi = mid;
+                fhi = fm;
+            } else {
+                lo = mid;
+                flo = fm;
+            }
         }
     }
     Some(0.5 * (lo + hi))

@@ -1,0 +1,138 @@
+//! Speed of stsc's hot paths, with the targets of docs/performance.md:
+//!
+//! * `compile/11cm`: compile one motion with its full check (< 1 ms);
+//! * `check/10s-26-joints`: check a 10 s, 26-joint timeline every 10 ms (< 1 ms);
+//! * `read/xar-5MB`: parse a 5 MB `.xar` generated here (< 10 ms);
+//! * `bezier/evaluate`: ALMath Bezier samples (>= 50 million per second per core);
+//! * `sweep/1000-heights`: compile and check 1,000 chair heights (< 1 s on 2 cores);
+//! * `process/compile`: `stsc compile --chair 11 -o stand.py` from process start
+//!   to finish (< 10 ms).
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use stsc::robot::Robot;
+use stsc::stability::{CheckOptions, check};
+use stsc::timeline::{Curve, Handle, Interpolation, Key, Timeline};
+use stsc::{CompileRequest, compile};
+
+/// A 10 s whole-body timeline: every NAO joint, a key every 0.2 s moving
+/// smoothly inside its limits, Choregraphe-style handles.
+fn ten_second_timeline(robot: &Robot) -> Timeline {
+    let curves = robot
+        .joints
+        .iter()
+        .enumerate()
+        .map(|(j, joint)| {
+            let (lo, hi) = (joint.limits.lower, joint.limits.upper);
+            let mid = 0.5 * (lo + hi);
+            let amp = 0.1 * (hi - lo);
+            let keys = (1..=50)
+                .map(|k| {
+                    let t = f64::from(k) * 0.2;
+                    let value = mid + amp * (t * 1.3 + j as f64).sin();
+                    Key {
+                        time_s: t,
+                        value,
+                        left: Handle { interpolation: Interpolation::Bezier, dt_s: -0.2 / 3.0, dv: 0.0 },
+                        right: Handle { interpolation: Interpolation::Bezier, dt_s: 0.2 / 3.0, dv: 0.0 },
+                    }
+                })
+                .collect();
+            Curve { joint: joint.name.clone(), unit: joint.unit, muted: false, keys }
+        })
+        .collect();
+    Timeline { fps: 25, start_frame: 0, curves }
+}
+
+/// A `.xar` of about `bytes` bytes: a standard Timeline box with many keys,
+/// written by stsc's own writer.
+fn big_xar(bytes: usize) -> String {
+    let robot = Robot::nao_v5();
+    let mut tl = ten_second_timeline(&robot);
+    // Keys on every frame for long enough to reach the size.
+    let frames = bytes / (robot.joints.len() * 190);
+    for curve in &mut tl.curves {
+        let (lo, hi) =
+            (robot.joint(&curve.joint).unwrap().limits.lower, robot.joint(&curve.joint).unwrap().limits.upper);
+        curve.keys = (1..=frames)
+            .map(|f| {
+                let t = f as f64 / 25.0;
+                Key {
+                    time_s: t,
+                    value: 0.5 * (lo + hi) + 0.1 * (hi - lo) * (t * 0.7).sin(),
+                    left: Handle { interpolation: Interpolation::Bezier, dt_s: -1.0 / 75.0, dv: 0.0 },
+                    right: Handle { interpolation: Interpolation::Bezier, dt_s: 1.0 / 75.0, dv: 0.0 },
+                }
+            })
+            .collect();
+    }
+    stsc::emit::xar::write(&tl, &stsc::emit::xar::XarOptions::default()).unwrap()
+}
+
+fn benches(c: &mut Criterion) {
+    let nao = Robot::nao_v5();
+
+    c.bench_function("compile/11cm", |b| {
+        let request = CompileRequest::new(nao.clone(), 0.11);
+        b.iter(|| compile(black_box(&request)).unwrap())
+    });
+
+    let timeline = ten_second_timeline(&nao);
+    c.bench_function("check/10s-26-joints", |b| {
+        let options = CheckOptions { chair_height_m: Some(0.11), ..CheckOptions::default() };
+        b.iter(|| check(&nao, black_box(&timeline), &options))
+    });
+
+    let xar = big_xar(5 << 20);
+    let mut group = c.benchmark_group("read");
+    group.throughput(Throughput::Bytes(xar.len() as u64));
+    group.bench_function("xar-5MB", |b| b.iter(|| stsc::read::xar::read(black_box(&xar), "bench.xar").unwrap()));
+    group.finish();
+
+    let mut group = c.benchmark_group("bezier");
+    let curve = &timeline.curves[5];
+    const SAMPLES: u64 = 100_000;
+    group.throughput(Throughput::Elements(SAMPLES));
+    group.bench_function("evaluate", |b| {
+        b.iter(|| {
+            let mut sum = 0.0;
+            let end = curve.keys.last().unwrap().time_s;
+            for i in 0..SAMPLES {
+                sum += curve.evaluate(end * (i as f64) / (SAMPLES as f64));
+            }
+            black_box(sum)
+        })
+    });
+    group.finish();
+
+    let mut group = c.benchmark_group("sweep");
+    group.sample_size(10).measurement_time(Duration::from_secs(10));
+    group.bench_function("1000-heights", |b| {
+        let template = CompileRequest::new(nao.clone(), 0.11);
+        let heights: Vec<f64> = (0..1000).map(|i| 0.08 + 0.06 * f64::from(i) / 999.0).collect();
+        b.iter(|| stsc::sweep::sweep(&template, black_box(&heights), &|| {}))
+    });
+    group.finish();
+
+    let mut group = c.benchmark_group("process");
+    group.sample_size(20);
+    let dir = std::env::temp_dir().join("stsc-bench");
+    std::fs::create_dir_all(&dir).unwrap();
+    let binary = env!("CARGO_BIN_EXE_stsc");
+    group.bench_function("compile", |b| {
+        b.iter(|| {
+            let status = std::process::Command::new(binary)
+                .args(["compile", "--chair", "11", "-q", "-o"])
+                .arg(dir.join("stand.py"))
+                .status()
+                .unwrap();
+            assert!(status.success());
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(pipeline, benches);
+criterion_main!(pipeline);
