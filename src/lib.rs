@@ -8,6 +8,7 @@ pub mod number;
 pub mod pose;
 pub mod read;
 pub mod robot;
+pub mod simulate;
 pub mod stability;
 pub mod stages;
 pub mod timeline;

@@ -1,0 +1,482 @@
+//! NAO as a rapier multibody, built from a [`Robot`] description.
+//!
+//! * One dynamic rigid body per link that carries mass, with the link's
+//!   mass, centre of mass and inertia tensor (about the CoM, link frame) as
+//!   its only mass properties: the collision shapes have zero density.
+//!   Massless leaf links (NAO's grippers, which only carry the hand-opening
+//!   ratio) are left out together with their joints.
+//! * The root link (NAO: `torso`) is the multibody's free-floating root; every
+//!   other link hangs from its parent by a revolute multibody joint (reduced
+//!   coordinates) at the description's origin and axis, with the
+//!   description's limits.
+//! * Each joint has a position motor (rapier's force-based implicit
+//!   spring-damper) whose torque is capped at `effort_n_m` times the NAOqi
+//!   stiffness; see [`super::control`] for the reference it tracks.
+//! * `RHipYawPitch` is coupled to `LHipYawPitch` by a holonomic constraint
+//!   (`q_R = q_L`) and has no motor of its own: on NAO both joints are driven
+//!   by one motor, so one torque cap serves both.
+//! * Primitive collision shapes (see [`shapes`]) that touch only the floor and
+//!   the chair, never each other.
+//!
+//! Conversions between stsc's nalgebra types and rapier's glam types happen
+//! here and in [`super::world`] only.
+
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use rapier3d_f64::glamx::DQuat;
+use rapier3d_f64::math::{Pose as RPose, Vector as RVec};
+use rapier3d_f64::prelude::{
+    ColliderBuilder, ColliderHandle, Group, InteractionGroups, InteractionTestMode, JointAxis, MassProperties,
+    MotorModel, MultibodyDofCoupling, MultibodyIndex, PhysicsWorld, RevoluteJointBuilder, RigidBodyBuilder,
+    RigidBodyHandle, SharedShape,
+};
+
+use super::SimError;
+use crate::pose::Pose;
+use crate::robot::kinematics::Body;
+use crate::robot::{Robot, names};
+
+/// Collision group of the robot's shapes; they collide with [`ENVIRONMENT`]
+/// only.
+pub(crate) const ROBOT: Group = Group::GROUP_1;
+/// Collision group of the floor and the chair.
+pub(crate) const ENVIRONMENT: Group = Group::GROUP_2;
+
+/// What a robot shape is, for the contact bookkeeping.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Role {
+    /// The sole of the left (0) or right (1) foot.
+    Sole(usize),
+    /// What NAO sits on: the buttock spheres and the thighs.
+    Seat,
+    /// Everything else (shanks, torso, arms, head).
+    Other,
+}
+
+/// One primitive collision shape fixed to a link.
+#[derive(Clone)]
+pub(crate) struct ShapeSpec {
+    pub link: usize,
+    pub role: Role,
+    pub shape: SharedShape,
+    /// The shape's pose in the link frame.
+    pub local: Isometry3<f64>,
+    /// Short name for reports, e.g. `LThigh (buttock)`.
+    pub name: String,
+}
+
+/// Radius of the thigh capsules, m.
+pub const THIGH_RADIUS_M: f64 = 0.025;
+/// Radius of the shank capsules, m.
+pub const SHANK_RADIUS_M: f64 = 0.022;
+/// Radius of the upper-arm and forearm capsules, m.
+pub const ARM_RADIUS_M: f64 = 0.02;
+/// Radius of the hand capsules, m.
+pub const HAND_RADIUS_M: f64 = 0.015;
+/// Radius of the head sphere, m.
+pub const HEAD_RADIUS_M: f64 = 0.055;
+/// Height of the foot boxes above the sole, m.
+pub const FOOT_HEIGHT_M: f64 = 0.025;
+/// Torso box in the root frame: centre and half extents, m.
+pub const TORSO_CENTER_M: [f64; 3] = [-0.005, 0.0, 0.035];
+pub const TORSO_HALF_M: [f64; 3] = [0.05, 0.06, 0.075];
+
+/// The robot's collision shapes, derived from the description's structure
+/// (docs/simulation.md lists them with their sizes):
+///
+/// * soles: a box per foot, the `[sole]` outline (front, back, inner, outer)
+///   around the sole frame, [`FOOT_HEIGHT_M`] high, bottom face on the sole;
+/// * buttocks: a sphere of radius `[seat] hip_above_seat_m` centred on each
+///   hip pitch axis (fixed to the thigh), so that NAO rests on the seat
+///   exactly where the seated-pose stage puts it, whatever the knee angle;
+/// * thighs: capsules from the hip pitch axis to the knee axis;
+/// * shanks: capsules from the knee axis to the ankle axis;
+/// * torso: a box on the root link;
+/// * head: a sphere touching the `head_top` frame;
+/// * arms: a capsule along every arm link that reaches to its child joint
+///   (upper arm, forearm, hand).
+pub(crate) fn shapes(robot: &Robot) -> Vec<ShapeSpec> {
+    let mut out = Vec::new();
+    let c = &robot.chain;
+    let s = robot.sole;
+    for (side, frame) in [(0usize, robot.left_sole), (1, robot.right_sole)] {
+        let f = &robot.frames[frame];
+        // Left foot: outer edge at +y; right foot mirrored.
+        let sign = if side == 0 { 1.0 } else { -1.0 };
+        let center = f.origin_m
+            + Vector3::new(0.5 * (s.front_m - s.back_m), sign * 0.5 * (s.outer_m - s.inner_m), 0.5 * FOOT_HEIGHT_M);
+        out.push(ShapeSpec {
+            link: f.link,
+            role: Role::Sole(side),
+            shape: SharedShape::cuboid(
+                0.5 * (s.front_m + s.back_m),
+                0.5 * (s.outer_m + s.inner_m),
+                0.5 * FOOT_HEIGHT_M,
+            ),
+            local: Isometry3::translation(center.x, center.y, center.z),
+            name: format!("{} (sole)", robot.links[f.link].name),
+        });
+    }
+    for (hip, knee, ankle) in [(c.l_hip, c.l_knee, c.l_ankle), (c.r_hip, c.r_knee, c.r_ankle)] {
+        let thigh = robot.joints[hip].child;
+        let knee_at = robot.joints[knee].origin_m;
+        let r = robot.seat.hip_above_seat_m;
+        if r > 0.0 {
+            out.push(ShapeSpec {
+                link: thigh,
+                role: Role::Seat,
+                shape: SharedShape::ball(r),
+                local: Isometry3::identity(),
+                name: format!("{} (buttock)", robot.links[thigh].name),
+            });
+        }
+        if let Some(shape) = capsule(Vector3::zeros(), knee_at, THIGH_RADIUS_M) {
+            out.push(ShapeSpec { link: thigh, role: Role::Seat, shape, local: Isometry3::identity(), name: name(robot, thigh) });
+        }
+        let shank = robot.joints[knee].child;
+        if let Some(shape) = capsule(Vector3::zeros(), robot.joints[ankle].origin_m, SHANK_RADIUS_M) {
+            out.push(ShapeSpec { link: shank, role: Role::Other, shape, local: Isometry3::identity(), name: name(robot, shank) });
+        }
+    }
+    out.push(ShapeSpec {
+        link: robot.root,
+        role: Role::Other,
+        shape: SharedShape::cuboid(TORSO_HALF_M[0], TORSO_HALF_M[1], TORSO_HALF_M[2]),
+        local: Isometry3::translation(TORSO_CENTER_M[0], TORSO_CENTER_M[1], TORSO_CENTER_M[2]),
+        name: name(robot, robot.root),
+    });
+    if let Some(f) = robot.frames.iter().find(|f| f.name == "head_top") {
+        let center = f.origin_m - Vector3::new(0.0, 0.0, HEAD_RADIUS_M);
+        out.push(ShapeSpec {
+            link: f.link,
+            role: Role::Other,
+            shape: SharedShape::ball(HEAD_RADIUS_M),
+            local: Isometry3::translation(center.x, center.y, center.z),
+            name: name(robot, f.link),
+        });
+    }
+    for shoulder in [names::L_SHOULDER_PITCH, names::R_SHOULDER_PITCH] {
+        let Some(start) = robot.joint_index(shoulder) else { continue };
+        for link in subtree_links(robot, robot.joints[start].child) {
+            // A capsule to every joint the link carries that is at least a
+            // centimetre away: the elbow, the wrist, the hand.
+            for j in robot.joints.iter().filter(|j| j.parent == link) {
+                let radius = if robot.links[j.child].mass_kg > 0.0 { ARM_RADIUS_M } else { HAND_RADIUS_M };
+                if let Some(shape) = capsule(Vector3::zeros(), j.origin_m, radius) {
+                    out.push(ShapeSpec { link, role: Role::Other, shape, local: Isometry3::identity(), name: name(robot, link) });
+                }
+            }
+        }
+    }
+    out
+}
+
+fn name(robot: &Robot, link: usize) -> String {
+    robot.links[link].name.clone()
+}
+
+/// A capsule between two points of a link frame, if they are at least a
+/// centimetre apart.
+fn capsule(a: Vector3<f64>, b: Vector3<f64>, radius: f64) -> Option<SharedShape> {
+    ((b - a).norm() >= 0.01).then(|| SharedShape::capsule(rvec(&a), rvec(&b), radius))
+}
+
+/// `link` and every link below it that carries mass, parents first.
+fn subtree_links(robot: &Robot, link: usize) -> Vec<usize> {
+    let mut out = vec![link];
+    for &j in &robot.fk_order {
+        let joint = &robot.joints[j];
+        if out.contains(&joint.parent) && robot.links[joint.child].mass_kg > 0.0 {
+            out.push(joint.child);
+        }
+    }
+    out
+}
+
+/// One simulated joint.
+#[derive(Debug, Clone)]
+pub(crate) struct SimJoint {
+    /// Index in `robot.joints`.
+    pub joint: usize,
+    /// The child link's rigid body.
+    pub body: RigidBodyHandle,
+    /// The motor, or `None` for a joint coupled to another one.
+    pub motor: Option<MotorSpec>,
+    /// The joint (index in `robot.joints`) whose motor also drives this one.
+    pub follows: Option<usize>,
+}
+
+/// Gains and caps of one position motor.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct MotorSpec {
+    /// Spring constant, N m/rad.
+    pub kp: f64,
+    /// Damping constant, N m s/rad.
+    pub kd: f64,
+    /// Torque cap, N m.
+    pub cap_n_m: f64,
+    /// Speed cap of the reference, rad/s.
+    pub velocity_rad_s: f64,
+}
+
+/// The robot in the world.
+pub(crate) struct Model {
+    /// Rigid body of each robot link, `None` for links left out.
+    pub bodies: Vec<Option<RigidBodyHandle>>,
+    pub multibody: MultibodyIndex,
+    /// Simulated joints, parents first.
+    pub joints: Vec<SimJoint>,
+    /// Every collider of the robot with its shape description.
+    pub colliders: Vec<(ColliderHandle, ShapeSpec)>,
+    /// Total simulated mass, kg.
+    pub mass_kg: f64,
+}
+
+/// How the motors are tuned.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct MotorTuning {
+    pub stiffness: f64,
+    pub saturation_error_rad: f64,
+    pub damping_time_s: f64,
+    pub friction: f64,
+    pub sole_friction: f64,
+    pub restitution: f64,
+}
+
+/// Converts an nalgebra vector to rapier's.
+pub(crate) fn rvec(v: &Vector3<f64>) -> RVec {
+    RVec::new(v.x, v.y, v.z)
+}
+
+/// Converts an nalgebra isometry to rapier's pose.
+pub(crate) fn rpose(iso: &Isometry3<f64>) -> RPose {
+    let q = iso.rotation.quaternion();
+    RPose::from_parts(rvec(&iso.translation.vector), DQuat::from_xyzw(q.i, q.j, q.k, q.w))
+}
+
+/// Converts rapier's pose to an nalgebra isometry.
+pub(crate) fn na_iso(pose: &RPose) -> Isometry3<f64> {
+    let (t, r) = (pose.translation, pose.rotation);
+    Isometry3::from_parts(
+        Translation3::new(t.x, t.y, t.z),
+        UnitQuaternion::new_normalize(nalgebra::Quaternion::new(r.w, r.x, r.y, r.z)),
+    )
+}
+
+/// Converts rapier's vector to an nalgebra point.
+pub(crate) fn na_point(v: RVec) -> Point3<f64> {
+    Point3::new(v.x, v.y, v.z)
+}
+
+/// Links that are simulated: those with mass and those that carry links with
+/// mass. A massless link that carries mass is an error.
+fn simulated_links(robot: &Robot) -> Result<Vec<bool>, SimError> {
+    let n = robot.links.len();
+    let mut carries = vec![false; n];
+    for (i, l) in robot.links.iter().enumerate() {
+        carries[i] = l.mass_kg > 0.0;
+    }
+    // Children after parents in fk_order: walk it backwards to propagate.
+    for &j in robot.fk_order.iter().rev() {
+        let joint = &robot.joints[j];
+        if carries[joint.child] {
+            carries[joint.parent] = true;
+        }
+    }
+    for (i, l) in robot.links.iter().enumerate() {
+        if carries[i] && l.mass_kg <= 0.0 {
+            return Err(SimError::MasslessLink { link: l.name.clone() });
+        }
+    }
+    Ok(carries)
+}
+
+/// Builds the robot into `world` in `pose`, with its ground frame placed at
+/// `placement` in the world (both nalgebra, metres).
+pub(crate) fn build(
+    robot: &Robot,
+    pose: &Pose,
+    placement: &Isometry3<f64>,
+    tuning: &MotorTuning,
+    world: &mut PhysicsWorld,
+) -> Result<Model, SimError> {
+    let simulated = simulated_links(robot)?;
+    let body = Body::new(robot, pose);
+    let mut bodies = vec![None; robot.links.len()];
+    let mut mass_kg = 0.0;
+    for (i, link) in robot.links.iter().enumerate() {
+        if !simulated[i] {
+            continue;
+        }
+        let com = rvec(&link.com_m);
+        let props = match link.inertia_kg_m2 {
+            Some(t) => {
+                let m = rapier3d_f64::math::Matrix::from_cols_array(&[
+                    t.xx, t.xy, t.xz, t.xy, t.yy, t.yz, t.xz, t.yz, t.zz,
+                ]);
+                MassProperties::with_inertia_matrix(com, link.mass_kg, m)
+            }
+            // No tensor given: a 2 cm sphere of the link's mass.
+            None => {
+                let i = 0.4 * link.mass_kg * 0.02 * 0.02;
+                MassProperties::new(com, link.mass_kg, RVec::new(i, i, i))
+            }
+        };
+        let rb = RigidBodyBuilder::dynamic()
+            .pose(rpose(&(placement * body.links[i])))
+            .additional_mass_properties(props)
+            .can_sleep(false)
+            .build();
+        mass_kg += link.mass_kg;
+        bodies[i] = Some(world.bodies.insert(rb));
+    }
+    let root = bodies[robot.root].ok_or_else(|| SimError::MasslessLink { link: robot.links[robot.root].name.clone() })?;
+
+    let mut colliders = Vec::new();
+    for spec in shapes(robot) {
+        let Some(handle) = bodies[spec.link] else { continue };
+        let friction = if matches!(spec.role, Role::Sole(_)) { tuning.sole_friction } else { tuning.friction };
+        let collider = ColliderBuilder::new(spec.shape.clone())
+            .position(rpose(&spec.local))
+            .density(0.0)
+            .friction(friction)
+            .friction_combine_rule(rapier3d_f64::prelude::CoefficientCombineRule::Min)
+            .restitution(tuning.restitution)
+            .restitution_combine_rule(rapier3d_f64::prelude::CoefficientCombineRule::Min)
+            .collision_groups(InteractionGroups::new(ROBOT, ENVIRONMENT, InteractionTestMode::And))
+            .build();
+        let ch = world.colliders.insert_with_parent(collider, handle, &mut world.bodies);
+        colliders.push((ch, spec));
+    }
+
+    let c = &robot.chain;
+    let mut joints = Vec::new();
+    for &j in &robot.fk_order {
+        let joint = &robot.joints[j];
+        let (Some(parent), Some(child)) = (bodies[joint.parent], bodies[joint.child]) else { continue };
+        let follows = (j == c.r_hip_yaw_pitch && bodies[robot.joints[c.l_hip_yaw_pitch].child].is_some())
+            .then_some(c.l_hip_yaw_pitch);
+        let mut builder = RevoluteJointBuilder::new(rvec(&joint.axis.into_inner()))
+            .local_anchor1(rvec(&joint.origin_m))
+            .local_anchor2(RVec::ZERO)
+            .limits([joint.limits.lower, joint.limits.upper])
+            .contacts_enabled(false);
+        let motor = if follows.is_none() && tuning.stiffness > 0.0 {
+            let kp = joint.effort_n_m / tuning.saturation_error_rad;
+            let spec = MotorSpec {
+                kp,
+                kd: kp * tuning.damping_time_s,
+                cap_n_m: joint.effort_n_m * tuning.stiffness,
+                velocity_rad_s: joint.velocity_rad_s,
+            };
+            builder = builder
+                .motor_model(MotorModel::ForceBased)
+                .motor_position(pose.value(j), spec.kp, spec.kd)
+                .motor_max_force(spec.cap_n_m);
+            Some(spec)
+        } else {
+            None
+        };
+        world
+            .multibody_joints
+            .insert(parent, child, builder, true)
+            .ok_or_else(|| SimError::Joint { joint: joint.name.clone() })?;
+        joints.push(SimJoint { joint: j, body: child, motor, follows });
+    }
+    let multibody = world
+        .multibody_joints
+        .rigid_body_link(root)
+        .map(|l| l.multibody)
+        .ok_or_else(|| SimError::Joint { joint: robot.links[robot.root].name.clone() })?;
+
+    // Joint coordinates of the start pose, couplings, no self-contacts.
+    let link_ids: Vec<usize> = joints
+        .iter()
+        .map(|sj| world.multibody_joints.rigid_body_link(sj.body).map(|l| l.id).unwrap_or(usize::MAX))
+        .collect();
+    let mb = world
+        .multibody_joints
+        .get_multibody_mut(multibody)
+        .ok_or_else(|| SimError::Joint { joint: robot.links[robot.root].name.clone() })?;
+    mb.set_self_contacts_enabled(false);
+    mb.forward_kinematics(&world.bodies, true);
+    let mut disp = vec![0.0; mb.ndofs()];
+    for (sj, &id) in joints.iter().zip(&link_ids) {
+        let link = mb.link(id).ok_or_else(|| SimError::Joint { joint: robot.joints[sj.joint].name.clone() })?;
+        let start = sj.follows.map_or(pose.value(sj.joint), |leader| pose.value(leader));
+        if let Some(slot) = disp.get_mut(link.assembly_id()) {
+            *slot = start;
+        }
+    }
+    mb.apply_displacements(&disp);
+    for (sj, &id) in joints.iter().zip(&link_ids) {
+        let Some(leader) = sj.follows else { continue };
+        let Some(leader_id) = joints.iter().position(|x| x.joint == leader).map(|k| link_ids[k]) else { continue };
+        mb.add_dof_coupling(MultibodyDofCoupling {
+            link1: leader_id,
+            dof1: 0,
+            axis1: 3,
+            link2: id,
+            dof2: 0,
+            axis2: 3,
+            coeff: 1.0,
+            offset: 0.0,
+        });
+    }
+    mb.generalized_velocity_mut().fill(0.0);
+    // rapier gives every angular DoF a default viscous damping of
+    // 0.1 N m s/rad; on the free-floating root that would be a drag on the
+    // whole body's rotation, so it goes. The joints keep theirs (gear
+    // friction).
+    let root_dofs = mb.root().joint().ndofs().min(mb.damping().len());
+    mb.damping_mut().rows_mut(0, root_dofs).fill(0.0);
+    mb.forward_kinematics(&world.bodies, true);
+    mb.update_rigid_bodies(&mut world.bodies, true);
+    Ok(Model { bodies, multibody, joints, colliders, mass_kg })
+}
+
+impl Model {
+    /// Multibody link ids of the simulated joints, in `self.joints` order.
+    pub(crate) fn link_ids(&self, world: &PhysicsWorld) -> Vec<usize> {
+        self.joints
+            .iter()
+            .map(|sj| world.multibody_joints.rigid_body_link(sj.body).map(|l| l.id).unwrap_or(usize::MAX))
+            .collect()
+    }
+
+    /// Current angle and speed of every simulated joint, rad and rad/s.
+    pub(crate) fn joint_states(&self, world: &PhysicsWorld, link_ids: &[usize], out: &mut Vec<(f64, f64)>) {
+        out.clear();
+        let Some(mb) = world.multibody_joints.get_multibody(self.multibody) else {
+            out.resize(self.joints.len(), (f64::NAN, f64::NAN));
+            return;
+        };
+        for &id in link_ids {
+            match mb.link(id) {
+                Some(link) => {
+                    let q = link.joint().coords()[3];
+                    let v = mb.joint_velocity(link).get(0).copied().unwrap_or(0.0);
+                    out.push((q, v));
+                }
+                None => out.push((f64::NAN, f64::NAN)),
+            }
+        }
+    }
+
+    /// Sets the motor reference of simulated joint `k`.
+    pub(crate) fn set_motor(&self, world: &mut PhysicsWorld, link_id: usize, k: usize, target: f64, velocity: f64) {
+        let Some(spec) = self.joints[k].motor else { return };
+        if let Some(mb) = world.multibody_joints.get_multibody_mut(self.multibody) {
+            if let Some(link) = mb.link_mut(link_id) {
+                link.joint.data.set_motor(JointAxis::AngX, target, velocity, spec.kp, spec.kd);
+            }
+        }
+    }
+
+    /// The world pose of every robot link (identity for links left out).
+    pub(crate) fn link_poses(&self, world: &PhysicsWorld, out: &mut Vec<Isometry3<f64>>) {
+        out.clear();
+        for b in &self.bodies {
+            out.push(b.and_then(|h| world.bodies.get(h)).map_or(Isometry3::identity(), |rb| na_iso(rb.position())));
+        }
+    }
+}
