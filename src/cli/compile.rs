@@ -40,9 +40,36 @@ pub struct CompileArgs {
     #[arg(long, value_enum, value_name = "FORMAT")]
     format: Option<FormatArg>,
 
+    #[command(flatten)]
+    plan: PlanArgs,
+
+    /// How the generated Python runs: `naoqi` (ALProxy, Python 2.7 on the
+    /// robot), `qi` (qi.Session, Python 3 SDK), `none` (the lists alone, to
+    /// paste into a Choregraphe script box).
+    #[arg(long, value_enum, default_value_t = RuntimeArg::Naoqi)]
+    runtime: RuntimeArg,
+
+    /// Number format in generated Python: `g6` (`%g`, Choregraphe 2.x) or
+    /// `fixed5` (`%.5f`, older Choregraphe and the paper's figures).
+    #[arg(long, value_enum, default_value_t = NumberStyleArg::G6)]
+    number_style: NumberStyleArg,
+
+    /// Refuse to write the motion unless the check's verdict is at least
+    /// this good (exit status 3) [default: warn only].
+    #[arg(long, value_enum, value_name = "VERDICT")]
+    require: Option<RequireArg>,
+
+    /// Print nothing but errors.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+/// How to plan a motion: the options `compile` and `simulate --chair` share.
+#[derive(Debug, Args)]
+pub(crate) struct PlanArgs {
     /// Stand up from the chair, or sit down on it.
     #[arg(long, value_enum, default_value_t = MotionArg::Stand)]
-    motion: MotionArg,
+    pub(crate) motion: MotionArg,
 
     /// Plan every phase, or stop at the halfway pose after the CoM transfer
     /// (the paper's experiment).
@@ -58,7 +85,7 @@ pub struct CompileArgs {
     /// Robot description (TOML, the schema of robots/nao-v5.toml) to plan
     /// for instead of the built-in NAO V5.
     #[arg(long, value_name = "FILE")]
-    robot: Option<PathBuf>,
+    pub(crate) robot: Option<PathBuf>,
 
     /// Seated pose (TOML or JSON, `unit = "deg"|"rad"` plus joint values);
     /// joints it leaves out take their derived seated values [default: all
@@ -124,28 +151,9 @@ pub struct CompileArgs {
     #[arg(long, value_name = "N", default_value_t = 5)]
     key_every: u32,
 
-    /// How the generated Python runs: `naoqi` (ALProxy, Python 2.7 on the
-    /// robot), `qi` (qi.Session, Python 3 SDK), `none` (the lists alone, to
-    /// paste into a Choregraphe script box).
-    #[arg(long, value_enum, default_value_t = RuntimeArg::Naoqi)]
-    runtime: RuntimeArg,
-
-    /// Number format in generated Python: `g6` (`%g`, Choregraphe 2.x) or
-    /// `fixed5` (`%.5f`, older Choregraphe and the paper's figures).
-    #[arg(long, value_enum, default_value_t = NumberStyleArg::G6)]
-    number_style: NumberStyleArg,
-
-    /// Refuse to write the motion unless the check's verdict is at least
-    /// this good (exit status 3) [default: warn only].
-    #[arg(long, value_enum, value_name = "VERDICT")]
-    require: Option<RequireArg>,
-
     #[command(flatten)]
     check: super::CheckArgs,
 
-    /// Print nothing but errors.
-    #[arg(short, long)]
-    quiet: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -167,13 +175,13 @@ enum FormatArg {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum MotionArg {
+pub(crate) enum MotionArg {
     Stand,
     Sit,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum PhasesArg {
+pub(crate) enum PhasesArg {
     All,
     Transfer,
 }
@@ -204,11 +212,44 @@ pub struct CompileConfig {
 impl CompileArgs {
     /// Checks every value and loads every file the compile needs.
     pub fn into_config(self) -> Result<CompileConfig, Error> {
-        if !self.chair.is_finite() || self.chair <= 0.0 {
-            return Err(Error::Usage(format!(
-                "`--chair` must be a positive height in centimetres, got `{}`",
-                self.chair
-            )));
+        let output = Destination::parse(&self.output);
+        let format = match (self.format, output.path()) {
+            (Some(FormatArg::Python), _) => OutputFormat::Python,
+            (Some(FormatArg::Json), _) => OutputFormat::Json,
+            (None, None) => OutputFormat::Python,
+            (None, Some(path)) => format_from_extension(path)?,
+        };
+
+        let request = self.plan.into_request(self.chair)?;
+
+        let python = python::PythonOptions {
+            export: python::PythonExport::Bezier,
+            numbers: match self.number_style {
+                NumberStyleArg::G6 => NumberStyle::G6,
+                NumberStyleArg::Fixed5 => NumberStyle::Fixed5,
+            },
+            runtime: match self.runtime {
+                RuntimeArg::Naoqi => python::Runtime::Naoqi,
+                RuntimeArg::Qi => python::Runtime::Qi,
+                RuntimeArg::None => python::Runtime::None,
+            },
+            comments: Vec::new(),
+        };
+        let require = self.require.map(|r| match r {
+            RequireArg::Stands => Verdict::Stands,
+            RequireArg::Halfway => Verdict::Halfway,
+            RequireArg::Seated => Verdict::Seated,
+        });
+        Ok(CompileConfig { request, require, output, format, python, quiet: self.quiet })
+    }
+}
+
+impl PlanArgs {
+    /// Checks every planning value, loads the files it names, and builds the
+    /// compile request for a chair `chair_cm` high.
+    pub(crate) fn into_request(self, chair_cm: f64) -> Result<CompileRequest, Error> {
+        if !chair_cm.is_finite() || chair_cm <= 0.0 {
+            return Err(Error::Usage(format!("`--chair` must be a positive height in centimetres, got `{chair_cm}`")));
         }
         if !(1..=1000).contains(&self.fps) {
             return Err(Error::Usage(format!("`--fps` must be between 1 and 1000, got `{}`", self.fps)));
@@ -223,14 +264,6 @@ impl CompileArgs {
                 self.lead_in
             )));
         }
-        let output = Destination::parse(&self.output);
-        let format = match (self.format, output.path()) {
-            (Some(FormatArg::Python), _) => OutputFormat::Python,
-            (Some(FormatArg::Json), _) => OutputFormat::Json,
-            (None, None) => OutputFormat::Python,
-            (None, Some(path)) => format_from_extension(path)?,
-        };
-
         let robot = match &self.robot {
             Some(path) => Robot::from_file(path)?,
             None => Robot::nao_v5(),
@@ -302,7 +335,7 @@ impl CompileArgs {
             }
             None => (Vec::new(), "derived".to_string()),
         };
-        let mut request = CompileRequest::new(model, self.chair / 100.0);
+        let mut request = CompileRequest::new(model, chair_cm / 100.0);
         request.robot = robot;
         request.motion = match self.motion {
             MotionArg::Stand => Motion::Stand,
@@ -319,26 +352,8 @@ impl CompileArgs {
         request.key_every_frames = self.key_every;
         request.lead_in_s = self.lead_in;
         request.check = self.check.into_options()?;
+        Ok(request)
 
-        let python = python::PythonOptions {
-            export: python::PythonExport::Bezier,
-            numbers: match self.number_style {
-                NumberStyleArg::G6 => NumberStyle::G6,
-                NumberStyleArg::Fixed5 => NumberStyle::Fixed5,
-            },
-            runtime: match self.runtime {
-                RuntimeArg::Naoqi => python::Runtime::Naoqi,
-                RuntimeArg::Qi => python::Runtime::Qi,
-                RuntimeArg::None => python::Runtime::None,
-            },
-            comments: Vec::new(),
-        };
-        let require = self.require.map(|r| match r {
-            RequireArg::Stands => Verdict::Stands,
-            RequireArg::Halfway => Verdict::Halfway,
-            RequireArg::Seated => Verdict::Seated,
-        });
-        Ok(CompileConfig { request, require, output, format, python, quiet: self.quiet })
     }
 }
 

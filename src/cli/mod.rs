@@ -2,6 +2,7 @@
 //! configurations before anything runs, then dispatched to the library.
 
 mod compile;
+mod simulate;
 
 use std::process::ExitCode;
 
@@ -17,6 +18,7 @@ Examples:
   stsc compile --chair 11 --motion sit -o sit.py       sit down instead
   stsc compile --chair 11 --format json -o plan.json   every stage's values
   stsc compile --chair 11 -o - | less                  to standard output
+  stsc simulate --chair 11                             does the plan stand up in a physics simulation?
 
 Exit status: 0 success (warnings go to stderr), 1 internal error, 2 bad input,
 3 a required check failed, 4 the output could not be written.";
@@ -35,6 +37,10 @@ enum Command {
     /// Compile a motion that stands NAO up from a chair (or sits it down).
     #[command(after_help = compile::EXAMPLES)]
     Compile(Box<compile::CompileArgs>),
+    /// Simulate a motion on a rigid-body NAO sitting on a rigid chair: does it
+    /// really stand up?
+    #[command(after_help = simulate::EXAMPLES)]
+    Simulate(Box<simulate::SimulateArgs>),
 }
 
 /// Runs stsc with the process's arguments and returns its exit status.
@@ -60,6 +66,7 @@ pub fn main() -> ExitCode {
 fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
         Command::Compile(args) => compile::run(*args),
+        Command::Simulate(args) => simulate::run(*args),
     }
 }
 

@@ -366,18 +366,21 @@ pub struct SimReport {
     pub start_lift_m: f64,
     /// Whether the hips rest on the seat after settling.
     pub seated_at_start: bool,
-    /// When the hips leave the seat, s of timeline time.
+    /// When the hips first leave the seat, s of timeline time.
+    pub first_seat_off_s: Option<f64>,
+    /// When they leave it for good (`None` if they end on it), s.
     pub seat_off_s: Option<f64>,
-    /// When they come back down on it after seat-off, s.
+    /// When they first come back down on it after the first seat-off, s.
     pub reseated_s: Option<f64>,
     /// Hip axes and head top above the floor at the end, m.
     pub final_hip_height_m: f64,
     pub final_head_height_m: f64,
     pub final_torso_tilt_rad: f64,
     /// The first body part other than the soles and seat parts that pushed on
-    /// the chair after seat-off.
+    /// the chair after the first seat-off.
     pub chair_push: Option<Push>,
-    /// CoM and CoP x relative to the feet from t = 0 on, m.
+    /// CoM and CoP x relative to the feet from t = 0 until the end or the
+    /// fall, m.
     pub com_x_m: Extent,
     pub cop_x_m: Option<Extent>,
     /// The same once the hips are off the seat.
@@ -389,7 +392,8 @@ pub struct SimReport {
     pub max_torque: Option<TorquePeak>,
     /// Joints whose motor ran at its cap, in joint order.
     pub saturated: Vec<Saturation>,
-    /// Horizontal travel of each sole (left, right) after seat-off, m.
+    /// Horizontal travel of each sole (left, right) after the first
+    /// seat-off, m.
     pub slip_after_seat_off_m: Option<[f64; 2]>,
     /// Largest horizontal travel of each sole over the run, m.
     pub sole_travel_m: [f64; 2],
@@ -922,21 +926,27 @@ impl<'a> Runner<'a> {
         let motion: Vec<&SimSample> = samples.iter().filter(|s| s.time_s >= 0.0).collect();
         let last = samples.last();
         let seated_at_start = samples.iter().rfind(|s| s.time_s <= 0.0).or(samples.first()).is_some_and(|s| s.on_seat);
+        let mut first_seat_off_s = None;
         let mut seat_off_s = None;
         let mut reseated_s = None;
         let mut was_on = seated_at_start;
         for s in &motion {
-            if was_on && !s.on_seat && seat_off_s.is_none() {
+            if was_on && !s.on_seat {
+                first_seat_off_s.get_or_insert(s.time_s);
                 seat_off_s = Some(s.time_s);
-            } else if !was_on && s.on_seat && seat_off_s.is_some() && reseated_s.is_none() {
-                reseated_s = Some(s.time_s);
+            } else if !was_on && s.on_seat && first_seat_off_s.is_some() {
+                reseated_s.get_or_insert(s.time_s);
             }
             was_on = s.on_seat;
+        }
+        // A robot that ends on the seat has no lasting seat-off.
+        if was_on {
+            seat_off_s = None;
         }
         // Pushes on the chair by other parts after seat-off.
         let threshold = CONTACT_FRACTION * self.weight_n;
         let mut chair_push: Option<Push> = None;
-        if let Some(off) = seat_off_s {
+        if let Some(off) = first_seat_off_s {
             for (k, s) in samples.iter().enumerate().filter(|(_, s)| s.time_s >= off && s.chair_other_force_n > threshold) {
                 match &mut chair_push {
                     None => {
@@ -973,6 +983,9 @@ impl<'a> Runner<'a> {
             }
             Some(e)
         };
+        // Relative to the feet means nothing once the robot is falling.
+        let fall_s = self.fall.map_or(f64::INFINITY, |f| f.time_s);
+        let motion: Vec<&SimSample> = motion.into_iter().filter(|s| s.time_s <= fall_s).collect();
         let unseated = |s: &&&SimSample| seat_off_s.is_some_and(|off| s.time_s >= off) && !s.on_seat;
         let com_x_m = extent(motion.iter().map(|s| (s.time_s, s.com_x_feet_m)).collect()).unwrap_or(Extent {
             min: 0.0,
@@ -1006,7 +1019,7 @@ impl<'a> Runner<'a> {
         };
         let sole_travel_m = travel(samples.first(), f64::NEG_INFINITY);
         let slip_after_seat_off_m =
-            seat_off_s.map(|off| travel(samples.iter().find(|s| s.time_s >= off), off));
+            first_seat_off_s.map(|off| travel(samples.iter().find(|s| s.time_s >= off), off));
         let saturated = self
             .saturation
             .iter()
@@ -1019,7 +1032,7 @@ impl<'a> Runner<'a> {
             (SimVerdict::Fell, format!("fell {} at {:.2} s ({})", f.direction.name(), f.time_s, f.rule))
         } else if on_seat_end {
             match (seat_off_s, reseated_s) {
-                (None, _) if seated_at_start => (SimVerdict::StillSeated, "the hips never left the seat".to_string()),
+                (_, None) if seated_at_start => (SimVerdict::StillSeated, "the hips never left the seat".to_string()),
                 (_, Some(t)) => (SimVerdict::StillSeated, format!("the hips came back down on the seat at {t:.2} s")),
                 _ => (SimVerdict::StillSeated, "the hips end on the seat".to_string()),
             }
@@ -1056,6 +1069,7 @@ impl<'a> Runner<'a> {
             stiffness: self.options.stiffness,
             start_lift_m: lift,
             seated_at_start,
+            first_seat_off_s,
             seat_off_s,
             reseated_s,
             final_hip_height_m: last.map_or(0.0, |s| s.hip_m[2]),

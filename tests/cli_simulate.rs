@@ -1,0 +1,75 @@
+//! `stsc simulate` through the real binary: reports, JSON, the trace, exit
+//! statuses.
+
+use assert_cmd::Command;
+use predicates::prelude::*;
+
+fn stsc() -> Command {
+    Command::cargo_bin("stsc").expect("the stsc binary is built")
+}
+
+#[test]
+fn compiles_then_simulates_with_a_text_report() {
+    stsc()
+        .args(["simulate", "--chair", "11", "--quiet"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("verdict: stood"))
+        .stdout(predicate::str::contains("kinematic check: stands"))
+        .stdout(predicate::str::contains("stool 11 cm high"));
+}
+
+#[test]
+fn json_report_and_trace() {
+    let dir = tempfile::tempdir().unwrap();
+    let trace = dir.path().join("trace.csv");
+    let out = stsc()
+        .args(["simulate", "--chair", "10.5", "--json", "--quiet", "--trace"])
+        .arg(&trace)
+        .assert()
+        .success();
+    let value: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).expect("JSON on stdout");
+    assert_eq!(value["schema"], "stsc-simulate/1");
+    assert_eq!(value["simulation"]["verdict"], "stood");
+    assert_eq!(value["simulation"]["chair"]["height_m"], 0.105);
+    assert_eq!(value["kinematic_check"]["verdict"], "stands");
+    let motion = value["simulation"]["motion_s"].as_f64().unwrap();
+    let settle = value["simulation"]["settle_s"].as_f64().unwrap();
+    let hold = value["simulation"]["hold_s"].as_f64().unwrap();
+    let text = std::fs::read_to_string(&trace).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header[0], "time_s");
+    assert!(header.contains(&"LKneePitch_target_rad") && header.contains(&"LKneePitch_actual_rad"));
+    let rows: Vec<&str> = lines.collect();
+    let expected = ((settle + motion + hold) / 0.01).ceil() as usize;
+    assert_eq!(rows.len(), expected, "one row per 10 ms control period");
+    assert!(rows.iter().all(|r| r.split(',').count() == header.len()));
+}
+
+#[test]
+fn a_box_chair_keeps_the_feet_in_front_and_require_stood_fails_low_chairs() {
+    // A box leaves no room for the feet: from 9 cm the robot falls back.
+    stsc()
+        .args(["simulate", "--chair", "9", "--chair-style", "box", "--require", "stood", "--quiet"])
+        .assert()
+        .code(3)
+        .stdout(predicate::str::contains("verdict: fell"))
+        .stderr(predicate::str::contains("--require stood"));
+    stsc().args(["simulate", "--chair", "12", "--chair-style", "box", "--require", "stood", "--quiet"]).assert().success();
+}
+
+#[test]
+fn bad_input_exits_with_status_2() {
+    for args in [
+        vec!["simulate"],
+        vec!["simulate", "--chair", "-3"],
+        vec!["simulate", "--chair", "11", "--stiffness", "2"],
+        vec!["simulate", "--chair", "11", "--step", "0.003"],
+        vec!["simulate", "--chair", "4"],
+        vec!["simulate", "missing.py", "--chair", "11", "--rise-time", "2"],
+        vec!["simulate", "missing.py", "--chair", "11"],
+    ] {
+        stsc().args(&args).assert().code(2).stderr(predicate::str::is_empty().not());
+    }
+}
