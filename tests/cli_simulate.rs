@@ -23,11 +23,8 @@ fn compiles_then_simulates_with_a_text_report() {
 fn json_report_and_trace() {
     let dir = tempfile::tempdir().unwrap();
     let trace = dir.path().join("trace.csv");
-    let out = stsc()
-        .args(["simulate", "--chair", "10.5", "--json", "--quiet", "--trace"])
-        .arg(&trace)
-        .assert()
-        .success();
+    let out =
+        stsc().args(["simulate", "--chair", "10.5", "--json", "--quiet", "--trace"]).arg(&trace).assert().success();
     let value: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).expect("JSON on stdout");
     assert_eq!(value["schema"], "stsc-simulate/1");
     assert_eq!(value["simulation"]["verdict"], "stood");
@@ -56,7 +53,10 @@ fn a_box_chair_keeps_the_feet_in_front_and_require_stood_fails_low_chairs() {
         .code(3)
         .stdout(predicate::str::contains("verdict: fell"))
         .stderr(predicate::str::contains("--require stood"));
-    stsc().args(["simulate", "--chair", "12", "--chair-style", "box", "--require", "stood", "--quiet"]).assert().success();
+    stsc()
+        .args(["simulate", "--chair", "12", "--chair-style", "box", "--require", "stood", "--quiet"])
+        .assert()
+        .success();
 }
 
 #[test]

@@ -8,8 +8,7 @@ use stsc::pose::Pose;
 use stsc::robot::Robot;
 use stsc::robot::kinematics::Body;
 use stsc::simulate::{
-    Chair, ChairStyle, FallDirection, SimOptions, SimReport, SimSample, SimVerdict, hold_timeline, simulate,
-    start_pose,
+    Chair, ChairStyle, FallDirection, SimOptions, SimReport, SimSample, SimVerdict, hold_timeline, simulate, start_pose,
 };
 use stsc::stability::Verdict;
 use stsc::timeline::{Curve, CurveUnit, Handle, Interpolation, Key, Timeline};
@@ -234,8 +233,8 @@ fn the_default_plans_stand_up_wherever_the_kinematic_check_says_so() {
     for tenth_cm in (80..=140).step_by(5) {
         let h_cm = f64::from(tenth_cm) / 10.0;
         let compiled = compile(&CompileRequest::new(Robot::nao_v5(), h_cm / 100.0)).unwrap();
-        let report = simulate(&robot, &compiled.timeline, &SimOptions::with_chair(ChairStyle::Stool, h_cm / 100.0))
-            .unwrap();
+        let report =
+            simulate(&robot, &compiled.timeline, &SimOptions::with_chair(ChairStyle::Stool, h_cm / 100.0)).unwrap();
         let kinematic = compiled.check.verdict;
         let stood = report.verdict == SimVerdict::Stood;
         println!(
@@ -249,7 +248,12 @@ fn the_default_plans_stand_up_wherever_the_kinematic_check_says_so() {
             disagreements.push((h_cm, kinematic.name(), report.verdict.name()));
         }
         if kinematic == Verdict::Stands {
-            assert!(stood, "{h_cm} cm: the check says `stands`, the simulation `{}`: {}", report.verdict.name(), report.reason);
+            assert!(
+                stood,
+                "{h_cm} cm: the check says `stands`, the simulation `{}`: {}",
+                report.verdict.name(),
+                report.reason
+            );
             assert!(report.chair_push.is_none(), "{h_cm} cm: unaided");
         }
         if required.contains(&h_cm) {
@@ -272,7 +276,8 @@ fn a_box_chair_keeps_the_planned_feet_out_of_it() {
     request.min_ankle_ahead_of_hip_m = min;
     let compiled = compile(&request).unwrap();
     assert!(compiled.prepared_pose.ankle_ahead_of_hip_m >= min - 1e-9);
-    let report = simulate(&robot, &compiled.timeline, &SimOptions { chair: Some(chair), ..SimOptions::default() }).unwrap();
+    let report =
+        simulate(&robot, &compiled.timeline, &SimOptions { chair: Some(chair), ..SimOptions::default() }).unwrap();
     assert_eq!(report.verdict, SimVerdict::Stood, "{}", report.reason);
     // The heels never reach the box's front face.
     let edge = report.chair.unwrap().front_edge_x_m;

@@ -153,7 +153,6 @@ pub(crate) struct PlanArgs {
 
     #[command(flatten)]
     check: super::CheckArgs,
-
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -353,7 +352,6 @@ impl PlanArgs {
         request.lead_in_s = self.lead_in;
         request.check = self.check.into_options()?;
         Ok(request)
-
     }
 }
 

@@ -307,6 +307,9 @@ fn describe(r: &SimReport, what: &str, kinematic: Option<&serde_json::Value>) ->
     if let (Some(c), Some(p)) = (&r.com_x_unseated_m, &r.cop_x_unseated_m) {
         out.push(format!("off the seat: CoM x {}, CoP x {}", extent_mm(c), extent_mm(p)));
     }
+    if let Some(t) = r.feet_tipped_s {
+        out.push(format!("feet: the CoP reaches the heel or toe edge at {t:.2} s (the feet roll)"));
+    }
     out.push(match &r.chair_push {
         Some(p) => format!(
             "chair: `{}` pushes on it after seat-off, from {:.2} s, up to {:.1} N",
@@ -315,12 +318,7 @@ fn describe(r: &SimReport, what: &str, kinematic: Option<&serde_json::Value>) ->
         None => "chair: nothing but the seat parts touches it after seat-off".to_string(),
     });
     if let Some(t) = &r.max_tracking_error {
-        out.push(format!(
-            "largest tracking error: {:.2} deg ({} at {:.2} s)",
-            t.value.to_degrees(),
-            t.joint,
-            t.time_s
-        ));
+        out.push(format!("largest tracking error: {:.2} deg ({} at {:.2} s)", t.value.to_degrees(), t.joint, t.time_s));
     }
     if let Some(t) = &r.max_torque {
         let mut line = format!(
@@ -332,8 +330,7 @@ fn describe(r: &SimReport, what: &str, kinematic: Option<&serde_json::Value>) ->
             t.time_s
         );
         if !r.saturated.is_empty() {
-            let at_cap: Vec<String> =
-                r.saturated.iter().map(|s| format!("{} {:.2} s", s.joint, s.total_s)).collect();
+            let at_cap: Vec<String> = r.saturated.iter().map(|s| format!("{} {:.2} s", s.joint, s.total_s)).collect();
             line.push_str(&format!("; at the cap: {}", at_cap.join(", ")));
         }
         out.push(line);

@@ -92,13 +92,7 @@ pub struct Materials {
 
 impl Default for Materials {
     fn default() -> Materials {
-        Materials {
-            sole_friction: 0.8,
-            body_friction: 0.5,
-            floor_friction: 1.0,
-            chair_friction: 0.5,
-            restitution: 0.0,
-        }
+        Materials { sole_friction: 0.8, body_friction: 0.5, floor_friction: 1.0, chair_friction: 0.5, restitution: 0.0 }
     }
 }
 
@@ -386,6 +380,9 @@ pub struct SimReport {
     /// The same once the hips are off the seat.
     pub com_x_unseated_m: Option<Extent>,
     pub cop_x_unseated_m: Option<Extent>,
+    /// The first time, off the seat, that the CoP came within 2 mm of the
+    /// heels' or the toes' edge (the feet start to roll about it), s.
+    pub feet_tipped_s: Option<f64>,
     /// Largest |timeline value - measured angle| from t = 0 on, rad.
     pub max_tracking_error: Option<JointPeak>,
     /// Largest motor torque relative to its cap.
@@ -410,6 +407,8 @@ pub struct SimReport {
 const CONTACT_FRACTION: f64 = 0.01;
 /// The soles' CoP is reported when they carry at least this fraction.
 const COP_FRACTION: f64 = 0.05;
+/// A CoP this close to the heel or toe edge means the feet roll, m.
+const TIPPING_M: f64 = 0.002;
 /// How long the simulation goes on after a fall, s.
 const AFTER_FALL_S: f64 = 0.5;
 
@@ -479,9 +478,11 @@ fn validate(options: &SimOptions) -> Result<(), SimError> {
         return bad(format!("the stiffness must be 0 to 1, got {}", o.stiffness));
     }
     let g = o.servo;
-    if !(g.saturation_error_rad.is_finite() && g.saturation_error_rad > 0.0)
-        || !(g.damping_time_s.is_finite() && g.damping_time_s >= 0.0)
-    {
+    let gains_ok = g.saturation_error_rad.is_finite()
+        && g.saturation_error_rad > 0.0
+        && g.damping_time_s.is_finite()
+        && g.damping_time_s >= 0.0;
+    if !gains_ok {
         return bad("the servo gains must be positive".into());
     }
     let m = o.materials;
@@ -509,8 +510,8 @@ fn validate(options: &SimOptions) -> Result<(), SimError> {
     }
     if let Some(c) = &o.chair {
         let dims = [c.height_m, c.depth_m, c.width_m, c.seat_thickness_m, c.leg_side_m];
-        if !dims.iter().all(|v| v.is_finite() && *v > 0.0) || !(c.height_m <= 1.0 && c.depth_m <= 2.0 && c.width_m <= 2.0)
-        {
+        let sizes_ok = dims.iter().all(|v| v.is_finite() && *v > 0.0) && c.height_m <= 1.0 && c.depth_m <= 2.0;
+        if !(sizes_ok && c.width_m <= 2.0) {
             return bad("the chair's height, depth, width, seat and legs must be positive (and under 1-2 m)".into());
         }
         if !(c.hip_behind_edge_m.is_finite() && c.hip_behind_edge_m >= 0.0 && c.hip_behind_edge_m < c.depth_m) {
@@ -635,7 +636,11 @@ fn seated_hip_x(robot: &Robot, curves: &[(usize, &Curve)], pose0: &Pose, duratio
 
 /// How far the robot must be lifted so that none of its shapes starts inside
 /// the floor or the chair, m.
-fn start_lift(body: &Body, robot: &[model::ShapeSpec], env: &[(world::Thing, rapier3d_f64::prelude::SharedShape, Isometry3<f64>)]) -> f64 {
+fn start_lift(
+    body: &Body,
+    robot: &[model::ShapeSpec],
+    env: &[(world::Thing, rapier3d_f64::prelude::SharedShape, Isometry3<f64>)],
+) -> f64 {
     let mut lift: f64 = 0.0;
     for spec in robot {
         let pose = body.links[spec.link] * spec.local;
@@ -852,9 +857,8 @@ impl<'a> Runner<'a> {
         let feet = Feet::new(robot, poses);
         let sole_force = [contacts.sole[0] / period, contacts.sole[1] / period];
         let total = sole_force[0] + sole_force[1];
-        let cop = (total > COP_FRACTION * self.weight_n).then(|| {
-            [contacts.sole_moment[0] / (total * period), contacts.sole_moment[1] / (total * period)]
-        });
+        let cop = (total > COP_FRACTION * self.weight_n)
+            .then(|| [contacts.sole_moment[0] / (total * period), contacts.sole_moment[1] / (total * period)]);
         let mut seat = 0.0;
         let mut chair_other = 0.0;
         let mut floor_other = 0.0;
@@ -926,6 +930,10 @@ impl<'a> Runner<'a> {
         let motion: Vec<&SimSample> = samples.iter().filter(|s| s.time_s >= 0.0).collect();
         let last = samples.last();
         let seated_at_start = samples.iter().rfind(|s| s.time_s <= 0.0).or(samples.first()).is_some_and(|s| s.on_seat);
+        // Seat events and positions relative to the feet mean nothing once
+        // the robot is falling: they are judged up to the fall.
+        let fall_s = self.fall.map_or(f64::INFINITY, |f| f.time_s);
+        let motion: Vec<&SimSample> = motion.into_iter().filter(|s| s.time_s <= fall_s).collect();
         let mut first_seat_off_s = None;
         let mut seat_off_s = None;
         let mut reseated_s = None;
@@ -947,10 +955,13 @@ impl<'a> Runner<'a> {
         let threshold = CONTACT_FRACTION * self.weight_n;
         let mut chair_push: Option<Push> = None;
         if let Some(off) = first_seat_off_s {
-            for (k, s) in samples.iter().enumerate().filter(|(_, s)| s.time_s >= off && s.chair_other_force_n > threshold) {
+            for (k, s) in
+                samples.iter().enumerate().filter(|(_, s)| s.time_s >= off && s.chair_other_force_n > threshold)
+            {
                 match &mut chair_push {
                     None => {
-                        let part = self.pushers.get(k).copied().flatten().map(|i| self.model.colliders[i].1.name.clone());
+                        let part =
+                            self.pushers.get(k).copied().flatten().map(|i| self.model.colliders[i].1.name.clone());
                         chair_push = Some(Push {
                             part: part.unwrap_or_default(),
                             first_s: s.time_s,
@@ -983,9 +994,6 @@ impl<'a> Runner<'a> {
             }
             Some(e)
         };
-        // Relative to the feet means nothing once the robot is falling.
-        let fall_s = self.fall.map_or(f64::INFINITY, |f| f.time_s);
-        let motion: Vec<&SimSample> = motion.into_iter().filter(|s| s.time_s <= fall_s).collect();
         let unseated = |s: &&&SimSample| seat_off_s.is_some_and(|off| s.time_s >= off) && !s.on_seat;
         let com_x_m = extent(motion.iter().map(|s| (s.time_s, s.com_x_feet_m)).collect()).unwrap_or(Extent {
             min: 0.0,
@@ -997,6 +1005,12 @@ impl<'a> Runner<'a> {
         let com_x_unseated_m = extent(motion.iter().filter(unseated).map(|s| (s.time_s, s.com_x_feet_m)).collect());
         let cop_x_unseated_m =
             extent(motion.iter().filter(unseated).filter_map(|s| s.cop_x_feet_m.map(|x| (s.time_s, x))).collect());
+        let (back, front) = (robot.sole.back_m, robot.sole.front_m);
+        let feet_tipped_s = motion
+            .iter()
+            .filter(unseated)
+            .find(|s| s.cop_x_feet_m.is_some_and(|x| x < -back + TIPPING_M || x > front - TIPPING_M))
+            .map(|s| s.time_s);
         let mut tracking: Option<JointPeak> = None;
         for s in &motion {
             for (k, (target, actual)) in s.target_rad.iter().zip(&s.actual_rad).enumerate() {
@@ -1010,16 +1024,15 @@ impl<'a> Runner<'a> {
             let mut out = [0.0f64; 2];
             let Some(first) = from else { return out };
             for s in samples.iter().filter(|s| s.time_s >= after) {
-                for side in 0..2 {
-                    let d = (s.sole_m[side][0] - first.sole_m[side][0]).hypot(s.sole_m[side][1] - first.sole_m[side][1]);
-                    out[side] = out[side].max(d);
+                for (side, most) in out.iter_mut().enumerate() {
+                    let (now, then) = (s.sole_m[side], first.sole_m[side]);
+                    *most = most.max((now[0] - then[0]).hypot(now[1] - then[1]));
                 }
             }
             out
         };
         let sole_travel_m = travel(samples.first(), f64::NEG_INFINITY);
-        let slip_after_seat_off_m =
-            first_seat_off_s.map(|off| travel(samples.iter().find(|s| s.time_s >= off), off));
+        let slip_after_seat_off_m = first_seat_off_s.map(|off| travel(samples.iter().find(|s| s.time_s >= off), off));
         let saturated = self
             .saturation
             .iter()
@@ -1080,6 +1093,7 @@ impl<'a> Runner<'a> {
             cop_x_m,
             com_x_unseated_m,
             cop_x_unseated_m,
+            feet_tipped_s,
             max_tracking_error: tracking,
             max_torque: self.torque,
             saturated,

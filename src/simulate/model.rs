@@ -130,11 +130,23 @@ pub(crate) fn shapes(robot: &Robot) -> Vec<ShapeSpec> {
             });
         }
         if let Some(shape) = capsule(Vector3::zeros(), knee_at, THIGH_RADIUS_M) {
-            out.push(ShapeSpec { link: thigh, role: Role::Seat, shape, local: Isometry3::identity(), name: name(robot, thigh) });
+            out.push(ShapeSpec {
+                link: thigh,
+                role: Role::Seat,
+                shape,
+                local: Isometry3::identity(),
+                name: name(robot, thigh),
+            });
         }
         let shank = robot.joints[knee].child;
         if let Some(shape) = capsule(Vector3::zeros(), robot.joints[ankle].origin_m, SHANK_RADIUS_M) {
-            out.push(ShapeSpec { link: shank, role: Role::Other, shape, local: Isometry3::identity(), name: name(robot, shank) });
+            out.push(ShapeSpec {
+                link: shank,
+                role: Role::Other,
+                shape,
+                local: Isometry3::identity(),
+                name: name(robot, shank),
+            });
         }
     }
     out.push(ShapeSpec {
@@ -162,7 +174,13 @@ pub(crate) fn shapes(robot: &Robot) -> Vec<ShapeSpec> {
             for j in robot.joints.iter().filter(|j| j.parent == link) {
                 let radius = if robot.links[j.child].mass_kg > 0.0 { ARM_RADIUS_M } else { HAND_RADIUS_M };
                 if let Some(shape) = capsule(Vector3::zeros(), j.origin_m, radius) {
-                    out.push(ShapeSpec { link, role: Role::Other, shape, local: Isometry3::identity(), name: name(robot, link) });
+                    out.push(ShapeSpec {
+                        link,
+                        role: Role::Other,
+                        shape,
+                        local: Isometry3::identity(),
+                        name: name(robot, link),
+                    });
                 }
             }
         }
@@ -329,7 +347,8 @@ pub(crate) fn build(
         mass_kg += link.mass_kg;
         bodies[i] = Some(world.bodies.insert(rb));
     }
-    let root = bodies[robot.root].ok_or_else(|| SimError::MasslessLink { link: robot.links[robot.root].name.clone() })?;
+    let root =
+        bodies[robot.root].ok_or_else(|| SimError::MasslessLink { link: robot.links[robot.root].name.clone() })?;
 
     let mut colliders = Vec::new();
     for spec in shapes(robot) {

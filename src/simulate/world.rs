@@ -10,8 +10,7 @@
 
 use nalgebra::{Isometry3, Point3};
 use rapier3d_f64::prelude::{
-    ColliderBuilder, InteractionGroups, InteractionTestMode, PhysicsWorld, RigidBodyBuilder,
-    SharedShape,
+    ColliderBuilder, InteractionGroups, InteractionTestMode, PhysicsWorld, RigidBodyBuilder, SharedShape,
 };
 use serde::Serialize;
 
@@ -237,7 +236,7 @@ impl Contacts {
                 let nz = manifold.data.normal.z.abs();
                 for point in &manifold.points {
                     let impulse = point.data.impulse;
-                    if !(impulse > 0.0) {
+                    if impulse.is_nan() || impulse <= 0.0 {
                         continue;
                     }
                     let p = if robot_first {
