@@ -55,7 +55,7 @@ use crate::pose::Pose;
 use crate::robot::Robot;
 use crate::robot::kinematics::Body;
 use crate::stability::{Extent, GRAVITY_M_S2};
-use crate::timeline::{Curve, CurveUnit, Handle, Interpolation, Key, Timeline};
+use crate::timeline::{Curve, Handle, Interpolation, Key, Timeline};
 use control::Reference;
 use model::{MotorTuning, Role};
 use world::Contacts;
@@ -446,12 +446,7 @@ pub fn hold_timeline(robot: &Robot, pose: &Pose, duration_s: f64) -> Timeline {
                 left: Handle::flat(Interpolation::Bezier, if t > 0.0 { -duration / 3.0 } else { 0.0 }),
                 right: Handle::flat(Interpolation::Bezier, if t > 0.0 { 0.0 } else { duration / 3.0 }),
             };
-            Curve {
-                joint: j.name.clone(),
-                unit: if j.unit == CurveUnit::Ratio { CurveUnit::Ratio } else { CurveUnit::Radian },
-                muted: false,
-                keys: vec![key(0.0), key(duration)],
-            }
+            Curve { joint: j.name.clone(), unit: j.unit, muted: false, keys: vec![key(0.0), key(duration)] }
         })
         .collect();
     Timeline { fps: 25, start_frame: 0, curves }

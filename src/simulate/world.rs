@@ -263,3 +263,40 @@ impl Contacts {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_stool_is_a_seat_board_on_four_corner_legs() {
+        let chair = Chair::new(ChairStyle::Stool, 0.11);
+        let parts = chair.boxes(0.05);
+        assert_eq!(parts.len(), 5);
+        let (seat_half, seat_center) = parts[0];
+        // The seat's top face is the chair height, its front edge at x = 0.05.
+        assert!((seat_center[2] + seat_half[2] - 0.11).abs() < 1e-12);
+        assert!((seat_center[0] + seat_half[0] - 0.05).abs() < 1e-12);
+        assert!((2.0 * seat_half[0] - chair.depth_m).abs() < 1e-12);
+        for (half, center) in &parts[1..] {
+            // Legs stand on the floor, reach the board, and sit in its corners.
+            assert!((center[2] - half[2]).abs() < 1e-12);
+            assert!((center[2] + half[2] - (0.11 - chair.seat_thickness_m)).abs() < 1e-12);
+            assert!((center[1].abs() + half[1] - 0.5 * chair.width_m).abs() < 1e-12);
+            let front = (center[0] + half[0] - 0.05).abs() < 1e-12;
+            let back = (center[0] - half[0] - (0.05 - chair.depth_m)).abs() < 1e-12;
+            assert!(front || back, "leg at {center:?}");
+        }
+        // Room for the feet under the seat: the legs are wider apart than the
+        // soles' outer edges (10 cm from the midline).
+        assert!(parts[1..].iter().all(|(half, c)| c[1].abs() - half[1] > 0.10));
+    }
+
+    #[test]
+    fn a_box_is_solid_to_the_floor() {
+        let parts = Chair::new(ChairStyle::Box, 0.09).boxes(0.0);
+        assert_eq!(parts.len(), 1);
+        let (half, center) = parts[0];
+        assert!((center[2] - half[2]).abs() < 1e-12 && (center[2] + half[2] - 0.09).abs() < 1e-12);
+    }
+}
