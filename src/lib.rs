@@ -9,6 +9,7 @@ pub mod plot;
 pub mod pose;
 pub mod read;
 pub mod robot;
+pub mod simulate;
 pub mod stability;
 pub mod stages;
 pub mod sweep;

@@ -8,6 +8,7 @@ mod inspect;
 mod output;
 mod plan;
 mod plot;
+mod simulate;
 mod sweep;
 
 use std::process::ExitCode;
@@ -25,6 +26,7 @@ Examples:
   stsc compile --chair 11 --format json -o plan.json   every stage's values
   stsc compile --chair 11 -o - | less                  to standard output
   stsc plot --chair 11 -o stand.html                   pictures of the motion and its check
+  stsc simulate --chair 11                             does the plan stand up in a physics simulation?
 
 Exit status: 0 success (warnings go to stderr), 1 internal error, 2 bad input,
 3 a required check failed, 4 the output could not be written.";
@@ -58,6 +60,10 @@ enum Command {
     /// Draw a motion: joint curves, balance against the support polygon, side views of NAO (SVG or HTML).
     #[command(after_help = plot::EXAMPLES)]
     Plot(Box<plot::PlotArgs>),
+    /// Simulate a motion on a rigid-body NAO sitting on a rigid chair: does it
+    /// really stand up?
+    #[command(after_help = simulate::EXAMPLES)]
+    Simulate(Box<simulate::SimulateArgs>),
 }
 
 /// Runs stsc with the process's arguments and returns its exit status.
@@ -88,6 +94,7 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Inspect(args) => inspect::run(*args),
         Command::Convert(args) => convert::run(*args),
         Command::Plot(args) => plot::run(*args),
+        Command::Simulate(args) => simulate::run(*args),
     }
 }
 

@@ -249,6 +249,14 @@ impl PlanArgs {
         files
     }
 
+    /// The robot description `--robot` names, or the built-in NAO V5.
+    pub fn robot(&self) -> Result<Robot, Error> {
+        match &self.robot {
+            Some(path) => Robot::from_file(path),
+            None => Ok(Robot::nao_v5()),
+        }
+    }
+
     /// The robot to check on (`--robot`, or the built-in NAO V5) and the
     /// check options, for commands that check a motion they did not plan
     /// (the other planning options do not apply there).
