@@ -43,6 +43,17 @@ pub struct SweepResult {
     pub min_margin_m: Option<f64>,
     pub verdict: Verdict,
     pub reason: String,
+    /// The physics simulation's verdict (`stsc sweep --simulate`).
+    pub simulated: Option<Simulated>,
+}
+
+/// What the rigid-body simulation found for one height.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Simulated {
+    pub verdict: crate::simulate::SimVerdict,
+    /// When the hips leave the seat for good, s.
+    pub seat_off_s: Option<f64>,
+    pub reason: String,
 }
 
 /// Chair heights from `from_cm` to `to_cm` inclusive every `step_cm`, in
@@ -74,12 +85,39 @@ pub fn heights(from_cm: f64, to_cm: f64, step_cm: f64) -> Result<Vec<f64>, Error
 /// called once per finished height (for a progress bar). Rows come back in
 /// the order of `heights_m`.
 pub fn sweep(template: &CompileRequest, heights_m: &[f64], tick: &(dyn Fn() + Sync)) -> Vec<SweepRow> {
+    sweep_with(template, heights_m, None, tick)
+}
+
+/// [`sweep`], and with `simulation` also simulates every compiled motion on
+/// a chair of that `style` (the planned feet kept out of a box chair).
+pub fn sweep_with(
+    template: &CompileRequest,
+    heights_m: &[f64],
+    simulation: Option<&crate::simulate::SimOptions>,
+    tick: &(dyn Fn() + Sync),
+) -> Vec<SweepRow> {
     heights_m
         .par_iter()
         .map(|&h| {
             let mut request = template.clone();
             request.chair_height_m = h;
+            let sim = simulation.map(|o| {
+                let mut o = o.clone();
+                if let Some(chair) = &mut o.chair {
+                    *chair = crate::simulate::Chair { height_m: h, ..*chair };
+                    request.min_ankle_ahead_of_hip_m = chair.min_ankle_ahead_of_hip_m(&request.robot);
+                }
+                o
+            });
             let result = compile(&request).map(|c| SweepResult {
+                simulated: sim.as_ref().map(|o| match crate::simulate::simulate(&request.robot, &c.timeline, o) {
+                    Ok(r) => Simulated { verdict: r.verdict, seat_off_s: r.seat_off_s, reason: r.reason },
+                    Err(e) => Simulated {
+                        verdict: crate::simulate::SimVerdict::Fell,
+                        seat_off_s: None,
+                        reason: format!("the simulation failed: {e}"),
+                    },
+                }),
                 seated_knee_rad: c.seated_pose.knee_rad,
                 seated_hip_rad: c.seated_pose.hip_rad,
                 hip_update_rad: c.joint_update.hip_update_rad,
@@ -106,7 +144,7 @@ pub enum TableFormat {
     Json,
 }
 
-const HEADERS: [&str; 11] = [
+const HEADERS: [&str; 12] = [
     "chair (cm)",
     "seated knee (deg)",
     "seated hip (deg)",
@@ -118,6 +156,7 @@ const HEADERS: [&str; 11] = [
     "worst CoP region",
     "min margin (mm)",
     "verdict",
+    "simulated",
 ];
 
 /// The table's cells, formatted.
@@ -126,8 +165,9 @@ fn cells(row: &SweepRow) -> Vec<String> {
     match &row.result {
         Err(e) => {
             let mut v = vec![chair];
-            v.extend(std::iter::repeat_n("-".to_string(), HEADERS.len() - 2));
+            v.extend(std::iter::repeat_n("-".to_string(), HEADERS.len() - 3));
             v.push(format!("refused: {e}"));
+            v.push("-".into());
             v
         }
         Ok(r) => vec![
@@ -142,22 +182,27 @@ fn cells(row: &SweepRow) -> Vec<String> {
             r.worst_region.map_or("-".into(), |g| g.name().to_string()),
             r.min_margin_m.map_or("-".into(), |m| format_fixed(m * 1000.0, 1)),
             r.verdict.name().to_string(),
+            r.simulated.as_ref().map_or("-".into(), |s| s.verdict.name().to_string()),
         ],
     }
 }
 
 /// Renders the rows as a table.
 pub fn render(rows: &[SweepRow], format: TableFormat) -> String {
+    // The simulation column only when something was simulated.
+    let simulated = rows.iter().any(|r| r.result.as_ref().is_ok_and(|r| r.simulated.is_some()));
+    let width = if simulated { HEADERS.len() } else { HEADERS.len() - 1 };
+    let cells = |row: &SweepRow| cells(row).into_iter().take(width).collect::<Vec<_>>();
     match format {
         TableFormat::Markdown => {
-            let mut out = format!("| {} |\n|{}\n", HEADERS.join(" | "), "---|".repeat(HEADERS.len()));
+            let mut out = format!("| {} |\n|{}\n", HEADERS[..width].join(" | "), "---|".repeat(width));
             for row in rows {
                 out.push_str(&format!("| {} |\n", cells(row).join(" | ")));
             }
             out
         }
         TableFormat::Csv => {
-            let mut out = HEADERS.iter().map(|h| csv_field(h)).collect::<Vec<_>>().join(",");
+            let mut out = HEADERS[..width].iter().map(|h| csv_field(h)).collect::<Vec<_>>().join(",");
             out.push('\n');
             for row in rows {
                 out.push_str(&cells(row).iter().map(|c| csv_field(c)).collect::<Vec<_>>().join(","));

@@ -94,7 +94,11 @@ fn the_seated_pose_stays_put_for_two_seconds() {
         let options = SimOptions { settle_s: 0.0, hold_s: 0.0, ..SimOptions::with_chair(ChairStyle::Stool, h) };
         let report = simulate(&robot, &timeline, &options).unwrap();
         assert_eq!(report.verdict, SimVerdict::StillSeated, "{h}: {}", report.reason);
-        assert!(report.start_lift_m.abs() < 1e-12, "the derived pose sits on the seat to rounding: {}", report.start_lift_m);
+        assert!(
+            report.start_lift_m.abs() < 1e-12,
+            "the derived pose sits on the seat to rounding: {}",
+            report.start_lift_m
+        );
         let first = &report.samples[0];
         let travel = largest_travel(&report.samples, first);
         assert!(travel < 0.005, "{h}: the hips or feet moved {:.2} mm", travel * 1000.0);

@@ -75,3 +75,19 @@ fn cli_sweep_writes_csv_without_a_progress_bar_off_a_terminal() {
     Command::cargo_bin("stsc").unwrap().args(["sweep", "--chair", "11..10"]).assert().code(2);
     Command::cargo_bin("stsc").unwrap().args(["sweep", "--chair", "ten"]).assert().code(2);
 }
+
+#[test]
+fn sweep_simulate_adds_the_physics_verdict() {
+    let out = Command::cargo_bin("stsc")
+        .unwrap()
+        .args(["sweep", "--chair", "8..11", "--step", "3", "--simulate", "--format", "csv"])
+        .assert()
+        .success();
+    let stdout = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert!(lines[0].ends_with(",verdict,simulated"), "{}", lines[0]);
+    assert_eq!(lines.len(), 3);
+    // 8 cm: infeasible and the simulated robot falls back; 11 cm: both stand.
+    assert!(lines[1].starts_with("8.00,") && lines[1].ends_with(",infeasible,fell"), "{}", lines[1]);
+    assert!(lines[2].starts_with("11.00,") && lines[2].ends_with(",stands,stood"), "{}", lines[2]);
+}

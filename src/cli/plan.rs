@@ -13,6 +13,16 @@ use crate::stages::phase_plan::{Motion, PhaseSet};
 
 #[derive(Debug, Clone, Args)]
 pub struct PlanArgs {
+    /// The chair: `stool` (a seat on legs, room under it for the feet) or
+    /// `box` (solid to the floor: the planned feet stay in front of it).
+    #[arg(long, value_enum, default_value_t = ChairStyleArg::Stool)]
+    chair_style: ChairStyleArg,
+
+    /// How far the hip axes sit behind the seat's front edge, centimetres
+    /// (where NAO sits on the chair).
+    #[arg(long, value_name = "CM", default_value_t = 3.0)]
+    hip_behind_edge: f64,
+
     /// Stand up from the chair, or sit down on it.
     #[arg(long, value_enum, default_value_t = MotionArg::Stand)]
     motion: MotionArg,
@@ -108,6 +118,12 @@ pub struct PlanArgs {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum ChairStyleArg {
+    Stool,
+    Box,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum MotionArg {
     Stand,
     Sit,
@@ -131,6 +147,7 @@ impl PlanArgs {
     /// Checks every value, loads every file, and returns the request for a
     /// chair `chair_m` high (metres).
     pub fn into_request(self, chair_m: f64) -> Result<CompileRequest, Error> {
+        let chair = self.chair(chair_m)?;
         if !(1..=1000).contains(&self.fps) {
             return Err(Error::Usage(format!("`--fps` must be between 1 and 1000, got `{}`", self.fps)));
         }
@@ -237,6 +254,8 @@ impl PlanArgs {
         request.key_every_frames = self.key_every;
         request.lead_in_s = self.lead_in;
         request.check = self.check.into_options()?;
+        // The planned feet must stay out of a box chair.
+        request.min_ankle_ahead_of_hip_m = chair.min_ankle_ahead_of_hip_m(&request.robot);
         Ok(request)
     }
 }
@@ -247,6 +266,24 @@ impl PlanArgs {
         let mut files: Vec<PathBuf> = self.pose.iter().cloned().chain(self.robot.iter().cloned()).collect();
         files.extend(self.pose_from.as_deref().map(|s| PathBuf::from(split_pose_from(s).0)));
         files
+    }
+
+    /// The chair `chair_m` high that `--chair-style` and `--hip-behind-edge`
+    /// describe.
+    pub fn chair(&self, chair_m: f64) -> Result<crate::simulate::Chair, Error> {
+        if !self.hip_behind_edge.is_finite() || !(0.0..20.0).contains(&self.hip_behind_edge) {
+            return Err(Error::Usage(format!(
+                "`--hip-behind-edge` must be 0 to 20 cm (the seat is 20 cm deep), got `{}`",
+                self.hip_behind_edge
+            )));
+        }
+        let style = match self.chair_style {
+            ChairStyleArg::Stool => crate::simulate::ChairStyle::Stool,
+            ChairStyleArg::Box => crate::simulate::ChairStyle::Box,
+        };
+        let mut chair = crate::simulate::Chair::new(style, chair_m);
+        chair.hip_behind_edge_m = self.hip_behind_edge / 100.0;
+        Ok(chair)
     }
 
     /// The robot description `--robot` names, or the built-in NAO V5.

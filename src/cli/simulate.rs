@@ -10,7 +10,7 @@ use crate::compile::compile;
 use crate::error::Error;
 use crate::io::write_file_atomic;
 use crate::robot::Robot;
-use crate::simulate::{Chair, ChairStyle, SimOptions, SimReport, SimVerdict, simulate, trace};
+use crate::simulate::{SimOptions, SimReport, SimVerdict, simulate, trace};
 use crate::stability::Extent;
 use crate::timeline::Timeline;
 
@@ -43,15 +43,6 @@ pub struct SimulateArgs {
     /// Seat height above the floor, centimetres.
     #[arg(long, value_name = "CM", allow_negative_numbers = true)]
     chair: f64,
-
-    /// `stool`: a seat board on corner legs, room for the feet under it;
-    /// `box`: solid to the floor, so the planned feet stay in front of it.
-    #[arg(long, value_enum, default_value_t = ChairStyleArg::Stool)]
-    chair_style: ChairStyleArg,
-
-    /// How far the hip axes sit behind the seat's front edge, centimetres.
-    #[arg(long, value_name = "CM", default_value_t = 3.0)]
-    hip_behind_edge: f64,
 
     #[command(flatten)]
     plan: PlanArgs,
@@ -92,12 +83,6 @@ pub struct SimulateArgs {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum ChairStyleArg {
-    Stool,
-    Box,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum SimRequireArg {
     /// On its feet alone, not fallen.
     Stood,
@@ -128,18 +113,7 @@ impl SimulateArgs {
                 self.chair
             )));
         }
-        let style = match self.chair_style {
-            ChairStyleArg::Stool => ChairStyle::Stool,
-            ChairStyleArg::Box => ChairStyle::Box,
-        };
-        let mut chair = Chair::new(style, self.chair / 100.0);
-        if !self.hip_behind_edge.is_finite() || self.hip_behind_edge < 0.0 || self.hip_behind_edge >= 20.0 {
-            return Err(Error::Usage(format!(
-                "`--hip-behind-edge` must be 0 to 20 cm (the seat is 20 cm deep), got `{}`",
-                self.hip_behind_edge
-            )));
-        }
-        chair.hip_behind_edge_m = self.hip_behind_edge / 100.0;
+        let chair = self.plan.chair(self.chair / 100.0)?;
         for (flag, v, lo, hi) in [
             ("--stiffness", self.stiffness, 0.0, 1.0),
             ("--settle", self.settle, 0.0, 60.0),
@@ -164,9 +138,7 @@ impl SimulateArgs {
                 (Source::File(path), robot)
             }
             None => {
-                let mut request = self.plan.into_request(self.chair / 100.0)?;
-                // The planned feet must stay out of the chair.
-                request.min_ankle_ahead_of_hip_m = chair.min_ankle_ahead_of_hip_m(&request.robot);
+                let request = self.plan.into_request(self.chair / 100.0)?;
                 let robot = request.robot.clone();
                 (Source::Compiled(Box::new(request)), robot)
             }

@@ -7,13 +7,14 @@ use clap::{Args, ValueEnum};
 use super::plan::PlanArgs;
 use crate::error::Error;
 use crate::io::{Destination, write_output};
-use crate::sweep::{TableFormat, heights, render, sweep};
+use crate::sweep::{TableFormat, heights, render, sweep_with};
 
 pub const EXAMPLES: &str = "\
 Examples:
   stsc sweep --chair 8..14 --step 0.25
   stsc sweep --chair 9.5..11.5 --step 0.5 --model paper --format csv
-  stsc sweep --chair 8..14 --format json -o sweep.json";
+  stsc sweep --chair 8..14 --format json -o sweep.json
+  stsc sweep --chair 8..14 --step 0.5 --simulate --chair-style box";
 
 #[derive(Debug, Args)]
 pub struct SweepArgs {
@@ -35,6 +36,11 @@ pub struct SweepArgs {
 
     #[command(flatten)]
     plan: PlanArgs,
+
+    /// Also simulate every motion on the rigid-body NAO and add its verdict
+    /// as a column (`stsc simulate`; about 0.3 s per height and core).
+    #[arg(long)]
+    simulate: bool,
 
     /// No progress bar.
     #[arg(short, long)]
@@ -63,6 +69,7 @@ pub fn run(args: SweepArgs) -> Result<(), Error> {
     let (from, to) = range(&args.chair)?;
     let heights = heights(from, to, args.step)?;
     // Any reachable height validates the options; each row compiles its own.
+    let chair = args.plan.chair(heights[0])?;
     let template = args.plan.into_request(heights[0])?;
     let output = Destination::parse(&args.output);
     let bar = if !args.quiet && std::io::stderr().is_terminal() {
@@ -77,7 +84,8 @@ pub fn run(args: SweepArgs) -> Result<(), Error> {
     } else {
         indicatif::ProgressBar::hidden()
     };
-    let rows = sweep(&template, &heights, &|| bar.inc(1));
+    let simulation = args.simulate.then(|| crate::simulate::SimOptions { chair: Some(chair), ..Default::default() });
+    let rows = sweep_with(&template, &heights, simulation.as_ref(), &|| bar.inc(1));
     bar.finish_and_clear();
     let format = match args.format {
         TableArg::Md => TableFormat::Markdown,
