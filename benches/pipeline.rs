@@ -17,24 +17,36 @@ use stsc::stability::{CheckOptions, check};
 use stsc::timeline::{Curve, Handle, Interpolation, Key, Timeline};
 use stsc::{CompileRequest, compile};
 
-/// A 10 s whole-body timeline: every NAO joint, a key every 0.2 s moving
-/// smoothly inside its limits, Choregraphe-style handles.
-fn ten_second_timeline(robot: &Robot) -> Timeline {
+/// A 10 s whole-body timeline: every NAO joint has a curve with a key every
+/// 0.2 s and Choregraphe-style handles. With `symmetric_legs` the legs move
+/// as stsc's motions and most NAO motions do: both legs' pitch joints
+/// together, rolls and HipYawPitch holding (so the feet keep their
+/// placement against each other); without it every joint moves on its own,
+/// feet included.
+fn ten_second_timeline(robot: &Robot, symmetric_legs: bool) -> Timeline {
     let curves = robot
         .joints
         .iter()
         .enumerate()
         .map(|(j, joint)| {
-            let (lo, hi) = (joint.limits.lower, joint.limits.upper);
+            let name = joint.name.as_str();
+            // Symmetric legs: the right leg takes the left's range.
+            let twin = robot.joint(&name.replacen('R', "L", 1)).filter(|_| symmetric_legs && name.starts_with('R'));
+            let limits = twin.unwrap_or(joint).limits;
+            let (lo, hi) = (limits.lower, limits.upper);
             let mid = 0.5 * (lo + hi);
-            let amp = 0.1 * (hi - lo);
+            let leg = ["Hip", "Knee", "Ankle"].iter().any(|p| name.contains(p));
+            let holds = symmetric_legs && leg && !name.contains("Pitch") || symmetric_legs && name.contains("YawPitch");
+            // The same phase for both legs' pitch joints.
+            let phase = if symmetric_legs && leg { name[1..].len() as f64 } else { j as f64 };
+            let amp = if holds { 0.0 } else { 0.1 * (hi - lo) };
             let keys = (1..=50)
                 .map(|k| {
                     let t = f64::from(k) * 0.2;
-                    let value = mid + amp * (t * 1.3 + j as f64).sin();
                     Key {
                         time_s: t,
-                        value,
+                        // Holding leg joints stand at 0, feet flat and parallel.
+                        value: if holds { 0.0 } else { mid + amp * (t * 1.3 + phase).sin() },
                         left: Handle { interpolation: Interpolation::Bezier, dt_s: -0.2 / 3.0, dv: 0.0 },
                         right: Handle { interpolation: Interpolation::Bezier, dt_s: 0.2 / 3.0, dv: 0.0 },
                     }
@@ -50,7 +62,7 @@ fn ten_second_timeline(robot: &Robot) -> Timeline {
 /// written by stsc's own writer.
 fn big_xar(bytes: usize) -> String {
     let robot = Robot::nao_v5();
-    let mut tl = ten_second_timeline(&robot);
+    let mut tl = ten_second_timeline(&robot, false);
     // Keys on every frame for long enough to reach the size.
     let frames = bytes / (robot.joints.len() * 190);
     for curve in &mut tl.curves {
@@ -79,11 +91,11 @@ fn benches(c: &mut Criterion) {
         b.iter(|| compile(black_box(&request)).unwrap())
     });
 
-    let timeline = ten_second_timeline(&nao);
-    c.bench_function("check/10s-26-joints", |b| {
-        let options = CheckOptions { chair_height_m: Some(0.11), ..CheckOptions::default() };
-        b.iter(|| check(&nao, black_box(&timeline), &options))
-    });
+    let options = CheckOptions { chair_height_m: Some(0.11), ..CheckOptions::default() };
+    let timeline = ten_second_timeline(&nao, true);
+    c.bench_function("check/10s-26-joints", |b| b.iter(|| check(&nao, black_box(&timeline), &options)));
+    let independent = ten_second_timeline(&nao, false);
+    c.bench_function("check/10s-26-joints-feet-moving", |b| b.iter(|| check(&nao, black_box(&independent), &options)));
 
     let xar = big_xar(5 << 20);
     let mut group = c.benchmark_group("read");
@@ -92,13 +104,26 @@ fn benches(c: &mut Criterion) {
     group.finish();
 
     let mut group = c.benchmark_group("bezier");
-    let curve = &timeline.curves[5];
+    let curve = &independent.curves[5];
+    let end = curve.keys.last().unwrap().time_s;
     const SAMPLES: u64 = 100_000;
     group.throughput(Throughput::Elements(SAMPLES));
+    // Increasing times through a sampler (how the check, plots, Webots
+    // export and simulation evaluate curves).
+    group.bench_function("sampler", |b| {
+        b.iter(|| {
+            let mut sampler = stsc::timeline::CurveSampler::new(curve);
+            let mut sum = 0.0;
+            for i in 0..SAMPLES {
+                sum += sampler.sample(end * (i as f64) / (SAMPLES as f64)).value;
+            }
+            black_box(sum)
+        })
+    });
+    // One time at a time (a search for the segment every sample).
     group.bench_function("evaluate", |b| {
         b.iter(|| {
             let mut sum = 0.0;
-            let end = curve.keys.last().unwrap().time_s;
             for i in 0..SAMPLES {
                 sum += curve.evaluate(end * (i as f64) / (SAMPLES as f64));
             }

@@ -263,6 +263,7 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
     let mut tracker = LimitTracker::default();
     let mut pose = rest.clone();
     let mut bodies: Vec<Kin> = Vec::with_capacity(times.len());
+    let head = HeadPoint::of(robot);
     for &t in &times {
         for (i, sampler) in &mut curves {
             let s = sampler.sample(t);
@@ -270,7 +271,7 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
             tracker.joint(&robot.joints[*i], t, s.value, s.slope_per_s);
         }
         kin.update(robot, &pose);
-        bodies.push(Kin::of(robot, &kin));
+        bodies.push(Kin::of(robot, &kin, head));
     }
     // Keys themselves, where the sampling may fall between.
     for curve in timeline.curves.iter().filter(|c| !c.muted) {
@@ -468,25 +469,35 @@ struct Kin {
     right_sole: Frame,
 }
 
+/// Where the head top is: a fixed frame, or a link's origin.
+#[derive(Debug, Clone, Copy)]
+enum HeadPoint {
+    Frame(usize),
+    Link(usize),
+}
+
+impl HeadPoint {
+    fn of(robot: &Robot) -> HeadPoint {
+        match robot.frames.iter().position(|f| f.name == "head_top") {
+            Some(i) => HeadPoint::Frame(i),
+            None => HeadPoint::Link(robot.link_index("Head").unwrap_or(robot.root)),
+        }
+    }
+}
+
 impl Kin {
-    fn of(robot: &Robot, k: &Kinematics) -> Kin {
+    fn of(robot: &Robot, k: &Kinematics, head: HeadPoint) -> Kin {
         let sole = |i: usize| {
             let f = &robot.frames[i];
             let link = k.link_in_ground(f.link);
             Frame { r: link.r, p: link.point(&f.origin_m) }
         };
-        let head = match robot.frames.iter().position(|f| f.name == "head_top") {
-            Some(i) => k.frame_origin(robot, i),
-            None => k.point_in_ground(robot.link_index("Head").unwrap_or(robot.root), &nalgebra::Vector3::zeros()),
+        let head = match head {
+            HeadPoint::Frame(i) => k.frame_origin(robot, i),
+            HeadPoint::Link(i) => k.point_in_ground(i, &nalgebra::Vector3::zeros()),
         };
-        Kin {
-            com: k.com(robot),
-            hat: k.hat_com(robot),
-            hip: k.hip(robot),
-            head,
-            left_sole: sole(robot.left_sole),
-            right_sole: sole(robot.right_sole),
-        }
+        let (com, hat) = k.com_and_hat(robot);
+        Kin { com, hat, hip: k.hip(robot), head, left_sole: sole(robot.left_sole), right_sole: sole(robot.right_sole) }
     }
 }
 
@@ -602,25 +613,37 @@ fn hull_of_soles(robot: &Robot, left: &Frame, right: &Frame) -> Vec<[f64; 2]> {
     convex_hull(corners)
 }
 
-fn convex_hull(mut points: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
-    points.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
-    points.dedup();
+/// Counter-clockwise convex hull (gift wrapping: the 8 sole corners make
+/// this cheaper than sorting).
+fn convex_hull(points: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
     if points.len() < 3 {
         return points;
     }
     let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
-    let mut hull: Vec<[f64; 2]> = Vec::with_capacity(points.len() * 2);
-    for pass in 0..2 {
-        let start = hull.len();
-        let iter: Box<dyn Iterator<Item = &[f64; 2]>> =
-            if pass == 0 { Box::new(points.iter()) } else { Box::new(points.iter().rev()) };
-        for &p in iter {
-            while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0 {
-                hull.pop();
+    let dist2 = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2);
+    // Start at the lowest-x (then lowest-y) point: always on the hull.
+    let start = (0..points.len())
+        .min_by(|&i, &j| points[i][0].total_cmp(&points[j][0]).then(points[i][1].total_cmp(&points[j][1])))
+        .expect("points");
+    let mut hull = Vec::with_capacity(points.len());
+    let mut current = start;
+    loop {
+        hull.push(points[current]);
+        let mut next = if current == 0 { 1 } else { 0 };
+        for i in 0..points.len() {
+            if i == current {
+                continue;
             }
-            hull.push(p);
+            let turn = cross(points[current], points[next], points[i]);
+            // Keep the most clockwise candidate; on a line, the farthest.
+            if turn < 0.0 || (turn == 0.0 && dist2(points[current], points[i]) > dist2(points[current], points[next])) {
+                next = i;
+            }
         }
-        hull.pop();
+        current = next;
+        if current == start || hull.len() > points.len() {
+            break;
+        }
     }
     hull
 }
@@ -637,7 +660,7 @@ pub fn signed_distance(polygon: &[[f64; 2]], p: [f64; 2]) -> f64 {
     for i in 0..n {
         let (a, b) = (polygon[i], polygon[(i + 1) % n]);
         let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
-        let len = ex.hypot(ey);
+        let len = (ex * ex + ey * ey).sqrt();
         // Distance to the edge's line (positive on the inner side) ...
         let side = (ex * (p[1] - a[1]) - ey * (p[0] - a[0])) / len;
         if side < 0.0 {
@@ -645,7 +668,8 @@ pub fn signed_distance(polygon: &[[f64; 2]], p: [f64; 2]) -> f64 {
         }
         // ... and to the segment itself.
         let u = (((p[0] - a[0]) * ex + (p[1] - a[1]) * ey) / (len * len)).clamp(0.0, 1.0);
-        let d = (p[0] - (a[0] + u * ex)).hypot(p[1] - (a[1] + u * ey));
+        let (dx, dy) = (p[0] - (a[0] + u * ex), p[1] - (a[1] + u * ey));
+        let d = (dx * dx + dy * dy).sqrt();
         nearest = nearest.min(d);
     }
     if inside { nearest } else { -nearest }
@@ -658,9 +682,17 @@ struct LimitTracker {
 }
 
 impl LimitTracker {
+    #[inline]
     fn joint(&mut self, joint: &crate::robot::Joint, t: f64, value: f64, slope: f64) {
         const TOLERANCE: f64 = 1e-6;
         let lim = joint.limits;
+        // The common case first: inside both limits.
+        if value >= lim.lower - LIMIT_TOLERANCE_RAD
+            && value <= lim.upper + LIMIT_TOLERANCE_RAD
+            && slope.abs() <= joint.velocity_rad_s + TOLERANCE
+        {
+            return;
+        }
         let excess = (lim.lower - value).max(value - lim.upper);
         if excess > LIMIT_TOLERANCE_RAD {
             let limit = if value < lim.lower { lim.lower } else { lim.upper };
@@ -836,6 +868,31 @@ mod tests {
         assert!((min(&ys) + 0.100).abs() < 1e-9 && (max(&ys) - 0.100).abs() < 1e-9, "{ys:?}");
         assert!((signed_distance(&poly, [0.0, 0.0]) - 0.050).abs() < 1e-9, "50 mm to the heel edge");
         assert!((signed_distance(&poly, [-0.06, 0.0]) + 0.010).abs() < 1e-9, "10 mm behind the heels");
+    }
+
+    #[test]
+    fn the_hull_holds_every_point_and_turns_left() {
+        // Deterministic pseudo-random point sets.
+        let mut seed = 12345u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for n in [3usize, 4, 8, 20] {
+            for _ in 0..50 {
+                let points: Vec<[f64; 2]> = (0..n).map(|_| [next(), next()]).collect();
+                let hull = convex_hull(points.clone());
+                assert!(hull.len() >= 3 && hull.len() <= n);
+                for w in 0..hull.len() {
+                    let (a, b, c) = (hull[w], hull[(w + 1) % hull.len()], hull[(w + 2) % hull.len()]);
+                    let turn = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+                    assert!(turn > 0.0, "the hull turns left at every corner");
+                }
+                for p in &points {
+                    assert!(signed_distance(&hull, *p) >= -1e-12, "{p:?} outside the hull of its own set");
+                }
+            }
+        }
     }
 
     #[test]

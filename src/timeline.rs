@@ -296,7 +296,20 @@ impl<'c> CurveSampler<'c> {
     }
 
     /// Value and slope at `time_s`, as [`Curve::sample`].
+    #[inline]
     pub fn sample(&mut self, time_s: f64) -> Sample {
+        // The common case: the cursor's segment holds `time_s`.
+        if let Some(piece) = self.segments.get(self.cursor) {
+            if time_s > piece.t0 && time_s < piece.t1 {
+                if let Some(poly) = piece.poly {
+                    return eval_poly(poly, time_s - piece.t0);
+                }
+            }
+        }
+        self.sample_slow(time_s)
+    }
+
+    fn sample_slow(&mut self, time_s: f64) -> Sample {
         let keys = &self.curve.keys;
         let (Some(first), Some(last)) = (keys.first(), keys.last()) else {
             return Sample { value: 0.0, slope_per_s: 0.0 };
@@ -320,16 +333,15 @@ impl<'c> CurveSampler<'c> {
         self.cursor = i;
         let piece = self.segments[i];
         match piece.poly {
-            Some([c0, c1, c2, c3]) => {
-                let tau = time_s - piece.t0;
-                Sample {
-                    value: ((c3 * tau + c2) * tau + c1) * tau + c0,
-                    slope_per_s: (3.0 * c3 * tau + 2.0 * c2) * tau + c1,
-                }
-            }
+            Some(poly) => eval_poly(poly, time_s - piece.t0),
             None => segment_sample(&keys[i], &keys[i + 1], time_s - piece.t0),
         }
     }
+}
+
+#[inline]
+fn eval_poly([c0, c1, c2, c3]: [f64; 4], tau: f64) -> Sample {
+    Sample { value: ((c3 * tau + c2) * tau + c1) * tau + c0, slope_per_s: (3.0 * c3 * tau + 2.0 * c2) * tau + c1 }
 }
 
 /// The segment from `a` to `b` as a polynomial in local time, when ALMath's

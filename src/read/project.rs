@@ -96,7 +96,7 @@ fn read_pml(pml: &Path) -> Result<ReadMotion, Error> {
                             format!("root element `<{}>`; expected `<Package>` (a Choregraphe .pml)", e.name),
                         ));
                     }
-                    format_version = Some(e.attr("format_version").map_or("?".to_string(), |a| a.value.clone()));
+                    format_version = Some(e.attr("format_version").map_or("?".to_string(), |a| a.value.to_string()));
                 }
                 if e.name == "BehaviorDescription" {
                     if behaviors.len() >= MAX_BEHAVIORS {
@@ -110,13 +110,15 @@ fn read_pml(pml: &Path) -> Result<ReadMotion, Error> {
                             s.error_at(e.offset, "BehaviorDescription has no `src`; expected src=\"behavior_1\"")
                         );
                     };
-                    let xar = e.attr("xar").map_or("behavior.xar".to_string(), |a| a.value.clone());
-                    for (what, value, offset) in [("src", &src.value, src.offset), ("xar", &xar, e.offset)] {
+                    let xar = e.attr("xar").map_or("behavior.xar".to_string(), |a| a.value.to_string());
+                    for (what, value, offset) in
+                        [("src", src.value.as_ref(), src.offset), ("xar", xar.as_str(), e.offset)]
+                    {
                         if !inside(value) {
                             return Err(s.error_at(offset, format!("BehaviorDescription {what}=\"{value}\" leaves the project folder; expected a relative path without `..`")));
                         }
                     }
-                    behaviors.push(Behavior { src: src.value.clone(), xar, offset: e.offset });
+                    behaviors.push(Behavior { src: src.value.to_string(), xar, offset: e.offset });
                 }
             }
             Node::Eof => break,

@@ -142,7 +142,7 @@ pub fn read(text: &str, origin: &str) -> Result<ReadMotion, Error> {
         }
         let grandparent = stack.len().checked_sub(2).map(|i| stack[i].as_str());
         let in_position = position.as_ref().is_some_and(|(depth, _)| *depth + 1 == stack.len());
-        match element.name.as_str() {
+        match element.name {
             "position" if position.is_none() => {
                 if count >= MAX_POSITIONS {
                     return Err(
@@ -182,7 +182,7 @@ pub fn read(text: &str, origin: &str) -> Result<ReadMotion, Error> {
                 }
             }
         } else {
-            stack.push(element.name.clone());
+            stack.push(element.name.to_string());
         }
     }
     let generation =

@@ -212,7 +212,7 @@ impl<'a> Parser<'a> {
             self.root(e)?;
             return Ok(Ctx::Root);
         };
-        Ok(match (e.name.as_str(), parent) {
+        Ok(match (e.name, parent) {
             ("Box", _) => {
                 self.markers.boxes += 1;
                 if !e.has("localization") {
@@ -221,7 +221,7 @@ impl<'a> Parser<'a> {
                 if e.has("bitmap_expanded") || e.has("robot") {
                     self.markers.old_box_attributes = true;
                 }
-                let name = e.attr("name").map_or("(unnamed box)", |a| a.value.as_str());
+                let name = e.attr("name").map_or("(unnamed box)", |a| a.value.as_ref());
                 self.boxes.push(name.to_string());
                 Ctx::Box
             }
@@ -269,7 +269,7 @@ impl<'a> Parser<'a> {
                 format!("root element `<{}>`; expected `<ChoregrapheProject>` or `<ChoregrapheBox>` (a Choregraphe behaviour file)", e.name),
             ));
         }
-        self.markers.root = e.name.clone();
+        self.markers.root = e.name.to_string();
         match e.attr("xar_version") {
             Some(a) if a.value.trim() == "3" => {}
             Some(a) => {
@@ -287,7 +287,7 @@ impl<'a> Parser<'a> {
             if ns.value != NAMESPACE_ALDEBARAN && ns.value != NAMESPACE_SOFTBANK {
                 self.warnings.push(format!("unknown namespace `{}`; read as a Choregraphe project", ns.value));
             }
-            self.markers.namespace = Some(ns.value.clone());
+            self.markers.namespace = Some(ns.value.to_string());
         }
         Ok(())
     }

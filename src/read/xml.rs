@@ -18,6 +18,8 @@
 //! so is everything inside a comment, which matters for `.xar` files that
 //! keep whole commented-out curves (formats.md §4.1).
 
+use std::borrow::Cow;
+
 use quick_xml::XmlVersion;
 use quick_xml::events::{BytesRef, BytesStart, Event};
 
@@ -28,30 +30,30 @@ use crate::error::{Error, Location, one_line};
 /// box adds six per level of boxes).
 pub const MAX_DEPTH: usize = 256;
 
-/// One attribute of an element.
+/// One attribute of an element, borrowed from the text where it can be.
 #[derive(Debug, Clone)]
-pub(crate) struct Attr {
+pub(crate) struct Attr<'a> {
     /// The name without namespace prefix (`xmlns` stays `xmlns`).
-    pub name: String,
-    /// The value with references resolved.
-    pub value: String,
+    pub name: &'a str,
+    /// The value with references resolved (owned only when it had some).
+    pub value: Cow<'a, str>,
     /// Byte offset of the value (just after the opening quote) in the text.
     pub offset: usize,
 }
 
 /// A start or empty element.
 #[derive(Debug, Clone)]
-pub(crate) struct Element {
+pub(crate) struct Element<'a> {
     /// The local name (no namespace prefix).
-    pub name: String,
+    pub name: &'a str,
     /// Byte offset of the `<` in the text.
     pub offset: usize,
-    pub attrs: Vec<Attr>,
+    pub attrs: Vec<Attr<'a>>,
 }
 
-impl Element {
+impl<'a> Element<'a> {
     /// The attribute called `name`, if present.
-    pub fn attr(&self, name: &str) -> Option<&Attr> {
+    pub fn attr(&self, name: &str) -> Option<&Attr<'a>> {
         self.attrs.iter().find(|a| a.name == name)
     }
 
@@ -63,15 +65,15 @@ impl Element {
 
 /// What the scanner found next.
 #[derive(Debug)]
-pub(crate) enum Node {
+pub(crate) enum Node<'a> {
     /// `<name …>`; an [`Node::End`] follows later.
-    Start(Element),
+    Start(Element<'a>),
     /// `<name … />`; no end follows.
-    Empty(Element),
+    Empty(Element<'a>),
     /// `</name>`, with the byte offset of its `<`.
-    End { name: String, offset: usize },
+    End { name: &'a str, offset: usize },
     /// Character data (text, CDATA or a resolved reference) inside the root.
-    Text { text: String, offset: usize },
+    Text { text: Cow<'a, str>, offset: usize },
     /// The end of the document (every element closed).
     Eof,
 }
@@ -83,7 +85,7 @@ pub(crate) struct Scanner<'a> {
     base: usize,
     reader: quick_xml::Reader<&'a [u8]>,
     origin: &'a str,
-    open: Vec<String>,
+    open: Vec<&'a str>,
     seen_root: bool,
 }
 
@@ -118,9 +120,18 @@ impl<'a> Scanner<'a> {
         let start = self.text.as_ptr() as usize;
         let at = part.as_ptr() as usize;
         match at.checked_sub(start) {
-            Some(offset) if offset <= self.text.len() => offset,
+            Some(offset) if offset + part.len() <= self.text.len() => offset,
             _ => fallback,
         }
+    }
+
+    /// `part` (a slice quick-xml borrowed from the text) as a slice of the
+    /// text itself, so that it lives as long as the text; `None` if it is
+    /// not borrowed from it.
+    fn borrow(&self, part: &str) -> Option<&'a str> {
+        let start = self.text.as_ptr() as usize;
+        let offset = (part.as_ptr() as usize).checked_sub(start)?;
+        self.text.get(offset..offset + part.len())
     }
 
     fn position(&self) -> usize {
@@ -129,7 +140,7 @@ impl<'a> Scanner<'a> {
 
     /// The next node, skipping comments, processing instructions and the
     /// XML declaration.
-    pub fn next(&mut self) -> Result<Node, Error> {
+    pub fn next(&mut self) -> Result<Node<'a>, Error> {
         loop {
             let before = self.position();
             let event = match self.reader.read_event() {
@@ -146,7 +157,7 @@ impl<'a> Scanner<'a> {
                 Event::Start(e) => {
                     let element = self.element(&e, before)?;
                     self.enter(&element)?;
-                    self.open.push(element.name.clone());
+                    self.open.push(element.name);
                     return Ok(Node::Start(element));
                 }
                 Event::Empty(e) => {
@@ -156,13 +167,17 @@ impl<'a> Scanner<'a> {
                 }
                 Event::End(e) => {
                     let offset = self.offset_of(&e, before + 2).saturating_sub(2);
-                    let name = local(e.name().0).to_string();
+                    let name = self.name(e.name().0, offset)?;
                     self.open.pop();
                     return Ok(Node::End { name, offset });
                 }
                 Event::Text(t) => {
                     let offset = self.offset_of(&t, before);
-                    let content = t.xml10_content();
+                    let content: Cow<'a, str> = match self.borrow(&t) {
+                        // Text without a carriage return stays borrowed.
+                        Some(text) if !text.contains('\r') => Cow::Borrowed(text),
+                        _ => Cow::Owned(t.xml10_content().into_owned()),
+                    };
                     if self.open.is_empty() {
                         if !content.trim().is_empty() {
                             return Err(
@@ -171,14 +186,14 @@ impl<'a> Scanner<'a> {
                         }
                         continue;
                     }
-                    return Ok(Node::Text { text: content.into_owned(), offset });
+                    return Ok(Node::Text { text: content, offset });
                 }
                 Event::CData(c) => {
                     let offset = self.offset_of(&c, before);
                     if self.open.is_empty() {
                         return Err(self.error_at(offset, "CDATA outside the root element; expected only whitespace"));
                     }
-                    return Ok(Node::Text { text: c.xml10_content().into_owned(), offset });
+                    return Ok(Node::Text { text: Cow::Owned(c.xml10_content().into_owned()), offset });
                 }
                 Event::GeneralRef(r) => {
                     let offset = self.offset_of(&r, before + 1).saturating_sub(1);
@@ -188,7 +203,7 @@ impl<'a> Scanner<'a> {
                         );
                     }
                     let text = self.resolve_ref(&r, offset)?;
-                    return Ok(Node::Text { text, offset });
+                    return Ok(Node::Text { text: Cow::Owned(text), offset });
                 }
                 Event::DocType(_) => {
                     return Err(self.error_at(
@@ -233,11 +248,21 @@ impl<'a> Scanner<'a> {
         Ok(())
     }
 
-    fn element(&self, e: &BytesStart<'_>, before: usize) -> Result<Element, Error> {
+    /// A name borrowed from the text, without its namespace prefix.
+    fn name(&self, raw: &str, offset: usize) -> Result<&'a str, Error> {
+        let name = self.borrow(raw).ok_or_else(|| {
+            self.error_at(offset, "a name quick-xml did not borrow from the text; expected an XML name")
+        })?;
+        Ok(local(name))
+    }
+
+    fn element(&self, e: &BytesStart<'_>, before: usize) -> Result<Element<'a>, Error> {
         let offset = self.offset_of(e, before + 1).saturating_sub(1);
-        let name = local(e.name().0).to_string();
-        let mut attrs = Vec::new();
-        for attr in e.attributes() {
+        let name = self.name(e.name().0, offset)?;
+        let mut attrs: Vec<Attr<'a>> = Vec::with_capacity(8);
+        // Duplicates are checked below, without the allocation quick-xml's
+        // own check makes.
+        for attr in e.attributes().with_checks(false) {
             let attr = attr.map_err(|err| {
                 self.error_at(
                     offset,
@@ -248,19 +273,36 @@ impl<'a> Scanner<'a> {
                 )
             })?;
             let value_offset = self.offset_of(&attr.value, offset);
-            let value = attr.normalized_value(XmlVersion::Implicit1_0).map_err(|err| {
-                self.error_at(
-                    value_offset,
-                    format!(
-                        "attribute `{}` of `<{name}>`: {}; expected text with only the predefined entities and character references",
-                        attr.key.0,
-                        one_line(&err.to_string())
-                    ),
-                )
+            let raw = self.borrow(&attr.value);
+            let value = match raw {
+                // No reference and no whitespace to normalise: the text itself.
+                Some(v) if !v.bytes().any(|b| matches!(b, b'&' | b'\t' | b'\n' | b'\r')) => Cow::Borrowed(v),
+                _ => Cow::Owned(
+                    attr.normalized_value(XmlVersion::Implicit1_0)
+                        .map_err(|err| {
+                            self.error_at(
+                                value_offset,
+                                format!(
+                                    "attribute `{}` of `<{name}>`: {}; expected text with only the predefined entities and character references",
+                                    attr.key.0,
+                                    one_line(&err.to_string())
+                                ),
+                            )
+                        })?
+                        .into_owned(),
+                ),
+            };
+            let key = self.borrow(attr.key.0).ok_or_else(|| {
+                self.error_at(offset, "an attribute name quick-xml did not borrow from the text; expected an XML name")
             })?;
-            let key = attr.key.0;
             let key = if key.starts_with("xmlns") { key } else { local(key) };
-            attrs.push(Attr { name: key.to_string(), value: value.into_owned(), offset: value_offset });
+            if attrs.iter().any(|a| a.name == key) {
+                return Err(self.error_at(
+                    value_offset,
+                    format!("attribute `{key}` appears twice in `<{name}>`; expected each attribute once"),
+                ));
+            }
+            attrs.push(Attr { name: key, value, offset: value_offset });
         }
         Ok(Element { name, offset, attrs })
     }
@@ -306,7 +348,10 @@ pub(crate) fn printable(text: &str) -> String {
 
 /// `prefix:name` → `name`.
 fn local(name: &str) -> &str {
-    name.rsplit_once(':').map_or(name, |(_, local)| local)
+    match name.bytes().position(|b| b == b':') {
+        Some(i) => &name[i + 1..],
+        None => name,
+    }
 }
 
 #[cfg(test)]
@@ -355,7 +400,7 @@ mod tests {
         let text: String = nodes
             .iter()
             .filter_map(|n| match n {
-                Node::Text { text, .. } => Some(text.as_str()),
+                Node::Text { text, .. } => Some(text.as_ref()),
                 _ => None,
             })
             .collect();
@@ -373,7 +418,11 @@ mod tests {
         let err = all("<a>\n</b>").unwrap_err().to_string();
         assert!(err.starts_with("t.xml:2:"), "{err}");
         let err = all("<a x='1' x='2'/>").unwrap_err().to_string();
-        assert!(err.contains("malformed attribute"), "{err}");
+        assert!(err.starts_with("t.xml:1:13: attribute `x` appears twice in `<a>`"), "{err}");
+        let err = all("<a p:x='1' q:x='2'/>").unwrap_err().to_string();
+        assert!(err.contains("attribute `x` appears twice"), "prefixes are dropped before the check: {err}");
+        let err = all("<a x/>").unwrap_err().to_string();
+        assert!(err.contains("malformed attribute in `<a>`"), "{err}");
         let err = all("").unwrap_err().to_string();
         assert!(err.contains("no root element"), "{err}");
     }
@@ -393,7 +442,7 @@ mod tests {
         let names: Vec<_> = nodes
             .iter()
             .filter_map(|n| match n {
-                Node::Start(e) | Node::Empty(e) => Some(e.name.as_str()),
+                Node::Start(e) | Node::Empty(e) => Some(e.name),
                 _ => None,
             })
             .collect();

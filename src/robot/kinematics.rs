@@ -33,23 +33,48 @@ impl Frame {
         self.p + self.r * local
     }
 
-    /// `self` followed by a translation `o` and a rotation by `angle` about
-    /// `axis`, all in this frame.
-    fn child(&self, o: &Vector3<f64>, axis: &JointAxis, angle: f64) -> Frame {
-        let p = self.point(o);
-        let (s, c) = angle.sin_cos();
+    /// `self` followed by a translation `o` and a rotation about `axis`
+    /// given by its sine and cosine, all in this frame.
+    #[inline]
+    fn child(&self, o: &Vector3<f64>, axis: &JointAxis, (s, c): (f64, f64)) -> Frame {
+        let p = if o.x == 0.0 && o.y == 0.0 && o.z == 0.0 { self.p } else { self.point(o) };
         let mut r = self.r;
-        let rotate = |r: &mut Matrix3<f64>, i: usize, j: usize| {
-            // Columns i and j turn into each other: (i, j) -> (c i + s j, -s i + c j).
-            let (ci, cj) = (r.column(i).into_owned(), r.column(j).into_owned());
-            r.set_column(i, &(ci * c + cj * s));
-            r.set_column(j, &(cj * c - ci * s));
-        };
+        // Two columns turn into each other; fields mRC are row R, column C.
+        macro_rules! turn {
+            ($a1:ident, $a2:ident, $a3:ident, $b1:ident, $b2:ident, $b3:ident) => {{
+                let (a1, a2, a3, b1, b2, b3) = (r.$a1, r.$a2, r.$a3, r.$b1, r.$b2, r.$b3);
+                r.$a1 = a1 * c + b1 * s;
+                r.$a2 = a2 * c + b2 * s;
+                r.$a3 = a3 * c + b3 * s;
+                r.$b1 = b1 * c - a1 * s;
+                r.$b2 = b2 * c - a2 * s;
+                r.$b3 = b3 * c - a3 * s;
+            }};
+        }
         match axis {
-            JointAxis::X => rotate(&mut r, 1, 2),
-            JointAxis::Y => rotate(&mut r, 2, 0),
-            JointAxis::Z => rotate(&mut r, 0, 1),
-            JointAxis::Other(a) => r *= Rotation3::from_axis_angle(a, angle).matrix(),
+            // About x: y' = c y + s z, z' = c z - s y.
+            JointAxis::X => turn!(m12, m22, m32, m13, m23, m33),
+            // About y: z' = c z + s x, x' = c x - s z.
+            JointAxis::Y => turn!(m13, m23, m33, m11, m21, m31),
+            // About z: x' = c x + s y, y' = c y - s x.
+            JointAxis::Z => turn!(m11, m21, m31, m12, m22, m32),
+            JointAxis::Other(a) => {
+                // Rodrigues' formula from the sine and cosine: no trigonometry.
+                let (x, y, z) = (a.x, a.y, a.z);
+                let k = 1.0 - c;
+                let rot = Matrix3::new(
+                    c + x * x * k,
+                    x * y * k - z * s,
+                    x * z * k + y * s,
+                    y * x * k + z * s,
+                    c + y * y * k,
+                    y * z * k - x * s,
+                    z * x * k - y * s,
+                    z * y * k + x * s,
+                    c + z * z * k,
+                );
+                r *= rot;
+            }
         }
         Frame { r, p }
     }
@@ -64,6 +89,52 @@ impl Frame {
     pub fn isometry(&self) -> Isometry3<f64> {
         let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(self.r));
         Isometry3::from_parts(Translation3::from(self.p), rotation)
+    }
+}
+
+/// Sine and cosine of `x`, within about one ulp of the exact values for
+/// joint angles (|x| <= 8 rad; beyond, the standard library's), computed
+/// the same way on every platform: reduction by multiples of pi/2 in two
+/// parts (Cody-Waite), then Taylor polynomials to degree 17 and 18 on
+/// [-pi/4, pi/4], where their error is below 1e-19. Faster than the maths
+/// library, which matters at 26 joints every 10 ms sample.
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    if !(x.abs() <= 8.0) {
+        return x.sin_cos();
+    }
+    // pi/2 split so that k * PIO2_HI is exact for |k| <= 8.
+    const PIO2_HI: f64 = 1.5707963267341256;
+    const PIO2_LO: f64 = 6.077100506506192e-11;
+    // Round to the nearest integer without a call: adding 1.5 * 2^52 leaves
+    // no fraction bits (|x * 2/pi| < 6 here).
+    const ROUND: f64 = 6_755_399_441_055_744.0;
+    let k = (x * std::f64::consts::FRAC_2_PI + ROUND) - ROUND;
+    let r = (x - k * PIO2_HI) - k * PIO2_LO;
+    let r2 = r * r;
+    // sin r = r (1 - r^2/3! + r^4/5! - ...), cos r = 1 - r^2/2! + r^4/4! - ...
+    let sin = r
+        * (1.0
+            + r2 * (-1.0 / 6.0
+                + r2 * (1.0 / 120.0
+                    + r2 * (-1.0 / 5040.0
+                        + r2 * (1.0 / 362_880.0
+                            + r2 * (-1.0 / 39_916_800.0
+                                + r2 * (1.0 / 6_227_020_800.0
+                                    + r2 * (-1.0 / 1_307_674_368_000.0 + r2 * (1.0 / 355_687_428_096_000.0)))))))));
+    let cos = 1.0
+        + r2 * (-0.5
+            + r2 * (1.0 / 24.0
+                + r2 * (-1.0 / 720.0
+                    + r2 * (1.0 / 40_320.0
+                        + r2 * (-1.0 / 3_628_800.0
+                            + r2 * (1.0 / 479_001_600.0
+                                + r2 * (-1.0 / 87_178_291_200.0
+                                    + r2 * (1.0 / 20_922_789_888_000.0 + r2 * (-1.0 / 6_402_373_705_728_000.0)))))))));
+    match (k as i64).rem_euclid(4) {
+        0 => (sin, cos),
+        1 => (cos, -sin),
+        2 => (-sin, -cos),
+        _ => (-cos, sin),
     }
 }
 
@@ -99,6 +170,11 @@ impl JointAxis {
 #[derive(Debug, Clone)]
 pub struct Kinematics {
     frames: Vec<Frame>,
+    /// Per link with mass: (link, mass, CoM offset, is a leg link).
+    masses: Vec<(usize, f64, Vector3<f64>, bool)>,
+    /// Per joint: the angle last computed and its sine and cosine (a joint
+    /// that holds costs no trigonometry).
+    trig: Vec<(f64, f64, f64)>,
     leg: Vec<bool>,
     mass_kg: f64,
     hat_mass_kg: f64,
@@ -111,8 +187,17 @@ impl Kinematics {
         let leg = leg_links(robot);
         let mass_kg = robot.links.iter().map(|l| l.mass_kg).sum();
         let hat_mass_kg = robot.links.iter().zip(&leg).filter(|(_, l)| !**l).map(|(k, _)| k.mass_kg).sum();
+        let masses = robot
+            .links
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| l.mass_kg > 0.0)
+            .map(|(i, l)| (i, l.mass_kg, l.com_m, leg[i]))
+            .collect();
         Kinematics {
             frames: vec![Frame::IDENTITY; robot.links.len()],
+            masses,
+            trig: vec![(0.0, 0.0, 1.0); robot.joints.len()],
             leg,
             mass_kg,
             hat_mass_kg,
@@ -124,7 +209,14 @@ impl Kinematics {
     pub fn update(&mut self, robot: &Robot, pose: &Pose) {
         for &j in &robot.fk_order {
             let joint = &robot.joints[j];
-            self.frames[joint.child] = self.frames[joint.parent].child(&joint.origin_m, &robot.axes[j], pose.value(j));
+            let angle = pose.value(j);
+            let trig = &mut self.trig[j];
+            if trig.0 != angle {
+                let (s, c) = sin_cos(angle);
+                *trig = (angle, s, c);
+            }
+            let sc = (trig.1, trig.2);
+            self.frames[joint.child] = self.frames[joint.parent].child(&joint.origin_m, &robot.axes[j], sc);
         }
         let sole = |i: usize| {
             let f = &robot.frames[i];
@@ -154,6 +246,27 @@ impl Kinematics {
     /// Whole-body centre of mass in the ground frame.
     pub fn com(&self, robot: &Robot) -> Point3<f64> {
         self.weighted(robot, |_| true, self.mass_kg)
+    }
+
+    /// Whole-body and HAT centres of mass in the ground frame, in one pass.
+    pub fn com_and_hat(&self, robot: &Robot) -> (Point3<f64>, Point3<f64>) {
+        let (mut all, mut hat) = (Vector3::zeros(), Vector3::zeros());
+        for &(link, mass, com, leg) in &self.masses {
+            let m = mass * self.frames[link].point(&com);
+            all += m;
+            if !leg {
+                hat += m;
+            }
+        }
+        let to_ground =
+            |sum: Vector3<f64>, mass: f64| Point3::from(self.ground.r.transpose() * (sum / mass - self.ground.p));
+        let com = if self.mass_kg > 0.0 {
+            to_ground(all, self.mass_kg)
+        } else {
+            self.point_in_ground(robot.root, &Vector3::zeros())
+        };
+        let hat = if self.hat_mass_kg > 0.0 { to_ground(hat, self.hat_mass_kg) } else { com };
+        (com, hat)
     }
 
     /// Centre of mass of the links above the hips (the paper's HAT), in the
@@ -438,6 +551,24 @@ mod tests {
             assert!((hip.x - ankle.x - dx).abs() < 1e-9 && (hip.z - ankle.z - dz).abs() < 1e-9);
         }
         assert!(leg_ik(&robot, 0.0, 0.25, 0.0).is_none(), "out of reach");
+    }
+
+    #[test]
+    fn sin_cos_is_accurate_to_an_ulp_or_two() {
+        let mut worst: f64 = 0.0;
+        let n = 400_000;
+        for i in 0..=n {
+            let x = -8.0 + 16.0 * f64::from(i) / f64::from(n);
+            let (s, c) = sin_cos(x);
+            worst = worst.max((s - x.sin()).abs()).max((c - x.cos()).abs());
+        }
+        assert!(worst < 4.5e-16, "largest difference from the maths library: {worst:e}");
+        for x in [0.0, -0.0, 1e-300, std::f64::consts::FRAC_PI_2, -std::f64::consts::PI, 7.999, 8.0, 8.5, -100.0] {
+            let (s, c) = sin_cos(x);
+            assert!((s - x.sin()).abs() < 1e-15 && (c - x.cos()).abs() < 1e-15, "at {x}");
+        }
+        let (s, c) = sin_cos(f64::NAN);
+        assert!(s.is_nan() && c.is_nan());
     }
 
     #[test]
