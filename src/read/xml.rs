@@ -358,7 +358,7 @@ fn local(name: &str) -> &str {
 mod tests {
     use super::*;
 
-    fn all(text: &str) -> Result<Vec<Node>, Error> {
+    fn all(text: &str) -> Result<Vec<Node<'_>>, Error> {
         let mut s = Scanner::new(text, "t.xml");
         let mut out = Vec::new();
         loop {

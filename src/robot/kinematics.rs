@@ -99,7 +99,8 @@ impl Frame {
 /// [-pi/4, pi/4], where their error is below 1e-19. Faster than the maths
 /// library, which matters at 26 joints every 10 ms sample.
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    if !(x.abs() <= 8.0) {
+    // NaN and large angles take the library route.
+    if x.is_nan() || x.abs() > 8.0 {
         return x.sin_cos();
     }
     // pi/2 split so that k * PIO2_HI is exact for |k| <= 8.
