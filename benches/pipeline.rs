@@ -59,28 +59,39 @@ fn ten_second_timeline(robot: &Robot, symmetric_legs: bool) -> Timeline {
 }
 
 /// A `.xar` of about `bytes` bytes: a standard Timeline box with many keys,
-/// written by stsc's own writer.
+/// written by stsc's own writer. It is also left in
+/// `target/bench-data/bench.xar` for `scripts/xar-parse-compare.sh`.
 fn big_xar(bytes: usize) -> String {
     let robot = Robot::nao_v5();
-    let mut tl = ten_second_timeline(&robot, false);
-    // Keys on every frame for long enough to reach the size.
-    let frames = bytes / (robot.joints.len() * 190);
-    for curve in &mut tl.curves {
-        let (lo, hi) =
-            (robot.joint(&curve.joint).unwrap().limits.lower, robot.joint(&curve.joint).unwrap().limits.upper);
-        curve.keys = (1..=frames)
-            .map(|f| {
-                let t = f as f64 / 25.0;
-                Key {
-                    time_s: t,
-                    value: 0.5 * (lo + hi) + 0.1 * (hi - lo) * (t * 0.7).sin(),
-                    left: Handle { interpolation: Interpolation::Bezier, dt_s: -1.0 / 75.0, dv: 0.0 },
-                    right: Handle { interpolation: Interpolation::Bezier, dt_s: 1.0 / 75.0, dv: 0.0 },
-                }
-            })
-            .collect();
+    let with_keys = |frames: usize| {
+        let mut tl = ten_second_timeline(&robot, false);
+        for curve in &mut tl.curves {
+            let limits = robot.joint(&curve.joint).unwrap().limits;
+            let (lo, hi) = (limits.lower, limits.upper);
+            curve.keys = (1..=frames)
+                .map(|f| {
+                    let t = f as f64 / 25.0;
+                    Key {
+                        time_s: t,
+                        value: 0.5 * (lo + hi) + 0.1 * (hi - lo) * (t * 0.7).sin(),
+                        left: Handle { interpolation: Interpolation::Bezier, dt_s: -1.0 / 75.0, dv: 0.0 },
+                        right: Handle { interpolation: Interpolation::Bezier, dt_s: 1.0 / 75.0, dv: 0.0 },
+                    }
+                })
+                .collect();
+        }
+        stsc::emit::xar::write(&tl, &stsc::emit::xar::XarOptions::default()).unwrap()
+    };
+    // Keys on every frame for long enough to reach the size: measure the
+    // bytes per frame once, then scale.
+    let probe = with_keys(100);
+    let per_frame = (probe.len() - with_keys(0).len()) as f64 / 100.0;
+    let xar = with_keys(((bytes as f64 - with_keys(0).len() as f64) / per_frame).round() as usize);
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/bench-data");
+    if std::fs::create_dir_all(&dir).is_ok() {
+        let _ = std::fs::write(dir.join("bench.xar"), &xar);
     }
-    stsc::emit::xar::write(&tl, &stsc::emit::xar::XarOptions::default()).unwrap()
+    xar
 }
 
 fn benches(c: &mut Criterion) {

@@ -1,5 +1,6 @@
 //! Every float stsc writes as text goes through this module, so that one
-//! input gives the same bytes on every run and machine.
+//! input gives the same bytes on every run and machine; so does every
+//! decimal read from an XML attribute ([`parse_decimal`]).
 //!
 //! Two styles exist in real Choregraphe files (`docs/formats.md` of the
 //! project notes, §2.8):
@@ -114,6 +115,58 @@ pub fn format_xar(x: f64) -> String {
 /// values in (formats.md §2.5), and widens back.
 pub fn f32_round(x: f64) -> f64 {
     f64::from(x as f32)
+}
+
+/// A finite decimal number as XML attributes hold it (`-22.5`, `1e-3`,
+/// surrounding whitespace allowed), exactly as `str::parse::<f64>` rounds
+/// it; `None` for anything else, `inf` and `NaN` included.
+///
+/// Plain decimals with at most 15 significant digits (every number
+/// Choregraphe writes) take a fast path: the digits as an integer, which
+/// `f64` holds exactly, divided by an exact power of ten: one correctly
+/// rounded operation, the same result as the general algorithm.
+pub fn parse_decimal(text: &str) -> Option<f64> {
+    if let Some(x) = parse_short_decimal(text.as_bytes()) {
+        return Some(x);
+    }
+    let t = text.trim();
+    // Rust also parses "inf", "NaN" and "infinity"; none is a number here.
+    if t.is_empty() || t.bytes().any(|b| b.is_ascii_alphabetic() && b != b'e' && b != b'E') {
+        return None;
+    }
+    t.parse::<f64>().ok().filter(|x| x.is_finite())
+}
+
+/// `[+-]digits[.digits]` with at most 15 digits, or `None`.
+fn parse_short_decimal(bytes: &[u8]) -> Option<f64> {
+    const POWERS: [f64; 16] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15];
+    let (negative, digits) = match bytes.first()? {
+        b'-' => (true, &bytes[1..]),
+        b'+' => (false, &bytes[1..]),
+        _ => (false, bytes),
+    };
+    let mut mantissa: u64 = 0;
+    let mut count = 0usize;
+    let mut fraction: Option<usize> = None;
+    for &b in digits {
+        match b {
+            b'0'..=b'9' => {
+                mantissa = mantissa * 10 + u64::from(b - b'0');
+                count += 1;
+                if count > 15 {
+                    return None;
+                }
+            }
+            b'.' if fraction.is_none() => fraction = Some(count),
+            _ => return None,
+        }
+    }
+    if count == 0 {
+        return None;
+    }
+    // 15 decimal digits stay below 2^53, so `mantissa as f64` is exact.
+    let magnitude = mantissa as f64 / POWERS[count - fraction.unwrap_or(count)];
+    Some(if negative { -magnitude } else { magnitude })
 }
 
 fn trim_fraction(s: &str) -> &str {

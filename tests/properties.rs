@@ -123,3 +123,31 @@ fn emitted_keys_reproduce_the_plan_densely() {
         assert!(worst < 1e-9, "paper {paper}, sit {sit}: worst difference {worst:e} rad");
     }
 }
+
+/// Decimal text as `.xar` files and hand edits hold it.
+fn decimal_text() -> impl Strategy<Value = String> {
+    prop_oneof![
+        // Choregraphe's own `%g` output of any finite value.
+        any::<f64>().prop_filter("finite", |x| x.is_finite()).prop_map(stsc::number::format_xar),
+        // Shortest round-trip text of any finite value.
+        any::<f64>().prop_filter("finite", |x| x.is_finite()).prop_map(|x| x.to_string()),
+        // Digit strings around the 15-digit fast path, with sign and point.
+        ("[+-]?", "[0-9]{0,18}", proptest::option::of("[0-9]{0,18}"))
+            .prop_map(|(sign, int, frac)| format!("{sign}{int}{}", frac.map_or(String::new(), |f| format!(".{f}")))),
+        // Anything short, to exercise refusals.
+        "[ 0-9eE.+\\-a-z]{0,12}",
+    ]
+}
+
+proptest! {
+    /// The fast decimal parser agrees bit for bit with the standard library
+    /// on every finite number and refuses everything else.
+    #[test]
+    fn decimals_parse_like_the_standard_library(text in decimal_text()) {
+        let ours = stsc::number::parse_decimal(&text);
+        let trimmed = text.trim();
+        let alphabetic = trimmed.bytes().any(|b| b.is_ascii_alphabetic() && b != b'e' && b != b'E');
+        let std = if alphabetic { None } else { trimmed.parse::<f64>().ok().filter(|x| x.is_finite()) };
+        prop_assert_eq!(ours.map(f64::to_bits), std.map(f64::to_bits), "{:?}", text);
+    }
+}

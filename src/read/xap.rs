@@ -79,6 +79,7 @@ pub fn read(text: &str, origin: &str) -> Result<ReadMotion, Error> {
             Node::Start(e) => (e, false),
             Node::Empty(e) => (e, true),
             Node::Text { text, offset } => {
+                let text = text.get();
                 match (capture, position.as_mut(), motor.as_mut()) {
                     (Capture::MotorName, _, Some(m)) => m.name.push_str(&text),
                     (Capture::MotorValue, _, Some(m)) => {
@@ -199,7 +200,7 @@ fn add_motor(s: &Scanner<'_>, p: &mut Position, m: Motor, warnings: &mut Vec<Str
             s.error_at(m.offset, format!("position `{pose}`: a Motor has no <name>; expected the NAOqi joint name"))
         );
     }
-    let Some(value) = super::xar::parse_number(&m.value) else {
+    let Some(value) = crate::number::parse_decimal(&m.value) else {
         return Err(s.error_at(
             m.value_offset,
             format!(

@@ -41,6 +41,7 @@ use super::xml::{Attr, Element, Node, Scanner};
 use super::{InputFormat, Item, ReadMotion};
 use crate::error::Error;
 use crate::io::{MAX_MOTION_BYTES, read_text};
+use crate::number::parse_decimal;
 use crate::timeline::{Curve, CurveUnit, Handle, Interpolation, Key, Timeline};
 
 /// Deepest element nesting accepted (all of stsc's XML readers share it).
@@ -117,9 +118,19 @@ struct RawKey {
     offset: usize,
     frame: i64,
     value: f64,
-    tangents: Vec<RawTangent>,
+    /// The first `tangent_count` entries are the key's `<Tangent>`s (more
+    /// than two is an error, found when the third opens).
+    tangents: [RawTangent; 2],
+    tangent_count: usize,
 }
 
+impl RawKey {
+    fn tangents(&self) -> &[RawTangent] {
+        &self.tangents[..self.tangent_count]
+    }
+}
+
+#[derive(Clone, Copy)]
 struct RawTangent {
     left: bool,
     interpolation: Interpolation,
@@ -213,6 +224,15 @@ impl<'a> Parser<'a> {
             return Ok(Ctx::Root);
         };
         Ok(match (e.name, parent) {
+            // The elements of which there are thousands first.
+            ("Tangent", Ctx::Key) => {
+                self.tangent(e)?;
+                Ctx::Other
+            }
+            ("Key", Ctx::Curve) => {
+                self.key_start(e)?;
+                Ctx::Key
+            }
             ("Box", _) => {
                 self.markers.boxes += 1;
                 if !e.has("localization") {
@@ -235,14 +255,6 @@ impl<'a> Parser<'a> {
             ("ActuatorCurve", Ctx::ActuatorList(owner)) => {
                 self.curve_start(e, owner)?;
                 Ctx::Curve
-            }
-            ("Key", Ctx::Curve) => {
-                self.key_start(e)?;
-                Ctx::Key
-            }
-            ("Tangent", Ctx::Key) => {
-                self.tangent(e)?;
-                Ctx::Other
             }
             ("content", _) => Ctx::Content,
             _ => Ctx::Other,
@@ -428,7 +440,7 @@ impl<'a> Parser<'a> {
             }
         };
         let value = match e.attr("value") {
-            Some(a) => parse_number(&a.value).ok_or_else(|| {
+            Some(a) => parse_decimal(&a.value).ok_or_else(|| {
                 self.s.error_at(
                     a.offset,
                     format!("curve `{joint}`: key {number} at frame {frame} has value=\"{}\"; expected a finite decimal number", a.value),
@@ -441,7 +453,8 @@ impl<'a> Parser<'a> {
                 ));
             }
         };
-        self.key = Some(RawKey { offset: e.offset, frame, value, tangents: Vec::new() });
+        let none = RawTangent { left: true, interpolation: Interpolation::Bezier, abscissa: 0.0, ordinate: 0.0 };
+        self.key = Some(RawKey { offset: e.offset, frame, value, tangents: [none; 2], tangent_count: 0 });
         Ok(())
     }
 
@@ -450,7 +463,7 @@ impl<'a> Parser<'a> {
         let joint = &curve.actuator;
         let frame = key.frame;
         let here = |what: String| format!("curve `{joint}`: key at frame {frame}: {what}");
-        if key.tangents.len() >= 2 {
+        if key.tangent_count >= 2 {
             return Err(self.s.error_at(
                 e.offset,
                 here("more than 2 Tangents; expected none or exactly 2 (one left, one right)".into()),
@@ -497,7 +510,7 @@ impl<'a> Parser<'a> {
         };
         let number = |name: &str| -> Result<f64, Error> {
             match e.attr(name) {
-                Some(a) => parse_number(&a.value).ok_or_else(|| {
+                Some(a) => parse_decimal(&a.value).ok_or_else(|| {
                     self.s.error_at(
                         a.offset,
                         here(format!("Tangent {name}=\"{}\"; expected a finite decimal number", a.value)),
@@ -512,7 +525,8 @@ impl<'a> Parser<'a> {
         let ordinate = number("ordinateParam")?;
         let tangent = RawTangent { left, interpolation, abscissa, ordinate };
         if let Some(key) = self.key.as_mut() {
-            key.tangents.push(tangent);
+            key.tangents[key.tangent_count] = tangent;
+            key.tangent_count += 1;
         }
         Ok(())
     }
@@ -520,7 +534,7 @@ impl<'a> Parser<'a> {
     fn key_end(&mut self) -> Result<(), Error> {
         let (Some(curve), Some(key)) = (self.curve.as_mut(), self.key.take()) else { return Ok(()) };
         let joint = &curve.actuator;
-        match key.tangents.as_slice() {
+        match key.tangents() {
             [] => {}
             [a, b] if a.left != b.left => {}
             [a, _] => {
@@ -591,16 +605,20 @@ impl<'a> Parser<'a> {
             })
             .collect();
         let mut out = Curve { joint: curve.actuator.clone(), unit: curve.unit, muted: curve.muted, keys };
-        let mut auto = out.clone();
-        auto.rebuild_auto_handles_as_choregraphe(fps, start_frame, curve.scale);
+        // Handles Choregraphe computes, for keys written without tangents.
+        let auto = curve.keys.iter().any(|k| k.tangent_count == 0).then(|| {
+            let mut auto = out.clone();
+            auto.rebuild_auto_handles_as_choregraphe(fps, start_frame, curve.scale);
+            auto.keys
+        });
         let mut wrong_way = 0;
-        for ((key, raw), auto_key) in out.keys.iter_mut().zip(&curve.keys).zip(&auto.keys) {
-            if raw.tangents.is_empty() {
-                key.left = auto_key.left;
-                key.right = auto_key.right;
+        for (i, (key, raw)) in out.keys.iter_mut().zip(&curve.keys).enumerate() {
+            if let (0, Some(auto)) = (raw.tangent_count, &auto) {
+                key.left = auto[i].left;
+                key.right = auto[i].right;
                 continue;
             }
-            for t in &raw.tangents {
+            for t in raw.tangents() {
                 let handle =
                     Handle { interpolation: t.interpolation, dt_s: t.abscissa / fps_f, dv: t.ordinate * curve.scale };
                 if (t.left && t.abscissa > 0.0) || (!t.left && t.abscissa < 0.0) {
@@ -704,16 +722,6 @@ impl<'a> Parser<'a> {
         let warnings = warnings.iter().map(|w| super::xml::printable(w)).collect();
         Ok(ReadMotion { format: InputFormat::Xar, generation: Some(self.markers.classify()), items, warnings })
     }
-}
-
-/// A finite decimal number (surrounding whitespace allowed).
-pub(crate) fn parse_number(text: &str) -> Option<f64> {
-    let t = text.trim();
-    // Rust also parses "inf", "NaN" and "infinity"; none is a number here.
-    if t.is_empty() || t.bytes().any(|b| b.is_ascii_alphabetic() && b != b'e' && b != b'E') {
-        return None;
-    }
-    t.parse::<f64>().ok().filter(|x| x.is_finite())
 }
 
 impl Markers {

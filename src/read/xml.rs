@@ -20,10 +20,7 @@
 
 use std::borrow::Cow;
 
-use quick_xml::XmlVersion;
-use quick_xml::events::{BytesRef, BytesStart, Event};
-
-use crate::error::{Error, Location, one_line};
+use crate::error::{Error, Location};
 
 /// Deepest element nesting accepted. Real Choregraphe files nest a few dozen
 /// levels (a box in a diagram in a keyframe in a layer in a timeline in a
@@ -35,7 +32,8 @@ pub const MAX_DEPTH: usize = 256;
 pub(crate) struct Attr<'a> {
     /// The name without namespace prefix (`xmlns` stays `xmlns`).
     pub name: &'a str,
-    /// The value with references resolved (owned only when it had some).
+    /// The value with references resolved and whitespace normalised (owned
+    /// only when it had either).
     pub value: Cow<'a, str>,
     /// Byte offset of the value (just after the opening quote) in the text.
     pub offset: usize,
@@ -73,18 +71,45 @@ pub(crate) enum Node<'a> {
     /// `</name>`, with the byte offset of its `<`.
     End { name: &'a str, offset: usize },
     /// Character data (text, CDATA or a resolved reference) inside the root.
-    Text { text: Cow<'a, str>, offset: usize },
+    Text { text: Text<'a>, offset: usize },
     /// The end of the document (every element closed).
     Eof,
 }
 
+/// A piece of character data; [`Text::get`] gives it with XML's
+/// end-of-line handling done, which costs nothing until asked for (most
+/// readers skip the indentation between elements).
+#[derive(Debug)]
+pub(crate) enum Text<'a> {
+    /// Text or the body of a CDATA section, as written.
+    Raw(&'a str),
+    /// What a reference stands for.
+    Resolved(Cow<'static, str>),
+}
+
+impl<'a> Text<'a> {
+    /// The text, `\r\n` and lone `\r` turned into `\n`.
+    pub fn get(&self) -> Cow<'a, str> {
+        match self {
+            Text::Raw(raw) => normalise_newlines(raw),
+            Text::Resolved(text) => text.clone(),
+        }
+    }
+}
+
 /// The guarded pull parser. See the module documentation.
+///
+/// It is written by hand over the bytes of the text rather than on top of a
+/// general XML library: Choregraphe files are large, flat runs of small
+/// elements, and a scanner that only ever borrows from the text reads them
+/// several times faster (docs/performance.md).
 pub(crate) struct Scanner<'a> {
     text: &'a str,
-    /// Offset of the reader's input in `text` (3 after a byte-order mark).
-    base: usize,
-    reader: quick_xml::Reader<&'a [u8]>,
+    bytes: &'a [u8],
+    /// Byte offset of the next unread character.
+    pos: usize,
     origin: &'a str,
+    /// Names of the open elements, as written (prefix included).
     open: Vec<&'a str>,
     seen_root: bool,
 }
@@ -93,14 +118,8 @@ impl<'a> Scanner<'a> {
     /// A scanner over `text`, which came from `origin` (a file name used in
     /// error messages).
     pub fn new(text: &'a str, origin: &'a str) -> Scanner<'a> {
-        let base = if text.starts_with('\u{feff}') { '\u{feff}'.len_utf8() } else { 0 };
-        let mut reader = quick_xml::Reader::from_str(&text[base..]);
-        let config = reader.config_mut();
-        config.check_end_names = true;
-        config.check_comments = false;
-        config.expand_empty_elements = false;
-        config.trim_text(false);
-        Scanner { text, base, reader, origin, open: Vec::new(), seen_root: false }
+        let pos = if text.starts_with('\u{feff}') { '\u{feff}'.len_utf8() } else { 0 };
+        Scanner { text, bytes: text.as_bytes(), pos, origin, open: Vec::new(), seen_root: false }
     }
 
     /// The whole text being scanned.
@@ -114,118 +133,326 @@ impl<'a> Scanner<'a> {
         Error::invalid(Location::from_offset(&printable(self.origin), self.text, offset), printable(&message.into()))
     }
 
-    /// Offset of `part` (a slice borrowed from the text) in the text, or
-    /// `fallback` if it is not borrowed from it.
-    fn offset_of(&self, part: &str, fallback: usize) -> usize {
-        let start = self.text.as_ptr() as usize;
-        let at = part.as_ptr() as usize;
-        match at.checked_sub(start) {
-            Some(offset) if offset + part.len() <= self.text.len() => offset,
-            _ => fallback,
-        }
-    }
-
-    /// `part` (a slice quick-xml borrowed from the text) as a slice of the
-    /// text itself, so that it lives as long as the text; `None` if it is
-    /// not borrowed from it.
-    fn borrow(&self, part: &str) -> Option<&'a str> {
-        let start = self.text.as_ptr() as usize;
-        let offset = (part.as_ptr() as usize).checked_sub(start)?;
-        self.text.get(offset..offset + part.len())
-    }
-
-    fn position(&self) -> usize {
-        self.base + usize::try_from(self.reader.buffer_position()).unwrap_or(usize::MAX).min(self.text.len())
-    }
-
     /// The next node, skipping comments, processing instructions and the
     /// XML declaration.
     pub fn next(&mut self) -> Result<Node<'a>, Error> {
         loop {
-            let before = self.position();
-            let event = match self.reader.read_event() {
-                Ok(event) => event,
-                Err(err) => {
-                    let at = self.base + usize::try_from(self.reader.error_position()).unwrap_or(0);
-                    return Err(self.error_at(
-                        at.min(self.text.len()),
-                        format!("{}; expected well-formed XML", one_line(&err.to_string())),
-                    ));
+            let start = self.pos;
+            if start >= self.bytes.len() {
+                return self.end_of_file();
+            }
+            match self.bytes[start] {
+                b'<' => {
+                    if let Some(node) = self.markup(start)? {
+                        return Ok(node);
+                    }
                 }
-            };
-            match event {
-                Event::Start(e) => {
-                    let element = self.element(&e, before)?;
-                    self.enter(&element)?;
-                    self.open.push(element.name);
-                    return Ok(Node::Start(element));
-                }
-                Event::Empty(e) => {
-                    let element = self.element(&e, before)?;
-                    self.enter(&element)?;
-                    return Ok(Node::Empty(element));
-                }
-                Event::End(e) => {
-                    let offset = self.offset_of(&e, before + 2).saturating_sub(2);
-                    let name = self.name(e.name().0, offset)?;
-                    self.open.pop();
-                    return Ok(Node::End { name, offset });
-                }
-                Event::Text(t) => {
-                    let offset = self.offset_of(&t, before);
-                    let content: Cow<'a, str> = match self.borrow(&t) {
-                        // Text without a carriage return stays borrowed.
-                        Some(text) if !text.contains('\r') => Cow::Borrowed(text),
-                        _ => Cow::Owned(t.xml10_content().into_owned()),
-                    };
+                b'&' => {
                     if self.open.is_empty() {
-                        if !content.trim().is_empty() {
+                        return Err(
+                            self.error_at(start, "reference outside the root element; expected only whitespace")
+                        );
+                    }
+                    let (text, after) = self.reference(start).map_err(|what| self.error_at(start, what))?;
+                    self.pos = after;
+                    return Ok(Node::Text { text: Text::Resolved(text), offset: start });
+                }
+                _ => {
+                    let end = memchr::memchr2(b'<', b'&', &self.bytes[start..]).map_or(self.bytes.len(), |i| start + i);
+                    self.pos = end;
+                    let raw = &self.text[start..end];
+                    if self.open.is_empty() {
+                        if let Some(bad) = raw.find(|c: char| !c.is_whitespace()) {
                             return Err(
-                                self.error_at(offset, "text outside the root element; expected only whitespace")
+                                self.error_at(start + bad, "text outside the root element; expected only whitespace")
                             );
                         }
                         continue;
                     }
-                    return Ok(Node::Text { text: content, offset });
-                }
-                Event::CData(c) => {
-                    let offset = self.offset_of(&c, before);
-                    if self.open.is_empty() {
-                        return Err(self.error_at(offset, "CDATA outside the root element; expected only whitespace"));
-                    }
-                    return Ok(Node::Text { text: Cow::Owned(c.xml10_content().into_owned()), offset });
-                }
-                Event::GeneralRef(r) => {
-                    let offset = self.offset_of(&r, before + 1).saturating_sub(1);
-                    if self.open.is_empty() {
-                        return Err(
-                            self.error_at(offset, "reference outside the root element; expected only whitespace")
-                        );
-                    }
-                    let text = self.resolve_ref(&r, offset)?;
-                    return Ok(Node::Text { text: Cow::Owned(text), offset });
-                }
-                Event::DocType(_) => {
-                    return Err(self.error_at(
-                        before,
-                        "document type declaration (`<!DOCTYPE …>`) refused: it can declare entities that expand without bound; expected none (Choregraphe files have none)",
-                    ));
-                }
-                Event::Comment(_) | Event::PI(_) | Event::Decl(_) => continue,
-                Event::Eof => {
-                    if let Some(name) = self.open.last() {
-                        return Err(self.error_at(
-                            self.text.len(),
-                            format!("unexpected end of file inside `<{name}>`; expected `</{name}>`"),
-                        ));
-                    }
-                    if !self.seen_root {
-                        return Err(self.error_at(self.text.len(), "no root element; expected an XML document"));
-                    }
-                    return Ok(Node::Eof);
+                    return Ok(Node::Text { text: Text::Raw(raw), offset: start });
                 }
             }
         }
+    }
+
+    fn end_of_file(&self) -> Result<Node<'a>, Error> {
+        if let Some(name) = self.open.last() {
+            let name = local(name);
+            return Err(self
+                .error_at(self.text.len(), format!("unexpected end of file inside `<{name}>`; expected `</{name}>`")));
+        }
+        if !self.seen_root {
+            return Err(self.error_at(self.text.len(), "no root element; expected an XML document"));
+        }
+        Ok(Node::Eof)
+    }
+
+    /// Whether the text at `at` starts with `prefix`.
+    fn looking_at(&self, at: usize, prefix: &str) -> bool {
+        self.bytes.get(at..at + prefix.len()) == Some(prefix.as_bytes())
+    }
+
+    /// The offset just past the first `terminator` at or after `from`, or an
+    /// error naming the unterminated `what` that began at `start`.
+    fn skip_past(&self, from: usize, terminator: &str, start: usize, what: &str) -> Result<usize, Error> {
+        memchr::memmem::find(&self.bytes[from..], terminator.as_bytes())
+            .map(|i| from + i + terminator.len())
+            .ok_or_else(|| {
+                self.error_at(start, format!("unterminated {what}; expected `{terminator}` before the end of the file"))
+            })
+    }
+
+    /// Markup starting with the `<` at `start`: `None` for what is skipped.
+    fn markup(&mut self, start: usize) -> Result<Option<Node<'a>>, Error> {
+        match self.bytes.get(start + 1) {
+            Some(b'/') => self.end_tag(start).map(Some),
+            Some(b'?') => {
+                self.pos = self.skip_past(start + 2, "?>", start, "processing instruction or XML declaration")?;
+                Ok(None)
+            }
+            Some(b'!') => {
+                if self.looking_at(start, "<!--") {
+                    self.pos = self.skip_past(start + 4, "-->", start, "comment")?;
+                    Ok(None)
+                } else if self.looking_at(start, "<![CDATA[") {
+                    let body = start + "<![CDATA[".len();
+                    let after = self.skip_past(body, "]]>", start, "CDATA section")?;
+                    self.pos = after;
+                    if self.open.is_empty() {
+                        return Err(self.error_at(start, "CDATA outside the root element; expected only whitespace"));
+                    }
+                    Ok(Some(Node::Text { text: Text::Raw(&self.text[body..after - 3]), offset: start }))
+                } else if self.looking_at(start, "<!DOCTYPE") {
+                    Err(self.error_at(
+                        start,
+                        "document type declaration (`<!DOCTYPE …>`) refused: it can declare entities that expand without bound; expected none (Choregraphe files have none)",
+                    ))
+                } else {
+                    Err(self
+                        .error_at(start, "unknown `<!` markup; expected a comment `<!-- … -->` or `<![CDATA[ … ]]>`"))
+                }
+            }
+            _ => self.start_tag(start).map(Some),
+        }
+    }
+
+    /// The name starting at `at` (an error if there is none) and the offset
+    /// after it.
+    fn name_at(&self, at: usize, what: &str) -> Result<(&'a str, usize), Error> {
+        let end = name_end(self.text, at);
+        if end == at {
+            let found = match self.text[at..].chars().next() {
+                Some(c) => format!("`{c}`"),
+                None => "the end of the file".to_string(),
+            };
+            return Err(self.error_at(at, format!("{found} where {what} should start; expected an XML name")));
+        }
+        Ok((&self.text[at..end], end))
+    }
+
+    fn skip_whitespace(&self, mut at: usize) -> usize {
+        while let Some(b' ' | b'\t' | b'\n' | b'\r') = self.bytes.get(at) {
+            at += 1;
+        }
+        at
+    }
+
+    fn end_tag(&mut self, start: usize) -> Result<Node<'a>, Error> {
+        let (raw, after) = self.name_at(start + 2, "the name of an end tag")?;
+        let close = self.skip_whitespace(after);
+        if self.bytes.get(close) != Some(&b'>') {
+            return Err(self.error_at(close, format!("malformed end tag `</{raw}`; expected `>`")));
+        }
+        match self.open.last() {
+            Some(open) if *open == raw => {}
+            Some(open) => {
+                return Err(self.error_at(
+                    start,
+                    format!("end tag `</{raw}>` does not match the open `<{open}>`; expected `</{open}>`"),
+                ));
+            }
+            None => {
+                return Err(self.error_at(start, format!("end tag `</{raw}>` without a start tag; expected none")));
+            }
+        }
+        self.open.pop();
+        self.pos = close + 1;
+        Ok(Node::End { name: local(raw), offset: start })
+    }
+
+    fn start_tag(&mut self, start: usize) -> Result<Node<'a>, Error> {
+        let (raw, mut at) = self.name_at(start + 1, "an element name")?;
+        let name = local(raw);
+        // Room for the attributes of nearly every Choregraphe element at once.
+        let mut attrs: Vec<Attr<'a>> = Vec::with_capacity(8);
+        loop {
+            let spaced = self.skip_whitespace(at);
+            match self.bytes.get(spaced) {
+                Some(b'>') => {
+                    self.pos = spaced + 1;
+                    let element = Element { name, offset: start, attrs };
+                    self.enter(&element)?;
+                    self.open.push(raw);
+                    return Ok(Node::Start(element));
+                }
+                Some(b'/') if self.bytes.get(spaced + 1) == Some(&b'>') => {
+                    self.pos = spaced + 2;
+                    let element = Element { name, offset: start, attrs };
+                    self.enter(&element)?;
+                    return Ok(Node::Empty(element));
+                }
+                None => {
+                    return Err(self.error_at(
+                        start,
+                        format!("unexpected end of file inside the tag `<{name}`; expected `>` or `/>`"),
+                    ));
+                }
+                Some(_) if spaced == at => {
+                    return Err(self.error_at(
+                        at,
+                        format!("malformed attribute in `<{name}>`: no space before it; expected name=\"value\" pairs separated by spaces"),
+                    ));
+                }
+                Some(_) => {
+                    let attr = self.attribute(spaced, name)?;
+                    at = attr.1;
+                    let attr = attr.0;
+                    if attrs.iter().any(|a| a.name == attr.name) {
+                        return Err(self.error_at(
+                            attr.offset,
+                            format!(
+                                "attribute `{}` appears twice in `<{name}>`; expected each attribute once",
+                                attr.name
+                            ),
+                        ));
+                    }
+                    attrs.push(attr);
+                }
+            }
+        }
+    }
+
+    /// The attribute starting at `at` inside `<element`, and the offset after
+    /// its closing quote.
+    fn attribute(&self, at: usize, element: &str) -> Result<(Attr<'a>, usize), Error> {
+        let malformed = |offset: usize, what: String| {
+            self.error_at(offset, format!("malformed attribute in `<{element}>`: {what}; expected name=\"value\""))
+        };
+        let end = name_end(self.text, at);
+        if end == at {
+            let c = self.text[at..].chars().next().unwrap_or(' ');
+            return Err(malformed(at, format!("`{c}` where an attribute name should start")));
+        }
+        let raw = &self.text[at..end];
+        let name = if raw.starts_with("xmlns") { raw } else { local(raw) };
+        let eq = self.skip_whitespace(end);
+        if self.bytes.get(eq) != Some(&b'=') {
+            return Err(malformed(eq, format!("`{raw}` has no `=` and value")));
+        }
+        let open = self.skip_whitespace(eq + 1);
+        let quote = match self.bytes.get(open) {
+            Some(&q @ (b'"' | b'\'')) => q,
+            _ => return Err(malformed(open, format!("the value of `{raw}` is not quoted"))),
+        };
+        let value_start = open + 1;
+        let mut special = false;
+        let mut i = value_start;
+        loop {
+            match self.bytes.get(i) {
+                Some(&b) if b == quote => break,
+                Some(b'<') => {
+                    return Err(malformed(i, format!("`<` in the value of `{raw}` (write `&lt;`)")));
+                }
+                Some(b'&' | b'\t' | b'\n' | b'\r') => special = true,
+                Some(_) => {}
+                None => {
+                    return Err(self.error_at(
+                        value_start,
+                        format!("unexpected end of file in the value of attribute `{raw}` of `<{element}>`; expected a closing quote"),
+                    ));
+                }
+            }
+            i += 1;
+        }
+        let raw_value = &self.text[value_start..i];
+        let value = if special {
+            Cow::Owned(self.normalise_attribute(raw_value, value_start, raw, element)?)
+        } else {
+            Cow::Borrowed(raw_value)
+        };
+        Ok((Attr { name, value, offset: value_start }, i + 1))
+    }
+
+    /// An attribute value with references resolved and each tab, newline
+    /// and carriage return (a `\r\n` pair counting once) turned into a space.
+    fn normalise_attribute(&self, raw: &str, offset: usize, name: &str, element: &str) -> Result<String, Error> {
+        let mut out = String::with_capacity(raw.len());
+        let mut rest = raw;
+        while let Some(i) = rest.find(['&', '\t', '\n', '\r']) {
+            out.push_str(&rest[..i]);
+            let at = offset + (raw.len() - rest.len()) + i;
+            match rest.as_bytes()[i] {
+                b'&' => {
+                    let (text, after) = self
+                        .reference(at)
+                        .map_err(|what| self.error_at(at, format!("attribute `{name}` of `<{element}>`: {what}")))?;
+                    out.push_str(&text);
+                    rest = &raw[after - offset..];
+                }
+                b'\r' if rest.as_bytes().get(i + 1) == Some(&b'\n') => {
+                    out.push(' ');
+                    rest = &rest[i + 2..];
+                }
+                _ => {
+                    out.push(' ');
+                    rest = &rest[i + 1..];
+                }
+            }
+        }
+        out.push_str(rest);
+        Ok(out)
+    }
+
+    /// The reference starting with the `&` at `start`: its text and the
+    /// offset after its `;`, or what is wrong with it.
+    fn reference(&self, start: usize) -> Result<(Cow<'static, str>, usize), String> {
+        // The longest valid reference is `&#x10FFFF;` or `&#1114111;`.
+        let window = &self.bytes[start + 1..self.bytes.len().min(start + 12)];
+        let Some(semi) = memchr::memchr(b';', window) else {
+            return Err(
+                "`&` that starts no reference; expected `&amp;`, another predefined entity or a character reference"
+                    .to_string(),
+            );
+        };
+        let body = &self.text[start + 1..start + 1 + semi];
+        let after = start + semi + 2;
+        let resolved = match body {
+            "amp" => Cow::Borrowed("&"),
+            "lt" => Cow::Borrowed("<"),
+            "gt" => Cow::Borrowed(">"),
+            "quot" => Cow::Borrowed("\""),
+            "apos" => Cow::Borrowed("'"),
+            _ if body.starts_with('#') => {
+                let code = match body.strip_prefix("#x") {
+                    Some(hex) => u32::from_str_radix(hex, 16).ok().filter(|_| !hex.starts_with('+')),
+                    None => body[1..].parse::<u32>().ok().filter(|_| !body[1..].starts_with('+')),
+                };
+                match code.and_then(char::from_u32).filter(|&c| is_xml_char(c)) {
+                    Some(c) => Cow::Owned(c.to_string()),
+                    None => {
+                        return Err(format!(
+                            "bad character reference `&{body};`; expected the code of a character XML allows"
+                        ));
+                    }
+                }
+            }
+            _ => {
+                return Err(format!(
+                    "unknown entity `&{body};`; expected one of &amp; &lt; &gt; &quot; &apos; or a character reference"
+                ));
+            }
+        };
+        Ok((resolved, after))
     }
 
     /// Checks depth and root rules for an element about to open.
@@ -247,88 +474,95 @@ impl<'a> Scanner<'a> {
         }
         Ok(())
     }
+}
 
-    /// A name borrowed from the text, without its namespace prefix.
-    fn name(&self, raw: &str, offset: usize) -> Result<&'a str, Error> {
-        let name = self.borrow(raw).ok_or_else(|| {
-            self.error_at(offset, "a name quick-xml did not borrow from the text; expected an XML name")
-        })?;
-        Ok(local(name))
+/// Whether XML 1.0 allows `c` in a document (production `Char`).
+fn is_xml_char(c: char) -> bool {
+    matches!(c, '\t' | '\n' | '\r' | '\u{20}'..='\u{d7ff}' | '\u{e000}'..='\u{fffd}' | '\u{10000}'..)
+}
+
+/// Whether `c` may start an XML name (production `NameStartChar`).
+fn is_name_start(c: char) -> bool {
+    matches!(c,
+        ':' | 'A'..='Z' | '_' | 'a'..='z'
+        | '\u{c0}'..='\u{d6}' | '\u{d8}'..='\u{f6}' | '\u{f8}'..='\u{2ff}' | '\u{370}'..='\u{37d}'
+        | '\u{37f}'..='\u{1fff}' | '\u{200c}'..='\u{200d}' | '\u{2070}'..='\u{218f}'
+        | '\u{2c00}'..='\u{2fef}' | '\u{3001}'..='\u{d7ff}' | '\u{f900}'..='\u{fdcf}'
+        | '\u{fdf0}'..='\u{fffd}' | '\u{10000}'..='\u{effff}')
+}
+
+/// Whether `c` may continue an XML name (production `NameChar`).
+fn is_name_char(c: char) -> bool {
+    is_name_start(c) || matches!(c, '-' | '.' | '0'..='9' | '\u{b7}' | '\u{300}'..='\u{36f}' | '\u{203f}'..='\u{2040}')
+}
+
+/// ASCII bytes that may start a name (1), only continue one (2), or end
+/// one (0); bytes from 0x80 on are parts of non-ASCII characters (3).
+const NAME_BYTES: [u8; 256] = {
+    let mut table = [0u8; 256];
+    let mut b = 0;
+    while b < 256 {
+        let c = b as u8;
+        table[b] = if c >= 0x80 {
+            3
+        } else if c.is_ascii_alphabetic() || c == b'_' || c == b':' {
+            1
+        } else if c.is_ascii_digit() || c == b'-' || c == b'.' {
+            2
+        } else {
+            0
+        };
+        b += 1;
     }
+    table
+};
 
-    fn element(&self, e: &BytesStart<'_>, before: usize) -> Result<Element<'a>, Error> {
-        let offset = self.offset_of(e, before + 1).saturating_sub(1);
-        let name = self.name(e.name().0, offset)?;
-        let mut attrs: Vec<Attr<'a>> = Vec::with_capacity(8);
-        // Duplicates are checked below, without the allocation quick-xml's
-        // own check makes.
-        for attr in e.attributes().with_checks(false) {
-            let attr = attr.map_err(|err| {
-                self.error_at(
-                    offset,
-                    format!(
-                        "malformed attribute in `<{name}>`: {}; expected name=\"value\"",
-                        one_line(&err.to_string())
-                    ),
-                )
-            })?;
-            let value_offset = self.offset_of(&attr.value, offset);
-            let raw = self.borrow(&attr.value);
-            let value = match raw {
-                // No reference and no whitespace to normalise: the text itself.
-                Some(v) if !v.bytes().any(|b| matches!(b, b'&' | b'\t' | b'\n' | b'\r')) => Cow::Borrowed(v),
-                _ => Cow::Owned(
-                    attr.normalized_value(XmlVersion::Implicit1_0)
-                        .map_err(|err| {
-                            self.error_at(
-                                value_offset,
-                                format!(
-                                    "attribute `{}` of `<{name}>`: {}; expected text with only the predefined entities and character references",
-                                    attr.key.0,
-                                    one_line(&err.to_string())
-                                ),
-                            )
-                        })?
-                        .into_owned(),
-                ),
-            };
-            let key = self.borrow(attr.key.0).ok_or_else(|| {
-                self.error_at(offset, "an attribute name quick-xml did not borrow from the text; expected an XML name")
-            })?;
-            let key = if key.starts_with("xmlns") { key } else { local(key) };
-            if attrs.iter().any(|a| a.name == key) {
-                return Err(self.error_at(
-                    value_offset,
-                    format!("attribute `{key}` appears twice in `<{name}>`; expected each attribute once"),
-                ));
-            }
-            attrs.push(Attr { name: key, value, offset: value_offset });
-        }
-        Ok(Element { name, offset, attrs })
+/// The end of the XML name starting at `at` in `text` (`at` itself if none
+/// starts there).
+fn name_end(text: &str, at: usize) -> usize {
+    let bytes = text.as_bytes();
+    // ASCII names (all of Choregraphe's) without decoding characters.
+    match bytes.get(at).map(|&b| NAME_BYTES[usize::from(b)]) {
+        Some(1) => {}
+        Some(3) => return name_end_unicode(text, at, at),
+        _ => return at,
     }
-
-    fn resolve_ref(&self, r: &BytesRef<'_>, offset: usize) -> Result<String, Error> {
-        match r.resolve_char_ref() {
-            Ok(Some(c)) => return Ok(c.to_string()),
-            Ok(None) => {}
-            Err(err) => {
-                return Err(self.error_at(
-                    offset,
-                    format!("bad character reference: {}; expected a valid character", one_line(&err.to_string())),
-                ));
-            }
-        }
-        let name: &str = r;
-        match quick_xml::escape::resolve_xml_entity(name) {
-            Some(text) => Ok(text.to_string()),
-            None => Err(self.error_at(
-                offset,
-                format!(
-                    "unknown entity `&{name};`; expected one of &amp; &lt; &gt; &quot; &apos; or a character reference"
-                ),
-            )),
+    let mut i = at + 1;
+    while let Some(&b) = bytes.get(i) {
+        match NAME_BYTES[usize::from(b)] {
+            1 | 2 => i += 1,
+            3 => return name_end_unicode(text, at, i),
+            _ => return i,
         }
     }
+    i
+}
+
+/// [`name_end`] from `i` on, character by character.
+fn name_end_unicode(text: &str, at: usize, mut i: usize) -> usize {
+    for c in text[i..].chars() {
+        let ok = if i == at { is_name_start(c) } else { is_name_char(c) };
+        if !ok {
+            break;
+        }
+        i += c.len_utf8();
+    }
+    i
+}
+
+/// Text with XML's end-of-line handling: `\r\n` and a lone `\r` become
+/// `\n` (borrowed when there is no `\r`).
+fn normalise_newlines(text: &str) -> Cow<'_, str> {
+    // Mostly short runs of indentation between tags: a plain loop wins.
+    let has_cr = if text.len() < 64 {
+        text.bytes().any(|b| b == b'\r')
+    } else {
+        memchr::memchr(b'\r', text.as_bytes()).is_some()
+    };
+    if !has_cr {
+        return Cow::Borrowed(text);
+    }
+    Cow::Owned(text.replace("\r\n", "\n").replace('\r', "\n"))
 }
 
 /// `text` with control characters (newlines included) and line separators
@@ -400,7 +634,7 @@ mod tests {
         let text: String = nodes
             .iter()
             .filter_map(|n| match n {
-                Node::Text { text, .. } => Some(text.as_ref()),
+                Node::Text { text, .. } => Some(text.get().into_owned()),
                 _ => None,
             })
             .collect();
@@ -425,6 +659,63 @@ mod tests {
         assert!(err.contains("malformed attribute in `<a>`"), "{err}");
         let err = all("").unwrap_err().to_string();
         assert!(err.contains("no root element"), "{err}");
+    }
+
+    #[test]
+    fn malformed_markup_is_named() {
+        let cases = [
+            ("<a><!-- open", "t.xml:1:4: unterminated comment; expected `-->`"),
+            ("<a><![CDATA[x</a>", "t.xml:1:4: unterminated CDATA section; expected `]]>`"),
+            ("<a><?pi", "t.xml:1:4: unterminated processing instruction"),
+            ("<a><!ELEMENT a></a>", "t.xml:1:4: unknown `<!` markup"),
+            ("<a v=\"x<y\"/>", "t.xml:1:8: malformed attribute in `<a>`: `<` in the value of `v`"),
+            ("<a v=\"1\"w=\"2\"/>", "t.xml:1:9: malformed attribute in `<a>`: no space before it"),
+            ("<a v/>", "t.xml:1:5: malformed attribute in `<a>`: `v` has no `=` and value"),
+            ("<a v=1/>", "t.xml:1:6: malformed attribute in `<a>`: the value of `v` is not quoted"),
+            ("<a v=\"1", "t.xml:1:7: unexpected end of file in the value of attribute `v` of `<a>`"),
+            ("<a", "t.xml:1:1: unexpected end of file inside the tag `<a`"),
+            ("<a>&#0;</a>", "t.xml:1:4: bad character reference `&#0;`"),
+            ("<a>&#xD800;</a>", "t.xml:1:4: bad character reference `&#xD800;`"),
+            ("<a>&#x+41;</a>", "t.xml:1:4: bad character reference"),
+            ("<a>& b</a>", "t.xml:1:4: `&` that starts no reference"),
+            ("<a v='&#1;'/>", "t.xml:1:7: attribute `v` of `<a>`: bad character reference `&#1;`"),
+            ("</a>", "t.xml:1:1: end tag `</a>` without a start tag"),
+            ("<a></a >x", "t.xml:1:9: text outside the root element"),
+            ("<a></a x>", "t.xml:1:8: malformed end tag `</a`; expected `>`"),
+            ("<1a/>", "t.xml:1:2: `1` where an element name should start"),
+            ("<p:a></q:a>", "t.xml:1:6: end tag `</q:a>` does not match the open `<p:a>`"),
+        ];
+        for (text, expected) in cases {
+            let err = all(text).unwrap_err().to_string();
+            assert!(err.starts_with(expected), "{text:?}: {err}");
+        }
+    }
+
+    #[test]
+    fn newlines_and_whitespace_are_normalised() {
+        let nodes = all("<a v=\"1\r\n2\t3\n4\">x\r\ny\rz<![CDATA[p\r\nq]]></a>").unwrap();
+        let Node::Start(a) = &nodes[0] else { panic!() };
+        assert_eq!(a.attr("v").unwrap().value, "1 2 3 4");
+        let text: Vec<String> = nodes
+            .iter()
+            .filter_map(|n| match n {
+                Node::Text { text, .. } => Some(text.get().into_owned()),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(text, ["x\ny\nz", "p\nq"]);
+    }
+
+    #[test]
+    fn names_follow_the_xml_rules() {
+        let nodes = all("<données ü.x-1='v' _a:b='w'><é/></données>").unwrap();
+        let Node::Start(a) = &nodes[0] else { panic!() };
+        assert_eq!(a.name, "données");
+        assert_eq!(a.attr("ü.x-1").unwrap().value, "v");
+        assert_eq!(a.attr("b").unwrap().value, "w");
+        let Node::Empty(e) = &nodes[1] else { panic!("{nodes:?}") };
+        assert_eq!(e.name, "é");
+        assert!(all("<a\u{d7}/>").is_err(), "× is not a name character");
     }
 
     #[test]
