@@ -22,12 +22,13 @@ def read(path):
     curves = []
     for timeline in root.iter(NS + "Timeline"):
         fps = int(timeline.get("fps", "25"))
-        for curve in timeline.iter(NS + "ActuatorCurve"):
+        # The curves of this timeline only (boxes inside it have their own).
+        for curve in timeline.findall(NS + "ActuatorList/" + NS + "ActuatorCurve"):
             scale = math.pi / 180.0 if curve.get("unit", "0") == "0" else 1.0
             keys = []
-            for key in curve.iter(NS + "Key"):
+            for key in curve.findall(NS + "Key"):
                 handles = {}
-                for tangent in key.iter(NS + "Tangent"):
+                for tangent in key.findall(NS + "Tangent"):
                     handles[tangent.get("side")] = (
                         tangent.get("interpType"),
                         float(tangent.get("abscissaParam")) / fps,

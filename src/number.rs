@@ -74,6 +74,12 @@ pub fn format_fixed(x: f64, decimals: usize) -> String {
     drop_negative_zero(format!("{x:.decimals$}"))
 }
 
+/// Metres as millimetres with one decimal, never `-0.0` (the unit of
+/// distances in messages and reports).
+pub fn format_mm(x_m: f64) -> String {
+    format_fixed(x_m * 1000.0, 1)
+}
+
 /// C's `%.{decimals}f` with trailing zeros and a trailing point removed,
 /// never a negative zero: `1.50` prints `1.5`, `-0.004` at 2 decimals `0`.
 /// For coordinates and labels in pictures, where short text matters and

@@ -31,6 +31,7 @@ use crate::pose::Pose;
 use crate::robot::Robot;
 use nalgebra::Point3;
 
+use crate::number::format_mm;
 use crate::robot::kinematics::{Body, Frame, Kinematics};
 use crate::timeline::Timeline;
 
@@ -383,7 +384,7 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
     if let Some(mut v) = outside {
         let first = samples.iter().find(|s| s.time_s == v.first_s).expect("the violation's sample exists");
         let way = if first.cop_m[0] < 0.0 { "backwards" } else { "forwards" };
-        let worst_x = mm(samples.iter().find(|s| s.time_s == v.worst_s).map_or(0.0, |s| s.cop_m[0]));
+        let worst_x = format_mm(samples.iter().find(|s| s.time_s == v.worst_s).map_or(0.0, |s| s.cop_m[0]));
         // A motion that starts with the hips above the seat it claims to
         // sit on: say so, it explains the rest.
         let start = match (&samples[0].hip_seat_m, options.chair_height_m) {
@@ -416,11 +417,11 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
         }
     } else if upright && last.region == Region::Middle {
         let off = seat_off_s.map_or(String::new(), |t| format!(", seat-off at {t:.2} s"));
-        (Verdict::Stands, format!("upright with the CoP in the Middle region ({} mm){off}", mm(last.cop_m[0])))
+        (Verdict::Stands, format!("upright with the CoP in the Middle region ({} mm){off}", format_mm(last.cop_m[0])))
     } else if upright {
         (
             Verdict::Halfway,
-            format!("upright, but the CoP ends in the {} region ({} mm)", last.region.name(), mm(last.cop_m[0])),
+            format!("upright, but the CoP ends in the {} region ({} mm)", last.region.name(), format_mm(last.cop_m[0])),
         )
     } else {
         (
@@ -550,11 +551,6 @@ pub fn limit_violations(robot: &Robot, timeline: &Timeline, step_s: f64) -> Vec<
     }
     violations.extend(tracker.violations);
     violations
-}
-
-/// Metres as millimetres with one decimal, never `-0.0`.
-fn mm(x_m: f64) -> String {
-    crate::number::format_fixed(x_m * 1000.0, 1)
 }
 
 fn describe_margin(margin: f64, required: f64) -> String {

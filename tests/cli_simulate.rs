@@ -10,13 +10,20 @@ fn stsc() -> Command {
 
 #[test]
 fn compiles_then_simulates_with_a_text_report() {
-    stsc()
-        .args(["simulate", "--chair", "11", "--quiet"])
-        .assert()
-        .success()
-        .stdout(predicate::str::contains("verdict: stood"))
-        .stdout(predicate::str::contains("kinematic check: stands"))
-        .stdout(predicate::str::contains("stool 11 cm high"));
+    let out = stsc().args(["simulate", "--chair", "11", "--quiet"]).assert().success();
+    let report = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    assert!(report.contains("verdict: stood"), "{report}");
+    assert!(report.contains("kinematic check: stands"), "{report}");
+    assert!(report.contains("stool 11 cm high"), "{report}");
+    // The README quotes three lines of this report: they must be current.
+    let readme = std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    let section = readme.split("### On a physics model").nth(1).expect("README has the simulate section");
+    let quoted = section.split("```").nth(1).expect("a quoted report");
+    let lines: Vec<&str> = quoted.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 3, "{quoted}");
+    for line in lines {
+        assert!(report.lines().any(|l| l == line), "README line not in the report: {line}\n{report}");
+    }
 }
 
 #[test]

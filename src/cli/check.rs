@@ -9,7 +9,7 @@ use super::plan::{PlanArgs, chair_m};
 use crate::compile::compile;
 use crate::error::Error;
 use crate::io::{Destination, write_output};
-use crate::number::format_fixed;
+use crate::number::{format_fixed, format_mm};
 use crate::read::read_file;
 use crate::robot::Robot;
 use crate::stability::{Extent, StabilityReport, check};
@@ -121,12 +121,8 @@ pub fn run(args: CheckCommandArgs) -> Result<(), Error> {
     Ok(())
 }
 
-fn mm(x: f64) -> String {
-    format_fixed(x * 1000.0, 1)
-}
-
 fn range_mm(e: &Extent) -> String {
-    format!("{} .. {} mm", mm(e.min), mm(e.max))
+    format!("{} .. {} mm", format_mm(e.min), format_mm(e.max))
 }
 
 /// The human-readable report.
@@ -165,15 +161,15 @@ pub fn text_report(title: &str, robot: &Robot, r: &StabilityReport) -> String {
         match (r.min_margin_unseated_m, r.min_margin_unseated_s, r.worst_region_unseated) {
             (Some(m), Some(at), Some(region)) => format!(
                 "min margin {} mm at {} s (required {} mm), worst region {}",
-                mm(m),
+                format_mm(m),
                 format_fixed(at, 2),
-                mm(r.margin_m),
+                format_mm(r.margin_m),
                 region.name()
             ),
             _ => "the hips never leave the seat".into(),
         },
     );
-    line(&mut out, "final CoP", format!("{} mm, {} region", mm(r.final_cop_x_m), r.final_region.name()));
+    line(&mut out, "final CoP", format!("{} mm, {} region", format_mm(r.final_cop_x_m), r.final_region.name()));
     line(&mut out, "CoM x", range_mm(&r.com_x_m));
     line(&mut out, "CoP x", range_mm(&r.cop_x_m));
     line(&mut out, "head-floor", range_mm(&r.head_floor_m));

@@ -22,7 +22,7 @@ pub struct OutputArgs {
 
     /// Output format [default: from the extension, `python` for stdout].
     #[arg(long, value_enum, value_name = "FORMAT")]
-    pub format: Option<FormatArg>,
+    pub format: Option<OutputFormat>,
 
     /// How generated Python runs: `naoqi` (ALProxy, Python 2.7 on the
     /// robot), `qi` (qi.Session, Python 3 SDK), `none` (the lists alone, to
@@ -67,24 +67,6 @@ pub struct OutputArgs {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum FormatArg {
-    /// Choregraphe bezier export in Python, with a runtime footer.
-    Python,
-    /// Choregraphe simplified export in Python (values only).
-    PySimplified,
-    /// The plan, every stage's values, the keyframes and the check (compile only).
-    Json,
-    /// A Choregraphe behavior.xar with one Timeline box.
-    Xar,
-    /// A Choregraphe project folder: `<name>.pml`, `manifest.xml`, `behavior_1/`.
-    Project,
-    /// A Choregraphe box library archive.
-    Cbl,
-    /// A Webots `.motion` file.
-    Motion,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum RuntimeArg {
     Naoqi,
     Qi,
@@ -112,15 +94,7 @@ impl OutputArgs {
     pub fn into_config(self, robot: &Robot, regions_m: (f64, f64), box_name: &str) -> Result<OutputConfig, Error> {
         let dest = Destination::parse(&self.output);
         let format = match (self.format, dest.path()) {
-            (Some(f), _) => match f {
-                FormatArg::Python => OutputFormat::Python,
-                FormatArg::PySimplified => OutputFormat::PySimplified,
-                FormatArg::Json => OutputFormat::Json,
-                FormatArg::Xar => OutputFormat::Xar,
-                FormatArg::Project => OutputFormat::Project,
-                FormatArg::Cbl => OutputFormat::Cbl,
-                FormatArg::Motion => OutputFormat::WebotsMotion,
-            },
+            (Some(f), _) => f,
             (None, None) => OutputFormat::Python,
             (None, Some(path)) => OutputFormat::from_path(path).ok_or_else(|| {
                 Error::Usage(format!(

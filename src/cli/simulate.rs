@@ -9,6 +9,7 @@ use super::plan::PlanArgs;
 use crate::compile::compile;
 use crate::error::Error;
 use crate::io::write_file_atomic;
+use crate::number::format_mm;
 use crate::robot::Robot;
 use crate::simulate::{SimOptions, SimReport, SimVerdict, simulate, trace};
 use crate::stability::Extent;
@@ -220,12 +221,8 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
     Ok(())
 }
 
-fn mm(v: f64) -> String {
-    format!("{:.1}", v * 1000.0)
-}
-
 fn extent_mm(e: &Extent) -> String {
-    format!("{} .. {} mm (at {:.2} s and {:.2} s)", mm(e.min), mm(e.max), e.min_s, e.max_s)
+    format!("{} .. {} mm (at {:.2} s and {:.2} s)", format_mm(e.min), format_mm(e.max), e.min_s, e.max_s)
 }
 
 /// The text report.
@@ -265,8 +262,8 @@ fn describe(r: &SimReport, what: &str, kinematic: Option<&serde_json::Value>) ->
     out.push(format!(
         "end ({:.2} s): hips {} mm, head top {} mm above the floor, torso tilted {:.1} deg",
         r.end_s,
-        mm(r.final_hip_height_m),
-        mm(r.final_head_height_m),
+        format_mm(r.final_hip_height_m),
+        format_mm(r.final_head_height_m),
         r.final_torso_tilt_rad.to_degrees()
     ));
     out.push(format!("CoM x from the ankles: {}", extent_mm(&r.com_x_m)));
@@ -305,7 +302,7 @@ fn describe(r: &SimReport, what: &str, kinematic: Option<&serde_json::Value>) ->
         out.push(line);
     }
     if let Some(s) = r.slip_after_seat_off_m {
-        out.push(format!("sole slip after seat-off: left {} mm, right {} mm", mm(s[0]), mm(s[1])));
+        out.push(format!("sole slip after seat-off: left {} mm, right {} mm", format_mm(s[0]), format_mm(s[1])));
     }
     out.push(format!(
         "model: {} bodies, {:.3} kg, {} joints ({} motors), step {} ms, control {} ms, stiffness {}",

@@ -137,32 +137,10 @@ pub fn to_pretty(value: &Value) -> String {
 fn pretty(value: &Value, indent: usize, out: &mut String) {
     match value {
         Value::Object(map) if !map.is_empty() => {
-            out.push_str("{\n");
-            for (i, (k, v)) in map.iter().enumerate() {
-                out.push_str(&"  ".repeat(indent + 1));
-                out.push_str(&serde_json::to_string(k).expect("strings serialise"));
-                out.push_str(": ");
-                pretty(v, indent + 1, out);
-                if i + 1 < map.len() {
-                    out.push(',');
-                }
-                out.push('\n');
-            }
-            out.push_str(&"  ".repeat(indent));
-            out.push('}');
+            block(('{', '}'), map.iter().map(|(k, v)| (Some(k), v)), indent, out);
         }
         Value::Array(items) if !items.is_empty() && !inline(value) => {
-            out.push_str("[\n");
-            for (i, v) in items.iter().enumerate() {
-                out.push_str(&"  ".repeat(indent + 1));
-                pretty(v, indent + 1, out);
-                if i + 1 < items.len() {
-                    out.push(',');
-                }
-                out.push('\n');
-            }
-            out.push_str(&"  ".repeat(indent));
-            out.push(']');
+            block(('[', ']'), items.iter().map(|v| (None, v)), indent, out);
         }
         Value::Array(items) => {
             out.push('[');
@@ -176,6 +154,33 @@ fn pretty(value: &Value, indent: usize, out: &mut String) {
         }
         scalar => out.push_str(&serde_json::to_string(scalar).expect("scalars serialise")),
     }
+}
+
+/// An object's members or an array's items, one per line, indented one
+/// level deeper than the brackets.
+fn block<'v>(
+    (open, close): (char, char),
+    entries: impl ExactSizeIterator<Item = (Option<&'v String>, &'v Value)>,
+    indent: usize,
+    out: &mut String,
+) {
+    out.push(open);
+    out.push('\n');
+    let n = entries.len();
+    for (i, (key, v)) in entries.enumerate() {
+        out.push_str(&"  ".repeat(indent + 1));
+        if let Some(key) = key {
+            out.push_str(&serde_json::to_string(key).expect("strings serialise"));
+            out.push_str(": ");
+        }
+        pretty(v, indent + 1, out);
+        if i + 1 < n {
+            out.push(',');
+        }
+        out.push('\n');
+    }
+    out.push_str(&"  ".repeat(indent));
+    out.push(close);
 }
 
 /// Arrays of scalars, or of arrays of scalars, go on one line.

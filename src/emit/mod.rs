@@ -15,23 +15,24 @@ pub mod json;
 pub mod python;
 pub mod webots;
 
-/// A format stsc writes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+/// A format stsc writes (also the values of `--format`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum OutputFormat {
-    /// Choregraphe's "bezier export in Python", with a runtime footer.
+    /// Choregraphe bezier export in Python, with a runtime footer.
     Python,
-    /// Choregraphe's "simplified export in Python".
+    /// Choregraphe simplified export in Python (values only).
     PySimplified,
-    /// The plan and report as JSON (compile only).
+    /// The plan, every stage's values, the keyframes and the check (compile only).
     Json,
-    /// A Choregraphe `behavior.xar`.
+    /// A Choregraphe behavior.xar with one Timeline box.
     Xar,
-    /// A Choregraphe project folder (`.pml`, `manifest.xml`, `behavior_1/`).
+    /// A Choregraphe project folder: `<name>.pml`, `manifest.xml`, `behavior_1/`.
     Project,
     /// A Choregraphe box library archive.
     Cbl,
     /// A Webots `.motion` file.
+    #[value(name = "motion")]
     WebotsMotion,
 }
 
