@@ -30,8 +30,14 @@ fn compiles_then_simulates_with_a_text_report() {
 fn json_report_and_trace() {
     let dir = tempfile::tempdir().unwrap();
     let trace = dir.path().join("trace.csv");
-    let out =
-        stsc().args(["simulate", "--chair", "10.5", "--json", "--quiet", "--trace"]).arg(&trace).assert().success();
+    let plot = dir.path().join("sim.svg");
+    let out = stsc()
+        .args(["simulate", "--chair", "10.5", "--json", "--quiet", "--trace"])
+        .arg(&trace)
+        .arg("--plot")
+        .arg(&plot)
+        .assert()
+        .success();
     let value: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).expect("JSON on stdout");
     assert_eq!(value["schema"], "stsc-simulate/1");
     assert_eq!(value["simulation"]["verdict"], "stood");
@@ -49,17 +55,46 @@ fn json_report_and_trace() {
     let expected = ((settle + motion + hold) / 0.01).ceil() as usize;
     assert_eq!(rows.len(), expected, "one row per 10 ms control period");
     assert!(rows.iter().all(|r| r.split(',').count() == header.len()));
+
+    // The picture: both charts, simulated and predicted lines, and the
+    // simulated seat-off where the report puts it.
+    let svg = std::fs::read_to_string(&plot).unwrap();
+    let doc = roxmltree::Document::parse(&svg).expect("well-formed SVG");
+    let classes: Vec<&str> = doc.descendants().filter_map(|n| n.attribute("class")).collect();
+    for class in
+        ["sim-com-x", "sim-cop-x", "predicted-com-x", "predicted-cop-x", "sim-hip", "sim-head", "predicted-hip", "seat"]
+    {
+        assert!(classes.contains(&class), "no `{class}` in the plot");
+    }
+    let panels: Vec<&str> = doc.descendants().filter_map(|n| n.attribute("data-panel")).collect();
+    assert_eq!(panels, ["header", "sim-balance", "sim-heights"]);
+    let seat_off = value["simulation"]["seat_off_s"].as_f64().unwrap();
+    let marked: Vec<f64> = doc
+        .descendants()
+        .filter(|n| n.attribute("class") == Some("seat-off"))
+        .map(|n| n.attribute("data-time-s").unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(marked.len(), 2, "one seat-off line per chart");
+    assert!(marked.iter().all(|t| (t - seat_off).abs() < 1e-5), "{marked:?} vs {seat_off}");
+    assert!(!classes.contains(&"fall"), "it stood: no fall mark");
 }
 
 #[test]
 fn a_box_chair_keeps_the_feet_in_front_and_require_stood_fails_low_chairs() {
     // A box leaves no room for the feet: from 9 cm the robot falls back.
+    let dir = tempfile::tempdir().unwrap();
+    let plot = dir.path().join("fall.svg");
     stsc()
-        .args(["simulate", "--chair", "9", "--chair-style", "box", "--require", "stood", "--quiet"])
+        .args(["simulate", "--chair", "9", "--chair-style", "box", "--require", "stood", "--quiet", "--plot"])
+        .arg(&plot)
         .assert()
         .code(3)
-        .stdout(predicate::str::contains("verdict: fell"))
+        .stdout(predicate::str::contains("verdict: fell (backwards at"))
         .stderr(predicate::str::contains("--require stood"));
+    // The picture is written all the same, with the fall marked.
+    let svg = std::fs::read_to_string(&plot).unwrap();
+    let doc = roxmltree::Document::parse(&svg).expect("well-formed SVG");
+    assert_eq!(doc.descendants().filter(|n| n.attribute("class") == Some("fall")).count(), 2);
     stsc()
         .args(["simulate", "--chair", "12", "--chair-style", "box", "--require", "stood", "--quiet"])
         .assert()

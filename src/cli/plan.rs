@@ -298,10 +298,7 @@ impl PlanArgs {
     /// check options, for commands that check a motion they did not plan
     /// (the other planning options do not apply there).
     pub fn check_setup(self) -> Result<(Robot, crate::stability::CheckOptions), Error> {
-        let robot = match &self.robot {
-            Some(path) => Robot::from_file(path)?,
-            None => Robot::nao_v5(),
-        };
+        let robot = self.robot()?;
         Ok((robot, self.check.into_options()?))
     }
 }

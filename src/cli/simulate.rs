@@ -10,10 +10,10 @@ use crate::compile::compile;
 use crate::error::Error;
 use crate::io::write_file_atomic;
 use crate::number::format_mm;
+use crate::plot::{Phase, PlotData};
 use crate::robot::Robot;
 use crate::simulate::{SimOptions, SimReport, SimVerdict, simulate, trace};
-use crate::stability::Extent;
-use crate::timeline::Timeline;
+use crate::stability::{CheckOptions, Extent, check};
 
 pub const EXAMPLES: &str = "\
 Examples:
@@ -22,10 +22,11 @@ Examples:
   stsc simulate --chair 11 --rise-time 2 --json   the report as JSON
   stsc simulate stand.py --chair 11 --trace t.csv a motion file; a CSV row per 10 ms
   stsc simulate --chair 9 --require stood         exit status 3 unless it stands up
+  stsc simulate --chair 11 --plot sim.svg         CoM, CoP and heights against the check
 
 With FILE the plan options (--motion, --pose, --rise-time, ...) do not apply.
 Exit status: 0 the simulation ran (whatever the verdict), 2 bad input,
-3 `--require stood` and it did not stand, 4 the trace could not be written.";
+3 `--require stood` and it did not stand, 4 the trace or plot could not be\nwritten.";
 
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
@@ -74,6 +75,11 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "PATH")]
     trace: Option<PathBuf>,
 
+    /// Draw the simulation against the kinematic check (CoM, CoP, hip and
+    /// head heights over time) as an SVG file at this path.
+    #[arg(long, value_name = "PATH")]
+    plot: Option<PathBuf>,
+
     /// Exit with status 3 unless the simulated verdict is this.
     #[arg(long, value_enum, value_name = "VERDICT")]
     require: Option<SimRequireArg>,
@@ -91,7 +97,7 @@ enum SimRequireArg {
 
 /// Where the motion came from.
 enum Source {
-    File(PathBuf),
+    File(PathBuf, Box<CheckOptions>),
     Compiled(Box<crate::compile::CompileRequest>),
 }
 
@@ -102,6 +108,7 @@ struct SimulateConfig {
     options: SimOptions,
     json: bool,
     trace: Option<PathBuf>,
+    plot: Option<PathBuf>,
     require: Option<SimVerdict>,
     quiet: bool,
 }
@@ -135,8 +142,9 @@ impl SimulateArgs {
         };
         let (source, robot) = match self.file {
             Some(path) => {
-                let robot = self.plan.robot()?;
-                (Source::File(path), robot)
+                let (robot, mut check) = self.plan.check_setup()?;
+                check.chair_height_m = Some(self.chair / 100.0);
+                (Source::File(path, Box::new(check)), robot)
             }
             None => {
                 let request = self.plan.into_request(self.chair / 100.0)?;
@@ -150,6 +158,7 @@ impl SimulateArgs {
             options,
             json: self.json,
             trace: self.trace,
+            plot: self.plot,
             require: self.require.map(|SimRequireArg::Stood| SimVerdict::Stood),
             quiet: self.quiet,
         })
@@ -160,8 +169,10 @@ impl SimulateArgs {
 pub fn run(args: SimulateArgs) -> Result<(), Error> {
     let config = args.into_config()?;
     let mut warnings: Vec<String> = Vec::new();
-    let (timeline, kinematic, what): (Timeline, Option<serde_json::Value>, String) = match &config.source {
-        Source::File(path) => {
+    // The timeline, its kinematic check (for a file, only when plotted) and
+    // the plan's phases, what it is, and a title for the picture.
+    let (timeline, check_report, phases, kinematic, what, title) = match &config.source {
+        Source::File(path, check_options) => {
             let read = crate::read::read_file(path)?;
             warnings.extend(read.warnings.iter().cloned());
             let Some(item) = read.items.into_iter().next() else {
@@ -170,7 +181,9 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
                     message: "the file holds no motion".into(),
                 });
             };
-            (item.timeline, None, format!("`{}`", path.display()))
+            let report = config.plot.is_some().then(|| check(&config.robot, &item.timeline, check_options));
+            let what = format!("`{}`", path.display());
+            (item.timeline, report, Vec::new(), None, what.clone(), what)
         }
         Source::Compiled(request) => {
             let compiled = compile(request)?;
@@ -181,7 +194,9 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
                 "reason": check.reason,
                 "seat_off_s": check.seat_off_s,
             });
-            (compiled.timeline, Some(kinematic), "the compiled plan".to_string())
+            let phases = compiled.phase_plan.phases.iter().map(Phase::from).collect();
+            let title = super::compile::describe(request);
+            (compiled.timeline, Some(compiled.check), phases, Some(kinematic), "the compiled plan".to_string(), title)
         }
     };
     let report = simulate(&config.robot, &timeline, &config.options)?;
@@ -191,6 +206,11 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
     }
     if let Some(path) = &config.trace {
         write_file_atomic(path, trace::csv(&report).as_bytes())?;
+    }
+    if let (Some(path), Some(check_report)) = (&config.plot, &check_report) {
+        let mut data = PlotData::new(&config.robot, &timeline, check_report, &title);
+        data.phases = phases;
+        write_file_atomic(path, crate::plot::simulation_svg(&data, &report).as_bytes())?;
     }
     let text = if config.json {
         let value = json!({

@@ -15,6 +15,7 @@ pub mod balance;
 pub mod curves;
 pub mod figure;
 mod html;
+pub mod simulation;
 
 use svg::Document;
 use svg::node::element::{Group, Rectangle};
@@ -27,6 +28,7 @@ use crate::timeline::Timeline;
 use axes::{FONT_FAMILY, INK, MUTED_INK, px, text};
 
 pub use html::html;
+pub use simulation::{simulation, simulation_svg};
 
 /// Width of every picture, px.
 pub const WIDTH: f64 = 1200.0;

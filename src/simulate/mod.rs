@@ -1037,7 +1037,20 @@ impl<'a> Runner<'a> {
         let on_seat_end = last.is_some_and(|s| s.on_seat);
         let floor_other_end = last.is_some_and(|s| s.floor_other_force_n > threshold);
         let (verdict, reason) = if let Some(f) = self.fall {
-            (SimVerdict::Fell, format!("fell {} at {:.2} s ({})", f.direction.name(), f.time_s, f.rule))
+            let why = match f.rule {
+                "tilt" => format!(
+                    "the torso tilted more than {} deg",
+                    crate::number::format_fixed(self.options.fall.max_tilt_rad.to_degrees(), 0)
+                ),
+                _ => format!(
+                    "the head dropped below {} % of its start height",
+                    crate::number::format_fixed(self.options.fall.min_head_fraction * 100.0, 0)
+                ),
+            };
+            (
+                SimVerdict::Fell,
+                format!("{} at {} s: {why}", f.direction.name(), crate::number::format_fixed(f.time_s, 2)),
+            )
         } else if on_seat_end {
             match (seat_off_s, reseated_s) {
                 (_, None) if seated_at_start => (SimVerdict::StillSeated, "the hips never left the seat".to_string()),
