@@ -151,3 +151,68 @@ proptest! {
         prop_assert_eq!(ours.map(f64::to_bits), std.map(f64::to_bits), "{:?}", text);
     }
 }
+
+/// `text` with `cut` bytes at relative position `at` replaced by `insert`
+/// (on character boundaries).
+fn splice(text: &str, at: f64, cut: usize, insert: &str) -> String {
+    let mut i = ((text.len() as f64) * at) as usize;
+    while !text.is_char_boundary(i) {
+        i -= 1;
+    }
+    let mut j = (i + cut).min(text.len());
+    while !text.is_char_boundary(j) {
+        j += 1;
+    }
+    format!("{}{insert}{}", &text[..i], &text[j..])
+}
+
+/// What an error must look like: one line, naming the file first.
+fn one_line<T>(result: Result<T, Error>, origin: &str) -> Result<(), TestCaseError> {
+    if let Err(e) = result {
+        let text = e.to_string();
+        prop_assert!(!text.contains('\n'), "{}", text);
+        prop_assert!(text.starts_with(origin), "{}", text);
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    /// The pose and robot parsers (the fuzz targets `read_pose` and
+    /// `read_robot` in CI's short form) answer arbitrary and mangled text
+    /// with a motion or a one-line error, never a panic.
+    #[test]
+    fn pose_and_robot_parsers_never_panic(
+        text in ".{0,300}",
+        at in 0.0..1.0f64,
+        cut in 0usize..30,
+        noise in "[\\[\\]{}=\",.:0-9a-zA-Z\n #-]{0,20}",
+    ) {
+        let robot = Robot::nao_v5();
+        let pose_toml = "unit = \"deg\"\nLKneePitch = 90\nRKneePitch = 90.0\nLHipPitch = -80\n";
+        let pose_json = "{\"unit\": \"rad\", \"LKneePitch\": 1.5, \"RHipPitch\": -1.2}";
+        for candidate in [text.clone(), splice(pose_toml, at, cut, &noise)] {
+            one_line(stsc::pose::parse_toml(&candidate, "p.toml", &robot), "p.toml")?;
+        }
+        for candidate in [text.clone(), splice(pose_json, at, cut, &noise)] {
+            one_line(stsc::pose::parse_json(&candidate, "p.json", &robot), "p.json")?;
+        }
+        let robot_file = include_str!("../robots/nao-v5.toml");
+        for candidate in [text.clone(), splice(robot_file, at, cut, &noise)] {
+            if let Ok(r) = Robot::from_toml(&candidate, "r.toml") {
+                // A description that parses must also compile or refuse.
+                let _ = compile(&CompileRequest::new(r, 0.11));
+            } else {
+                one_line(Robot::from_toml(&candidate, "r.toml"), "r.toml")?;
+            }
+        }
+    }
+
+    /// Arbitrary bytes as an archive (`.crg`, `.cbl`): an error, never a
+    /// panic.
+    #[test]
+    fn archive_reader_never_panics(bytes in prop::collection::vec(any::<u8>(), 0..600)) {
+        one_line(stsc::read::archive::read_archive(&bytes, "a.crg"), "a.crg")?;
+    }
+}
