@@ -1,7 +1,12 @@
-//! A guarded pull parser over quick-xml, shared by the Choregraphe readers
-//! (`.xar`, `.pml`, `.xap`).
+//! A guarded XML pull parser, shared by the Choregraphe readers (`.xar`,
+//! `.pml`, `.xap`). (The writers use quick-xml; reading is done here, by
+//! hand, because Choregraphe files are large runs of small elements and a
+//! scanner that only borrows from the text reads them several times faster:
+//! docs/performance.md.)
 //!
-//! It adds what every reader needs on top of quick-xml's event stream:
+//! It checks what XML 1.0 requires of a well-formed document (names, quoted
+//! attribute values without `<`, each attribute once, matching end tags,
+//! references) and adds what every reader needs:
 //!
 //! * **Refusals:** a `<!DOCTYPE …>` (and with it every `<!ENTITY …>`
 //!   declaration, so no entity expansion can happen), entity references other
@@ -17,6 +22,10 @@
 //! Comments, processing instructions and the XML declaration are skipped;
 //! so is everything inside a comment, which matters for `.xar` files that
 //! keep whole commented-out curves (formats.md §4.1).
+//!
+//! Not checked, because no reader's result depends on them: control
+//! characters XML forbids in text, `]]>` in text, `--` inside comments, and
+//! where the XML declaration stands.
 
 use std::borrow::Cow;
 
@@ -98,11 +107,6 @@ impl<'a> Text<'a> {
 }
 
 /// The guarded pull parser. See the module documentation.
-///
-/// It is written by hand over the bytes of the text rather than on top of a
-/// general XML library: Choregraphe files are large, flat runs of small
-/// elements, and a scanner that only ever borrows from the text reads them
-/// several times faster (docs/performance.md).
 pub(crate) struct Scanner<'a> {
     text: &'a str,
     bytes: &'a [u8],
