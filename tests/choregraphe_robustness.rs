@@ -3,6 +3,9 @@
 //! truncation), must give `Ok` or an `Err`, nothing else. Errors must stay
 //! one line and carry the origin.
 
+mod common;
+
+use common::splice;
 use proptest::prelude::*;
 use stsc::emit::{cbl, xar as xar_out};
 use stsc::read::{archive, xap, xar};
@@ -25,19 +28,6 @@ fn timeline() -> Timeline {
 }
 
 const XAP: &str = "<ChoregraphePositionLibrary><folder><title>F</title><position><Motors><Motor><name>HeadYaw</name><value>10</value></Motor></Motors><name>P</name><version>2</version></position></folder></ChoregraphePositionLibrary>";
-
-/// Splices `insert` into `text` at a char boundary near `at` (a fraction).
-fn splice(text: &str, at: f64, cut: usize, insert: &str) -> String {
-    let mut i = ((text.len() as f64) * at) as usize;
-    while !text.is_char_boundary(i) {
-        i -= 1;
-    }
-    let mut j = (i + cut).min(text.len());
-    while !text.is_char_boundary(j) {
-        j += 1;
-    }
-    format!("{}{insert}{}", &text[..i], &text[j..])
-}
 
 fn one_line_error<T>(result: Result<T, stsc::Error>, origin: &str) -> Result<(), TestCaseError> {
     if let Err(e) = result {

@@ -3,6 +3,9 @@
 //! times from one frame on, cubic boundary conditions, and keys that
 //! reproduce the planned cubics as ALMotion evaluates them.
 
+mod common;
+
+use common::splice;
 use proptest::prelude::*;
 use stsc::robot::Robot;
 use stsc::stages::phase_plan::{Motion, PhaseSet};
@@ -150,20 +153,6 @@ proptest! {
         let std = if alphabetic { None } else { trimmed.parse::<f64>().ok().filter(|x| x.is_finite()) };
         prop_assert_eq!(ours.map(f64::to_bits), std.map(f64::to_bits), "{:?}", text);
     }
-}
-
-/// `text` with `cut` bytes at relative position `at` replaced by `insert`
-/// (on character boundaries).
-fn splice(text: &str, at: f64, cut: usize, insert: &str) -> String {
-    let mut i = ((text.len() as f64) * at) as usize;
-    while !text.is_char_boundary(i) {
-        i -= 1;
-    }
-    let mut j = (i + cut).min(text.len());
-    while !text.is_char_boundary(j) {
-        j += 1;
-    }
-    format!("{}{insert}{}", &text[..i], &text[j..])
 }
 
 /// What an error must look like: one line, naming the file first.

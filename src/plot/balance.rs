@@ -343,23 +343,7 @@ pub fn seated_intervals(samples: &[CheckSample], step_s: f64) -> Vec<(f64, f64)>
         (Some(a), Some(b)) => (a.time_s, b.time_s),
         _ => return Vec::new(),
     };
-    let mut out: Vec<(f64, f64)> = Vec::new();
-    let mut start: Option<f64> = None;
-    let mut prev = first;
-    for s in samples {
-        match (s.seated, start) {
-            (true, None) => start = Some(s.time_s),
-            (false, Some(a)) => {
-                out.push((a, prev));
-                start = None;
-            }
-            _ => {}
-        }
-        prev = s.time_s;
-    }
-    if let Some(a) = start {
-        out.push((a, prev));
-    }
+    let out = super::true_intervals(samples.iter().map(|s| (s.time_s, s.seated)));
     out.into_iter().map(|(a, b)| ((a - half).max(first), (b + half).min(last))).collect()
 }
 

@@ -282,6 +282,29 @@ pub(crate) fn phase_bands(frame: &axes::Frame, time: &axes::Scale, phases: &[Pha
     g
 }
 
+/// The time intervals (s) over which `flags` holds: from the first to the
+/// last time of each run of `(time, true)` pairs.
+pub(crate) fn true_intervals(flags: impl IntoIterator<Item = (f64, bool)>) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    let mut start: Option<f64> = None;
+    let mut prev: Option<f64> = None;
+    for (t, on) in flags {
+        match (on, start) {
+            (true, None) => start = Some(t),
+            (false, Some(a)) => {
+                out.push((a, prev.unwrap_or(a)));
+                start = None;
+            }
+            _ => {}
+        }
+        prev = Some(t);
+    }
+    if let (Some(a), Some(b)) = (start, prev) {
+        out.push((a, b));
+    }
+    out
+}
+
 /// The HTML/XML-escaped form of `text` (`&`, `<`, `>`, `"`, `'`).
 pub(crate) fn escape(text: &str) -> String {
     let mut out = String::with_capacity(text.len());

@@ -17,7 +17,7 @@ use svg::node::element::{ClipPath, Definitions, Group, Polyline};
 use super::axes::{self, Axis, Frame, INK, MUTED_INK, text};
 use super::balance::{COM_COLOUR, COP_COLOUR, MIDDLE_FILL, OUTSIDE_FILL};
 use super::{Panel, PlotData, WIDTH, centimetres, document, seconds, titles};
-use crate::simulate::{SimReport, SimSample};
+use crate::simulate::SimReport;
 
 /// Plot area height of each chart, px.
 const PLOT_HEIGHT: f64 = 260.0;
@@ -138,26 +138,18 @@ fn chart(
     (g, frame, t_axis, v_axis, format!("url(#{clip_id})"))
 }
 
-/// The intervals of `samples` with the hips on the seat, s.
-fn seated_intervals(samples: &[SimSample]) -> Vec<(f64, f64)> {
-    let mut out = Vec::new();
-    let mut start: Option<f64> = None;
-    let mut prev = samples.first().map_or(0.0, |s| s.time_s);
-    for s in samples {
-        match (s.on_seat, start) {
-            (true, None) => start = Some(s.time_s),
-            (false, Some(a)) => {
-                out.push((a, prev));
-                start = None;
-            }
-            _ => {}
-        }
-        prev = s.time_s;
+/// Grey over the chart while the simulated hips rest on the seat.
+fn seated_shading(frame: &Frame, t_axis: &Axis, sim: &SimReport) -> Group {
+    let mut g = Group::new();
+    for (a, b) in super::true_intervals(sim.samples.iter().map(|s| (s.time_s, s.on_seat))) {
+        let (x0, x1) = (t_axis.scale.map(a), t_axis.scale.map(b));
+        g = g.add(
+            axes::rect(x0, frame.top, x1 - x0, frame.height, SEATED_FILL)
+                .set("fill-opacity", "0.6")
+                .set("class", "seated"),
+        );
     }
-    if let Some(a) = start {
-        out.push((a, prev));
-    }
-    out
+    g
 }
 
 /// `points` (px) as simplified polylines of `class`, broken where a point
@@ -254,14 +246,7 @@ fn balance(data: &PlotData<'_>, sim: &SimReport, time: (f64, f64)) -> Panel {
     plot = plot.add(axes::rect(frame.left, frame.top, frame.width, frame.height, OUTSIDE_FILL));
     let (y_front, y_back) = (v_axis.scale.map(front * 100.0), v_axis.scale.map(back * 100.0));
     plot = plot.add(axes::rect(frame.left, y_front, frame.width, y_back - y_front, MIDDLE_FILL).set("class", "sole"));
-    for (a, b) in seated_intervals(&sim.samples) {
-        let (x0, x1) = (t_axis.scale.map(a), t_axis.scale.map(b));
-        plot = plot.add(
-            axes::rect(x0, frame.top, x1 - x0, frame.height, SEATED_FILL)
-                .set("fill-opacity", "0.6")
-                .set("class", "seated"),
-        );
-    }
+    plot = plot.add(seated_shading(&frame, &t_axis, sim));
     let predicted_com = check.iter().map(|s| map(s.time_s, s.com_m[0])).collect();
     let predicted_cop = check.iter().map(|s| map(s.time_s, cop_clip(s.cop_m[0]))).collect();
     let sim_com = sim.samples.iter().map(|s| map(s.time_s, s.com_x_feet_m)).collect();
@@ -330,14 +315,7 @@ fn heights(data: &PlotData<'_>, sim: &SimReport, time: (f64, f64)) -> Panel {
     );
     let map = |t: f64, z_m: f64| (t_axis.scale.map(t), v_axis.scale.map(z_m * 100.0));
     let mut plot = Group::new().set("clip-path", clip);
-    for (a, b) in seated_intervals(&sim.samples) {
-        let (x0, x1) = (t_axis.scale.map(a), t_axis.scale.map(b));
-        plot = plot.add(
-            axes::rect(x0, frame.top, x1 - x0, frame.height, SEATED_FILL)
-                .set("fill-opacity", "0.6")
-                .set("class", "seated"),
-        );
-    }
+    plot = plot.add(seated_shading(&frame, &t_axis, sim));
     if let Some(seat) = seat_m {
         let y = v_axis.scale.map(seat * 100.0);
         plot = plot.add(axes::line(frame.left, y, frame.right(), y, "#8d6e63", 2.0).set("class", "seat"));

@@ -91,3 +91,18 @@ impl Sandbox {
         (output, entries)
     }
 }
+
+/// `text` with `cut` bytes at relative position `at` (0..1) replaced by
+/// `insert`, on character boundaries (for mangling valid files in property
+/// tests).
+pub fn splice(text: &str, at: f64, cut: usize, insert: &str) -> String {
+    let mut i = ((text.len() as f64) * at) as usize;
+    while !text.is_char_boundary(i) {
+        i -= 1;
+    }
+    let mut j = (i + cut).min(text.len());
+    while !text.is_char_boundary(j) {
+        j += 1;
+    }
+    format!("{}{insert}{}", &text[..i], &text[j..])
+}
