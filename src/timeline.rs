@@ -167,23 +167,34 @@ impl Curve {
     /// the joint was), after the last key the last value holds. An empty
     /// curve evaluates to 0.
     pub fn evaluate(&self, time_s: f64) -> f64 {
-        self.sample(time_s).value
+        match self.inside(time_s) {
+            Ok(i) => segment_value(&self.keys[i], &self.keys[i + 1], time_s - self.keys[i].time_s),
+            Err(held) => held,
+        }
     }
 
     /// Value and slope at `time_s` (see [`Curve::evaluate`]).
     pub fn sample(&self, time_s: f64) -> Sample {
-        let Some(first) = self.keys.first() else {
-            return Sample { value: 0.0, slope_per_s: 0.0 };
-        };
-        let last = self.keys[self.keys.len() - 1];
+        match self.inside(time_s) {
+            Ok(i) => segment_sample(&self.keys[i], &self.keys[i + 1], time_s - self.keys[i].time_s),
+            Err(held) => Sample { value: held, slope_per_s: 0.0 },
+        }
+    }
+
+    /// The segment strictly inside which `time_s` falls, or the value held
+    /// there: the first key's before (and at) it, the last key's after, 0
+    /// for an empty curve.
+    fn inside(&self, time_s: f64) -> Result<usize, f64> {
+        let (Some(first), Some(last)) = (self.keys.first(), self.keys.last()) else { return Err(0.0) };
         if time_s <= first.time_s {
-            return Sample { value: first.value, slope_per_s: 0.0 };
+            return Err(first.value);
         }
         if time_s >= last.time_s {
-            return Sample { value: last.value, slope_per_s: 0.0 };
+            return Err(last.value);
         }
-        let i = self.segment_at(time_s).expect("inside the key range");
-        segment_sample(&self.keys[i], &self.keys[i + 1], time_s - self.keys[i].time_s)
+        // The first key strictly after `time_s`; the segment ends there.
+        let after = self.keys.partition_point(|k| k.time_s <= time_s);
+        Ok(after.clamp(1, self.keys.len() - 1) - 1)
     }
 
     /// Replaces every handle by Choregraphe's automatic tangent
@@ -370,42 +381,83 @@ fn polynomial(a: &Key, b: &Key) -> Option<[f64; 4]> {
     Some([p0, k1 / d, k2 / (d * d), k3 / (d * d * d)])
 }
 
+/// One segment's Bezier in (time, value): time control points `0, x1, x2,
+/// d` as the polynomial `cx s^3 + bx s^2 + ax s`, values `y`.
+struct SegmentBezier {
+    d: f64,
+    ax: f64,
+    bx: f64,
+    cx: f64,
+    y: [f64; 4],
+}
+
+impl SegmentBezier {
+    /// The Bezier from key `a` to key `b`, or `None` for a constant segment.
+    fn new(a: &Key, b: &Key) -> Option<SegmentBezier> {
+        let d = b.time_s - a.time_s;
+        if a.right.interpolation == Interpolation::Constant {
+            return None;
+        }
+        let (x1, y1) = match a.right.interpolation {
+            Interpolation::Linear => (0.0, a.value),
+            _ => (a.right.dt_s, a.value + a.right.dv),
+        };
+        let (x2, y2) = match b.left.interpolation {
+            Interpolation::Linear => (d, b.value),
+            _ => (d + b.left.dt_s, b.value + b.left.dv),
+        };
+        // x(s) with x(0) = 0 and x(1) = d.
+        let (ax, bx, cx) = (3.0 * x1, 3.0 * (x2 - 2.0 * x1), d - 3.0 * x2 + 3.0 * x1);
+        Some(SegmentBezier { d, ax, bx, cx, y: [a.value, y1, y2, b.value] })
+    }
+
+    /// The curve parameter at local time `tau`.
+    fn parameter(&self, tau: f64) -> f64 {
+        solve_time_cubic(self.cx, self.bx, self.ax, tau, self.d)
+    }
+
+    fn value(&self, s: f64) -> f64 {
+        let [y0, y1, y2, y3] = self.y;
+        let u = 1.0 - s;
+        u * u * u * y0 + 3.0 * u * u * s * y1 + 3.0 * u * s * s * y2 + s * s * s * y3
+    }
+
+    fn slope_per_s(&self, s: f64) -> f64 {
+        let [y0, y1, y2, y3] = self.y;
+        let u = 1.0 - s;
+        let dy_ds = 3.0 * (u * u * (y1 - y0) + 2.0 * u * s * (y2 - y1) + s * s * (y3 - y2));
+        let dx_ds = 3.0 * self.cx * s * s + 2.0 * self.bx * s + self.ax;
+        let tiny = f64::EPSILON * self.d.max(1.0);
+        if dx_ds.abs() > tiny {
+            dy_ds / dx_ds
+        } else {
+            // Both first derivatives vanish (a control point on its key, as
+            // LINEAR handles put it): the slope is the ratio of the second ones.
+            let dx2 = 6.0 * self.cx * s + 2.0 * self.bx;
+            let dy2 = 6.0 * (u * (y2 - 2.0 * y1 + y0) + s * (y3 - 2.0 * y2 + y1));
+            if dx2.abs() > tiny { dy2 / dx2 } else { 0.0 }
+        }
+    }
+}
+
 /// Evaluates the segment from key `a` to key `b` at local time `tau` seconds
 /// (0 <= tau <= d) with ALMath's rule.
 pub fn segment_sample(a: &Key, b: &Key, tau: f64) -> Sample {
-    let d = b.time_s - a.time_s;
-    if a.right.interpolation == Interpolation::Constant {
-        return Sample { value: a.value, slope_per_s: 0.0 };
+    match SegmentBezier::new(a, b) {
+        None => Sample { value: a.value, slope_per_s: 0.0 },
+        Some(bezier) => {
+            let s = bezier.parameter(tau);
+            Sample { value: bezier.value(s), slope_per_s: bezier.slope_per_s(s) }
+        }
     }
-    let (x1, y1) = match a.right.interpolation {
-        Interpolation::Linear => (0.0, a.value),
-        _ => (a.right.dt_s, a.value + a.right.dv),
-    };
-    let (x2, y2) = match b.left.interpolation {
-        Interpolation::Linear => (d, b.value),
-        _ => (d + b.left.dt_s, b.value + b.left.dv),
-    };
-    let (y0, y3) = (a.value, b.value);
-    // x(s) = cx s^3 + bx s^2 + ax s, with x(0) = 0 and x(1) = d.
-    let ax = 3.0 * x1;
-    let bx = 3.0 * (x2 - 2.0 * x1);
-    let cx = d - 3.0 * x2 + 3.0 * x1;
-    let s = solve_time_cubic(cx, bx, ax, tau, d);
-    let u = 1.0 - s;
-    let value = u * u * u * y0 + 3.0 * u * u * s * y1 + 3.0 * u * s * s * y2 + s * s * s * y3;
-    let dy_ds = 3.0 * (u * u * (y1 - y0) + 2.0 * u * s * (y2 - y1) + s * s * (y3 - y2));
-    let dx_ds = 3.0 * cx * s * s + 2.0 * bx * s + ax;
-    let tiny = f64::EPSILON * d.max(1.0);
-    let slope_per_s = if dx_ds.abs() > tiny {
-        dy_ds / dx_ds
-    } else {
-        // Both first derivatives vanish (a control point on its key, as
-        // LINEAR handles put it): the slope is the ratio of the second ones.
-        let dx2 = 6.0 * cx * s + 2.0 * bx;
-        let dy2 = 6.0 * (u * (y2 - 2.0 * y1 + y0) + s * (y3 - 2.0 * y2 + y1));
-        if dx2.abs() > tiny { dy2 / dx2 } else { 0.0 }
-    };
-    Sample { value, slope_per_s }
+}
+
+/// [`segment_sample`]'s value alone.
+pub fn segment_value(a: &Key, b: &Key, tau: f64) -> f64 {
+    match SegmentBezier::new(a, b) {
+        None => a.value,
+        Some(bezier) => bezier.value(bezier.parameter(tau)),
+    }
 }
 
 /// The curve parameter `s` in [0, 1] with `c3 s^3 + c2 s^2 + c1 s = tau`.
