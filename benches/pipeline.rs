@@ -3,7 +3,10 @@
 //! * `compile/11cm`: compile one motion with its full check (< 1 ms);
 //! * `check/10s-26-joints`: check a 10 s, 26-joint timeline every 10 ms (< 1 ms);
 //! * `read/xar-5MB`: parse a 5 MB `.xar` generated here (< 10 ms);
-//! * `bezier/evaluate`: ALMath Bezier samples (>= 50 million per second per core);
+//! * `bezier/sampler`: ALMath Bezier samples at increasing times, the way the
+//!   check, plots, exports and simulation read curves (>= 50 million per second
+//!   per core); `bezier/evaluate` is the same work through `Curve::evaluate`,
+//!   which looks the segment up for every sample (no target);
 //! * `sweep/1000-heights`: compile and check 1,000 chair heights (< 1 s on 2 cores);
 //! * `process/compile`: `stsc compile --chair 11 -o stand.py` from process start
 //!   to finish (< 10 ms).

@@ -192,9 +192,26 @@ impl Curve {
         if time_s >= last.time_s {
             return Err(last.value);
         }
+        // The segment `i` with `keys[i].time_s <= time_s < keys[i + 1].time_s`.
+        // Keys are usually evenly spaced (a frame grid), so a guess from the
+        // mean spacing lands on it or next to it; a few steps, then a binary
+        // search for unevenly spaced keys.
+        let keys = &self.keys;
+        let last_segment = keys.len() - 2;
+        let fraction = (time_s - first.time_s) / (last.time_s - first.time_s);
+        let mut i = ((fraction * (last_segment + 1) as f64) as usize).min(last_segment);
+        for _ in 0..3 {
+            if keys[i].time_s > time_s {
+                i -= 1; // keys[0] is before `time_s`, so i > 0 here
+            } else if keys[i + 1].time_s <= time_s {
+                i += 1; // the last key is after `time_s`, so i + 1 <= last_segment
+            } else {
+                return Ok(i);
+            }
+        }
         // The first key strictly after `time_s`; the segment ends there.
-        let after = self.keys.partition_point(|k| k.time_s <= time_s);
-        Ok(after.clamp(1, self.keys.len() - 1) - 1)
+        let after = keys.partition_point(|k| k.time_s <= time_s);
+        Ok(after.clamp(1, keys.len() - 1) - 1)
     }
 
     /// Replaces every handle by Choregraphe's automatic tangent
@@ -656,6 +673,24 @@ mod tests {
         assert!((c.keys[0].left.dt_s + 1.0 / 3.0).abs() < 1e-12);
         assert_eq!(c.keys[0].left.dv, 0.0);
         assert_eq!(c.keys[2].right.dt_s, 0.0);
+    }
+
+    #[test]
+    fn the_segment_search_finds_the_segment_however_keys_are_spaced() {
+        // Clustered keys, one long gap, keys on a grid: the guess from the
+        // mean spacing is far off for some and exact for others.
+        let spacings: [&[f64]; 3] =
+            [&[0.04, 0.08, 0.12, 0.16, 5.0, 5.04], &[0.0, 0.04, 0.08, 0.12], &[1.0, 1.001, 1.002, 9.0]];
+        for times in spacings {
+            let c = curve(times.iter().map(|&t| key(t, t, (0.0, 0.0), (0.0, 0.0))).collect());
+            let (first, last) = (times[0], times[times.len() - 1]);
+            let probes =
+                (0..=1000).map(|i| first + (last - first) * f64::from(i) / 1000.0).chain(times.iter().copied());
+            for t in probes.filter(|&t| t > first && t < last) {
+                let want = c.keys.partition_point(|k| k.time_s <= t) - 1;
+                assert_eq!(c.inside(t), Ok(want), "time {t} in {times:?}");
+            }
+        }
     }
 
     #[test]
