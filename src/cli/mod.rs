@@ -26,7 +26,7 @@ Examples:
   stsc compile --chair 11 --format json -o plan.json   every stage's values
   stsc compile --chair 11 -o - | less                  to standard output
   stsc plot --chair 11 -o stand.html                   pictures of the motion and its check
-  stsc simulate --chair 11                             does the plan stand up in a physics simulation?
+  stsc simulate --chair 11                             does it stand up on a physics model?
 
 Exit status: 0 success (warnings go to stderr), 1 internal error, 2 bad input,
 3 a required check failed, 4 the output could not be written.";
@@ -57,7 +57,7 @@ enum Command {
     /// Compile and check a motion for a range of chair heights, one table row each.
     #[command(after_help = sweep::EXAMPLES)]
     Sweep(Box<sweep::SweepArgs>),
-    /// Draw a motion: joint curves, balance against the support polygon, side views of NAO (SVG or HTML).
+    /// Draw a motion: joint curves, balance against the soles, side views of NAO (SVG or HTML).
     #[command(after_help = plot::EXAMPLES)]
     Plot(Box<plot::PlotArgs>),
     /// Simulate a motion on a rigid-body NAO sitting on a rigid chair: does it
