@@ -76,21 +76,9 @@ impl Pose {
         &self.values
     }
 
-    /// Builds a pose from values in the robot's joint order.
-    pub fn from_values(values: Vec<f64>) -> Pose {
-        Pose { values }
-    }
-
     /// Sets every joint the posture lists.
     pub fn apply(&mut self, posture: &Posture) {
         for &(i, v) in &posture.values {
-            self.values[i] = v;
-        }
-    }
-
-    /// Sets the joints of `overrides` (joint index, value).
-    pub fn apply_values(&mut self, overrides: &[(usize, f64)]) {
-        for &(i, v) in overrides {
             self.values[i] = v;
         }
     }

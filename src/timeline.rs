@@ -150,18 +150,6 @@ pub struct Sample {
 }
 
 impl Curve {
-    /// Index of the segment `[keys[i], keys[i + 1]]` that contains `time_s`,
-    /// or `None` before the first or after the last key.
-    pub fn segment_at(&self, time_s: f64) -> Option<usize> {
-        let n = self.keys.len();
-        if n < 2 || time_s < self.keys[0].time_s || time_s > self.keys[n - 1].time_s {
-            return None;
-        }
-        // The first key strictly after `time_s`; the segment ends there.
-        let after = self.keys.partition_point(|k| k.time_s <= time_s);
-        Some(after.clamp(1, n - 1) - 1)
-    }
-
     /// The curve's value at `time_s`, as ALMotion plays it. Before the first
     /// key the first value holds (ALMotion would interpolate from wherever
     /// the joint was), after the last key the last value holds. An empty
@@ -373,27 +361,25 @@ fn eval_poly([c0, c1, c2, c3]: [f64; 4], tau: f64) -> Sample {
 }
 
 /// The segment from `a` to `b` as a polynomial in local time, when ALMath's
-/// time axis is linear along it.
+/// time axis is linear along it (or the segment is constant or a straight
+/// line); `None` where the time cubic must be solved.
 fn polynomial(a: &Key, b: &Key) -> Option<[f64; 4]> {
     let d = b.time_s - a.time_s;
     if d <= 0.0 {
         return None;
     }
-    if a.right.interpolation == Interpolation::Constant {
+    let Some(bezier) = SegmentBezier::new(a, b) else {
         return Some([a.value, 0.0, 0.0, 0.0]);
-    }
-    let linear_a = a.right.interpolation == Interpolation::Linear;
-    let linear_b = b.left.interpolation == Interpolation::Linear;
-    if linear_a && linear_b {
+    };
+    if a.right.interpolation == Interpolation::Linear && b.left.interpolation == Interpolation::Linear {
         // Both control points on the keys: a straight line in (t, y).
         return Some([a.value, (b.value - a.value) / d, 0.0, 0.0]);
     }
-    let third = |dt: f64| (dt.abs() - d / 3.0).abs() <= 1e-12 * d.max(1.0);
-    if linear_a || linear_b || !third(a.right.dt_s) || !third(b.left.dt_s) || a.right.dt_s < 0.0 || b.left.dt_s > 0.0 {
+    if !bezier.linear_time() {
         return None;
     }
-    // Bernstein to power basis with s = τ / d.
-    let (p0, p1, p2, p3) = (a.value, a.value + a.right.dv, b.value + b.left.dv, b.value);
+    // Bernstein to power basis with s = tau / d.
+    let [p0, p1, p2, p3] = bezier.y;
     let (k1, k2, k3) = (3.0 * (p1 - p0), 3.0 * (p2 - 2.0 * p1 + p0), p3 - 3.0 * p2 + 3.0 * p1 - p0);
     Some([p0, k1 / d, k2 / (d * d), k3 / (d * d * d)])
 }
@@ -428,8 +414,18 @@ impl SegmentBezier {
         Some(SegmentBezier { d, ax, bx, cx, y: [a.value, y1, y2, b.value] })
     }
 
+    /// `true` when the time axis is linear, `x(s) = d s`: Choregraphe-style
+    /// handles, one third of the interval on each side.
+    fn linear_time(&self) -> bool {
+        let tol = 1e-12 * self.d.abs().max(f64::MIN_POSITIVE);
+        self.cx.abs() <= tol && self.bx.abs() <= tol
+    }
+
     /// The curve parameter at local time `tau`.
     fn parameter(&self, tau: f64) -> f64 {
+        if self.linear_time() {
+            return (tau / self.ax).clamp(0.0, 1.0);
+        }
         solve_time_cubic(self.cx, self.bx, self.ax, tau, self.d)
     }
 
@@ -479,17 +475,12 @@ pub fn segment_value(a: &Key, b: &Key, tau: f64) -> f64 {
 
 /// The curve parameter `s` in [0, 1] with `c3 s^3 + c2 s^2 + c1 s = tau`.
 ///
-/// Choregraphe-style handles (one third of the interval on each side) make
-/// the time axis linear, `s = tau / d`; that is checked first. Otherwise the
-/// cubic is solved in closed form, as ALMath's `Troisiemedegre` does, and the
+/// The cubic is solved in closed form, as ALMath's `Troisiemedegre` does
+/// (linear time axes never get here: [`SegmentBezier::parameter`]), and the
 /// smallest real root in [0, 1] is kept (ALMath keeps the first root not
 /// below the previous sample's; for the monotonic time axes stsc accepts the
 /// root is unique). One Newton step then polishes it.
 fn solve_time_cubic(c3: f64, c2: f64, c1: f64, tau: f64, d: f64) -> f64 {
-    let scale = d.abs().max(f64::MIN_POSITIVE);
-    if c3.abs() <= 1e-12 * scale && c2.abs() <= 1e-12 * scale {
-        return (tau / c1).clamp(0.0, 1.0);
-    }
     let roots = cubic_roots(c3, c2, c1, -tau);
     let tol = 1e-9;
     let mut best: Option<f64> = None;
@@ -648,9 +639,9 @@ mod tests {
         let c = curve(vec![key(1.0, 0.5, (-0.3, 0.0), (0.3, 0.0)), key(2.0, 0.7, (-0.3, 0.0), (0.0, 0.0))]);
         assert_eq!(c.evaluate(0.0), 0.5);
         assert_eq!(c.evaluate(5.0), 0.7);
-        assert_eq!(c.segment_at(1.5), Some(0));
-        assert_eq!(c.segment_at(2.0), Some(0));
-        assert_eq!(c.segment_at(2.5), None);
+        assert_eq!(c.inside(1.5), Ok(0));
+        assert_eq!(c.inside(1.0), Err(0.5));
+        assert_eq!(c.inside(2.0), Err(0.7));
     }
 
     #[test]

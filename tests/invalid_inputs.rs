@@ -91,40 +91,11 @@ fn ar(members: &[(&str, Vec<u8>)]) -> Vec<u8> {
     out
 }
 
-fn tar_gz(files: &[(&str, Vec<u8>)]) -> Vec<u8> {
-    let mut tar = Vec::new();
-    for (name, data) in files {
-        // A hand-made ustar header, so that any name (even `../x`) goes in.
-        let mut h = [0u8; 512];
-        h[..name.len()].copy_from_slice(name.as_bytes());
-        h[100..107].copy_from_slice(b"0000644");
-        h[124..135].copy_from_slice(format!("{:011o}", data.len()).as_bytes());
-        h[136..147].copy_from_slice(b"00000000000");
-        h[156] = b'0';
-        h[257..263].copy_from_slice(b"ustar\0");
-        h[263..265].copy_from_slice(b"00");
-        h[148..156].copy_from_slice(b"        ");
-        let sum: u32 = h.iter().map(|b| u32::from(*b)).sum();
-        h[148..155].copy_from_slice(format!("{sum:06o}\0").as_bytes());
-        tar.extend(h);
-        tar.extend(data);
-        tar.extend(std::iter::repeat_n(0, (512 - data.len() % 512) % 512));
-    }
-    tar.extend([0u8; 1024]);
-    let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
-    gz.write_all(&tar).unwrap();
-    gz.finish().unwrap()
-}
-
-fn crg(files: &[(&str, Vec<u8>)]) -> Vec<u8> {
-    let control = tar_gz(&[("control", b"Type: ChoregrapheProject\nVersion: 2.0\n".to_vec())]);
-    ar(&[("debian-binary", b"2.0\n".to_vec()), ("control.tar.gz", control), ("data.tar.gz", tar_gz(files))])
-}
-
-/// A `.crg` whose data tar declares a member of `size` bytes but holds few.
-fn crg_with_declared_size(size: u64) -> Vec<u8> {
+/// A hand-made ustar header, so that any name (even `../x`) and any
+/// declared size go in.
+fn ustar_header(name: &str, size: u64) -> [u8; 512] {
     let mut h = [0u8; 512];
-    h[..12].copy_from_slice(b"behavior.xar");
+    h[..name.len()].copy_from_slice(name.as_bytes());
     h[100..107].copy_from_slice(b"0000644");
     h[124..135].copy_from_slice(format!("{size:011o}").as_bytes());
     h[136..147].copy_from_slice(b"00000000000");
@@ -134,12 +105,40 @@ fn crg_with_declared_size(size: u64) -> Vec<u8> {
     h[148..156].copy_from_slice(b"        ");
     let sum: u32 = h.iter().map(|b| u32::from(*b)).sum();
     h[148..155].copy_from_slice(format!("{sum:06o}\0").as_bytes());
-    let mut tar = h.to_vec();
-    tar.extend([b'x'; 4096]);
+    h
+}
+
+fn gzip(bytes: &[u8]) -> Vec<u8> {
     let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
-    gz.write_all(&tar).unwrap();
+    gz.write_all(bytes).unwrap();
+    gz.finish().unwrap()
+}
+
+fn tar_gz(files: &[(&str, Vec<u8>)]) -> Vec<u8> {
+    let mut tar = Vec::new();
+    for (name, data) in files {
+        tar.extend(ustar_header(name, data.len() as u64));
+        tar.extend(data);
+        tar.extend(std::iter::repeat_n(0, (512 - data.len() % 512) % 512));
+    }
+    tar.extend([0u8; 1024]);
+    gzip(&tar)
+}
+
+fn crg_with_data(data_tar_gz: Vec<u8>) -> Vec<u8> {
     let control = tar_gz(&[("control", b"Type: ChoregrapheProject\nVersion: 2.0\n".to_vec())]);
-    ar(&[("debian-binary", b"2.0\n".to_vec()), ("control.tar.gz", control), ("data.tar.gz", gz.finish().unwrap())])
+    ar(&[("debian-binary", b"2.0\n".to_vec()), ("control.tar.gz", control), ("data.tar.gz", data_tar_gz)])
+}
+
+fn crg(files: &[(&str, Vec<u8>)]) -> Vec<u8> {
+    crg_with_data(tar_gz(files))
+}
+
+/// A `.crg` whose data tar declares a member of `size` bytes but holds few.
+fn crg_with_declared_size(size: u64) -> Vec<u8> {
+    let mut tar = ustar_header("behavior.xar", size).to_vec();
+    tar.extend([b'x'; 4096]);
+    crg_with_data(gzip(&tar))
 }
 
 #[test]

@@ -61,14 +61,6 @@ impl Scale {
         self.r0 + (v - self.d0) * (self.r1 - self.r0) / (self.d1 - self.d0)
     }
 
-    /// The data value at pixel position `p`.
-    pub fn invert(&self, p: f64) -> f64 {
-        if self.r1 == self.r0 {
-            return self.d0;
-        }
-        self.d0 + (p - self.r0) * (self.d1 - self.d0) / (self.r1 - self.r0)
-    }
-
     /// Data units per pixel, always positive.
     pub fn units_per_px(&self) -> f64 {
         let r = (self.r1 - self.r0).abs();
@@ -430,11 +422,10 @@ mod tests {
     use super::*;
 
     #[test]
-    fn scales_map_and_invert() {
+    fn scales_map_data_to_pixels() {
         let s = Scale::new((0.0, 4.0), (100.0, 500.0));
         assert_eq!(s.map(0.0), 100.0);
         assert_eq!(s.map(1.0), 200.0);
-        assert_eq!(s.invert(300.0), 2.0);
         assert_eq!(s.units_per_px(), 0.01);
         // A y axis grows upwards: larger values map to smaller px.
         let y = Scale::new((-5.0, 15.0), (300.0, 100.0));

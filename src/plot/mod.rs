@@ -193,18 +193,19 @@ fn document(panels: Vec<Panel>) -> Document {
 
 /// The title line of the stacked picture.
 fn header(data: &PlotData<'_>) -> Panel {
+    header_panel(
+        &format!("stsc: {}", data.title),
+        &format!("robot `{}`, {}", data.robot.name, summary_line(data.report)),
+    )
+}
+
+/// A picture's header: a bold title and a muted line under it.
+pub(crate) fn header_panel(title: &str, subtitle: &str) -> Panel {
     let g = Group::new()
         .set("class", "panel")
         .set("data-panel", "header")
-        .add(text(20.0, 32.0, &format!("stsc: {}", data.title), 20.0, "start", INK).set("font-weight", "bold"))
-        .add(text(
-            20.0,
-            54.0,
-            &format!("robot `{}`, {}", data.robot.name, summary_line(data.report)),
-            13.0,
-            "start",
-            MUTED_INK,
-        ));
+        .add(text(20.0, 32.0, title, 20.0, "start", INK).set("font-weight", "bold"))
+        .add(text(20.0, 54.0, subtitle, 13.0, "start", MUTED_INK));
     Panel { group: g, height: 66.0 }
 }
 

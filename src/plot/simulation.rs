@@ -14,9 +14,9 @@
 use svg::Document;
 use svg::node::element::{ClipPath, Definitions, Group, Polyline};
 
-use super::axes::{self, Axis, Frame, INK, MUTED_INK, text};
+use super::axes::{self, Axis, Frame, INK, text};
 use super::balance::{COM_COLOUR, COP_COLOUR, MIDDLE_FILL, OUTSIDE_FILL};
-use super::{Panel, PlotData, WIDTH, centimetres, document, seconds, titles};
+use super::{Panel, PlotData, WIDTH, centimetres, document, header_panel, seconds, titles};
 use crate::simulate::SimReport;
 
 /// Plot area height of each chart, px.
@@ -86,24 +86,15 @@ fn time_domain(data: &PlotData<'_>, sim: &SimReport) -> (f64, f64) {
 }
 
 fn header(data: &PlotData<'_>, sim: &SimReport) -> Panel {
-    let g = Group::new()
-        .set("class", "panel")
-        .set("data-panel", "header")
-        .add(text(20.0, 32.0, &format!("stsc simulate: {}", data.title), 20.0, "start", INK).set("font-weight", "bold"))
-        .add(text(
-            20.0,
-            54.0,
-            &format!(
-                "simulated: `{}` ({}); kinematic check: `{}`",
-                sim.verdict.name(),
-                sim.reason,
-                data.report.verdict.name()
-            ),
-            13.0,
-            "start",
-            MUTED_INK,
-        ));
-    Panel { group: g, height: 66.0 }
+    header_panel(
+        &format!("stsc simulate: {}", data.title),
+        &format!(
+            "simulated: `{}` ({}); kinematic check: `{}`",
+            sim.verdict.name(),
+            sim.reason,
+            data.report.verdict.name()
+        ),
+    )
 }
 
 /// A chart's frame, axes and clip path; returns the group, the frame, the

@@ -176,7 +176,6 @@ pub struct Kinematics {
     /// Per joint: the angle last computed and its sine and cosine (a joint
     /// that holds costs no trigonometry).
     trig: Vec<(f64, f64, f64)>,
-    leg: Vec<bool>,
     mass_kg: f64,
     hat_mass_kg: f64,
     ground: Frame,
@@ -199,7 +198,6 @@ impl Kinematics {
             frames: vec![Frame::IDENTITY; robot.links.len()],
             masses,
             trig: vec![(0.0, 0.0, 1.0); robot.joints.len()],
-            leg,
             mass_kg,
             hat_mass_kg,
             ground: Frame::IDENTITY,
@@ -228,11 +226,6 @@ impl Kinematics {
         self.ground = Frame { r: left_link.r, p: 0.5 * (left + right) };
     }
 
-    /// Link `i`'s frame in the root frame.
-    pub fn root_frame(&self, i: usize) -> &Frame {
-        &self.frames[i]
-    }
-
     /// Link `i`'s frame in the ground frame.
     pub fn link_in_ground(&self, i: usize) -> Frame {
         self.ground.relative(&self.frames[i])
@@ -246,7 +239,7 @@ impl Kinematics {
 
     /// Whole-body centre of mass in the ground frame.
     pub fn com(&self, robot: &Robot) -> Point3<f64> {
-        self.weighted(robot, |_| true, self.mass_kg)
+        self.com_and_hat(robot).0
     }
 
     /// Whole-body and HAT centres of mass in the ground frame, in one pass.
@@ -270,25 +263,6 @@ impl Kinematics {
         (com, hat)
     }
 
-    /// Centre of mass of the links above the hips (the paper's HAT), in the
-    /// ground frame.
-    pub fn hat_com(&self, robot: &Robot) -> Point3<f64> {
-        if self.hat_mass_kg > 0.0 { self.weighted(robot, |i| !self.leg[i], self.hat_mass_kg) } else { self.com(robot) }
-    }
-
-    fn weighted(&self, robot: &Robot, take: impl Fn(usize) -> bool, mass: f64) -> Point3<f64> {
-        if mass <= 0.0 {
-            return self.point_in_ground(robot.root, &Vector3::zeros());
-        }
-        let mut sum = Vector3::zeros();
-        for (i, (link, frame)) in robot.links.iter().zip(&self.frames).enumerate() {
-            if link.mass_kg > 0.0 && take(i) {
-                sum += link.mass_kg * frame.point(&link.com_m);
-            }
-        }
-        Point3::from(self.ground.r.transpose() * (sum / mass - self.ground.p))
-    }
-
     /// A joint's origin (its child link's frame origin) in the ground frame.
     pub fn joint_origin(&self, robot: &Robot, joint: usize) -> Point3<f64> {
         self.point_in_ground(robot.joints[joint].child, &Vector3::zeros())
@@ -305,27 +279,6 @@ impl Kinematics {
         let f = &robot.frames[frame];
         self.point_in_ground(f.link, &f.origin_m)
     }
-}
-
-/// Every link's pose in the root link's frame, indexed like `robot.links`.
-pub fn forward_kinematics(robot: &Robot, pose: &Pose) -> Vec<Isometry3<f64>> {
-    let mut k = Kinematics::new(robot);
-    k.update(robot, pose);
-    k.frames.iter().map(Frame::isometry).collect()
-}
-
-/// Whole-body centre of mass in the frame of `frames` (e.g. the root frame
-/// of [`forward_kinematics`]), metres.
-pub fn center_of_mass(robot: &Robot, frames: &[Isometry3<f64>]) -> Point3<f64> {
-    let mut weighted = Vector3::zeros();
-    let mut mass = 0.0;
-    for (link, frame) in robot.links.iter().zip(frames) {
-        if link.mass_kg > 0.0 {
-            weighted += link.mass_kg * (frame * Point3::from(link.com_m)).coords;
-            mass += link.mass_kg;
-        }
-    }
-    if mass > 0.0 { Point3::from(weighted / mass) } else { Point3::origin() }
 }
 
 /// The whole-body centre of mass of `pose` in the ground frame: the
@@ -392,21 +345,6 @@ impl Body {
         }
         let head = robot.link_index("Head").unwrap_or(robot.root);
         Point3::from(self.links[head].translation.vector)
-    }
-
-    /// Centre of mass of the links above the hips (head, arms, torso: the
-    /// paper's HAT), ground frame.
-    pub fn hat_com_m(&self, robot: &Robot) -> Point3<f64> {
-        let legs = leg_links(robot);
-        let mut weighted = Vector3::zeros();
-        let mut mass = 0.0;
-        for (i, link) in robot.links.iter().enumerate() {
-            if !legs[i] && link.mass_kg > 0.0 {
-                weighted += link.mass_kg * (self.links[i] * Point3::from(link.com_m)).coords;
-                mass += link.mass_kg;
-            }
-        }
-        if mass > 0.0 { Point3::from(weighted / mass) } else { self.com_m }
     }
 }
 
