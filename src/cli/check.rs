@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use super::compile::RequireArg;
+use super::compile::{RequireArg, require};
 use super::plan::{PlanArgs, chair_m};
 use crate::compile::compile;
 use crate::error::Error;
@@ -108,17 +108,7 @@ pub fn run(args: CheckCommandArgs) -> Result<(), Error> {
         text_report(&title, &robot, &report)
     };
     write_output(&output, text.as_bytes())?;
-    if let Some(required) = args.require.map(RequireArg::verdict) {
-        if report.verdict > required {
-            return Err(Error::CheckFailed(format!(
-                "`--require {}`: the check says `{}`: {}",
-                required.name(),
-                report.verdict.name(),
-                report.reason
-            )));
-        }
-    }
-    Ok(())
+    require(args.require.map(RequireArg::verdict), &report, "")
 }
 
 fn range_mm(e: &Extent) -> String {

@@ -8,7 +8,7 @@ use crate::compile::{CompileRequest, compile};
 use crate::emit::{OutputFormat, Written, write_timeline};
 use crate::error::Error;
 use crate::io::{ensure_not_an_input, write_written};
-use crate::stability::Verdict;
+use crate::stability::{StabilityReport, Verdict};
 use crate::stages::phase_plan::{Motion, PhaseSet};
 
 pub const EXAMPLES: &str = "\
@@ -67,6 +67,20 @@ impl RequireArg {
     }
 }
 
+/// Refuses a check whose verdict is worse than `required` (exit status 3);
+/// `consequence` ends the message.
+pub(crate) fn require(required: Option<Verdict>, report: &StabilityReport, consequence: &str) -> Result<(), Error> {
+    match required {
+        Some(required) if report.verdict > required => Err(Error::CheckFailed(format!(
+            "`--require {}`: the check says `{}`: {}{consequence}",
+            required.name(),
+            report.verdict.name(),
+            report.reason
+        ))),
+        _ => Ok(()),
+    }
+}
+
 /// A compile, validated and ready to run.
 pub struct CompileConfig {
     pub request: CompileRequest,
@@ -107,16 +121,7 @@ pub fn run(args: CompileArgs) -> Result<(), Error> {
             eprintln!("check: {} ({})", compiled.check.verdict.name(), compiled.check.reason);
         }
     }
-    if let Some(required) = config.require {
-        if compiled.check.verdict > required {
-            return Err(Error::CheckFailed(format!(
-                "`--require {}`: the check says `{}`: {}; nothing written",
-                required.name(),
-                compiled.check.verdict.name(),
-                compiled.check.reason
-            )));
-        }
-    }
+    require(config.require, &compiled.check, "; nothing written")?;
     let out = &config.output;
     let written = match out.format {
         OutputFormat::Json => Written::File(crate::emit::json::write(request, &compiled).into_bytes()),

@@ -1,0 +1,59 @@
+//! `stsc check` through the real binary: a written export checks as its
+//! compile did, `--json`, the chair inferred from the first pose, and
+//! `--require` with its exit status.
+
+use assert_cmd::Command;
+use serde_json::Value;
+
+fn stsc() -> Command {
+    Command::cargo_bin("stsc").expect("the stsc binary is built")
+}
+
+fn json(args: &[&str]) -> Value {
+    let out = stsc().args(args).assert().success();
+    serde_json::from_slice(&out.get_output().stdout).expect("valid JSON on stdout")
+}
+
+#[test]
+fn a_written_export_checks_as_its_compile_did() {
+    let planned = json(&["compile", "--chair", "11", "--format", "json", "-q"]);
+    let dir = tempfile::tempdir().unwrap();
+    let script = dir.path().join("stand.py");
+    stsc().args(["compile", "--chair", "11", "-q", "-o"]).arg(&script).assert().success();
+
+    let mut cmd = stsc();
+    cmd.arg("check").arg(&script).arg("--json");
+    let out = cmd.assert().success();
+    let checked: Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    assert_eq!(checked["verdict"], planned["check"]["verdict"]);
+    // The export rounds to 6 significant digits: the seat-off may move by
+    // one 10 ms check step, no more.
+    let (a, b) = (checked["seat_off_s"].as_f64().unwrap(), planned["check"]["seat_off_s"].as_f64().unwrap());
+    assert!((a - b).abs() <= 0.01 + 1e-9, "seat-off {a} s after reading back, {b} s planned");
+    // Without --chair the seat is inferred from the seated first pose.
+    assert_eq!(checked["chair_inferred"], true);
+    let chair = checked["chair_height_m"].as_f64().unwrap();
+    assert!((chair - 0.11).abs() < 0.001, "inferred chair {chair} m");
+
+    // The text report says the same.
+    let mut cmd = stsc();
+    cmd.arg("check").arg(&script).args(["--chair", "11"]);
+    let out = cmd.assert().success();
+    let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    let verdict = text.lines().find(|l| l.starts_with("verdict")).expect("a verdict line");
+    assert!(verdict.contains(planned["check"]["verdict"].as_str().unwrap()), "{verdict}");
+}
+
+#[test]
+fn require_refuses_a_worse_verdict_with_status_3_after_the_report() {
+    let out = stsc().args(["check", "--chair", "11", "--model", "paper", "--require", "stands"]).assert().code(3);
+    let stdout = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    let stderr = String::from_utf8(out.get_output().stderr.clone()).unwrap();
+    assert!(stdout.lines().any(|l| l.starts_with("verdict") && l.contains("infeasible")), "{stdout}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(stderr.starts_with("error: `--require stands`: the check says `infeasible`"), "{stderr}");
+    // The default plan meets the same requirement.
+    stsc().args(["check", "--chair", "11", "--require", "stands"]).assert().success();
+    // `halfway` is weaker than `stands` but still more than the paper's plan gives.
+    stsc().args(["check", "--chair", "11", "--model", "paper", "--require", "halfway"]).assert().code(3);
+}
