@@ -2,12 +2,13 @@
 
 use serde::Serialize;
 
+use crate::chair::{Chair, ChairStyle};
 use crate::error::Error;
 use crate::robot::{PlannerSettings, Robot};
 use crate::stability::{CheckOptions, StabilityReport, Verdict, check};
 use crate::stages::com_estimate::{ComEstimate, estimate_com};
 use crate::stages::joint_update::{JointUpdate, update_joints, updated_pose};
-use crate::stages::phase_plan::{Motion, PhasePlan, PhaseSet, PlanInputs, Timing, plan_phases};
+use crate::stages::phase_plan::{Motion, PhasePlan, PhaseSet, PlanInputs, Timing, plan_phases, standing_pose};
 use crate::stages::prepared_pose::{PreparedPose, prepare};
 use crate::stages::sampling::{SamplingOptions, sample};
 use crate::stages::seated_pose::{SeatedPose, seated_pose};
@@ -19,8 +20,8 @@ use crate::timeline::Timeline;
 /// how the command line becomes one).
 #[derive(Debug, Clone)]
 pub struct CompileRequest {
-    /// Seat surface above the floor, m.
-    pub chair_height_m: f64,
+    /// The chair: its seat height, build and where NAO sits on it.
+    pub chair: Chair,
     pub motion: Motion,
     pub phases: PhaseSet,
     /// The description the planner estimates the CoM with (`--model`).
@@ -28,8 +29,8 @@ pub struct CompileRequest {
     /// The physical robot the motion is checked on (`--robot`, or the
     /// built-in NAO V5).
     pub robot: Robot,
-    /// How the motion is checked (the chair height is filled in from
-    /// `chair_height_m`).
+    /// How the motion is checked (the chair is filled in from `chair`); its
+    /// `clearance_m` is also the clearance the planner keeps.
     pub check: CheckOptions,
     /// The model's planner settings with the command line's overrides.
     pub planner: PlannerSettings,
@@ -44,9 +45,6 @@ pub struct CompileRequest {
     pub key_every_frames: u32,
     /// Time of the first key (the start pose), s; at least one frame.
     pub lead_in_s: f64,
-    /// The feet must stay at least this far in front of the hips, m (the
-    /// chair's front edge; 0 when there is room under the seat).
-    pub min_ankle_ahead_of_hip_m: f64,
 }
 
 /// Every stage's result.
@@ -82,8 +80,10 @@ pub fn compile(request: &CompileRequest) -> Result<Compiled, Error> {
     let model = &request.model;
     let planner = &request.planner;
     let mut warnings = Vec::new();
-    let seated = seated_pose(model, planner, request.chair_height_m, &request.pose_overrides, &mut warnings)?;
-    let prepared = prepare(model, planner, &seated, request.min_ankle_ahead_of_hip_m, &mut warnings);
+    let chair = &request.chair;
+    let seated = seated_pose(model, planner, chair, &request.pose_overrides, &mut warnings)?;
+    let standing = standing_pose(model, planner, &seated.pose, &mut warnings);
+    let prepared = prepare(model, planner, &seated, chair, request.check.clearance_m, &standing, &mut warnings);
     let estimate = estimate_com(model, &prepared.pose);
     let update = update_joints(model, planner, &prepared.pose, &estimate, &mut warnings);
     let transferred = updated_pose(model, &prepared.pose, &update);
@@ -93,13 +93,14 @@ pub fn compile(request: &CompileRequest) -> Result<Compiled, Error> {
         prepared: &prepared.pose,
         leg_path: &prepared.leg_path,
         transferred: &transferred,
+        standing: &standing,
     };
     let timing = Timing { fps: request.fps, first_frame };
     let plan = plan_phases(model, planner, &inputs, request.motion, request.phases, timing, &mut warnings);
     let trajectories = trajectories(&plan);
     let timeline =
         sample(model, &trajectories, SamplingOptions { fps: request.fps, key_every_frames: request.key_every_frames });
-    let check_options = CheckOptions { chair_height_m: Some(request.chair_height_m), ..request.check.clone() };
+    let check_options = CheckOptions { chair_height_m: Some(chair.height_m), chair: *chair, ..request.check.clone() };
     let check = check(&request.robot, &timeline, &check_options);
     let expected = expected_verdict(request.motion, request.phases);
     if check.verdict > expected {
@@ -133,11 +134,12 @@ pub fn expected_verdict(motion: Motion, phases: PhaseSet) -> Verdict {
 }
 
 impl CompileRequest {
-    /// A request with the model's own settings, checked on the built-in
-    /// NAO V5: 25 fps, a key every 5 frames, the first key after 0.8 s.
+    /// A request with the model's own settings for a stool `chair_height_m`
+    /// high (the [`crate::chair::defaults`]), checked on the built-in NAO V5:
+    /// 25 fps, a key every 5 frames, the first key after 0.8 s.
     pub fn new(model: Robot, chair_height_m: f64) -> CompileRequest {
         CompileRequest {
-            chair_height_m,
+            chair: Chair::new(ChairStyle::Stool, chair_height_m),
             motion: Motion::Stand,
             phases: PhaseSet::All,
             planner: model.planner.clone(),
@@ -149,7 +151,6 @@ impl CompileRequest {
             fps: 25,
             key_every_frames: 5,
             lead_in_s: 0.8,
-            min_ankle_ahead_of_hip_m: 0.0,
         }
     }
 }

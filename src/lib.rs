@@ -1,4 +1,6 @@
 //! stsc: a sit-to-stand motion compiler for the NAO humanoid.
+pub mod chair;
+pub mod clearance;
 pub mod cli;
 pub mod compile;
 pub mod emit;

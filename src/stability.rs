@@ -27,6 +27,8 @@
 
 use serde::Serialize;
 
+use crate::chair::{Chair, ChairStyle};
+use crate::clearance::Placed;
 use crate::pose::Pose;
 use crate::robot::Robot;
 use nalgebra::Point3;
@@ -46,6 +48,12 @@ pub const ALMOTION_PERIOD_S: f64 = 0.02;
 /// keys recorded at a limit and printed with 6 digits are at the limit).
 pub const LIMIT_TOLERANCE_RAD: f64 = 1e-3;
 
+/// The clearance the planner keeps and the check requires by default, m:
+/// the chair's front edge is measured to half a centimetre and a real NAO's
+/// shells are not the model's to the millimetre (docs/algorithm.md, "The
+/// check").
+pub const DEFAULT_CLEARANCE_M: f64 = 0.015;
+
 /// What to check and how strictly.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CheckOptions {
@@ -53,6 +61,12 @@ pub struct CheckOptions {
     pub step_s: f64,
     /// Seat height, m; `None` to infer it from a seated first pose.
     pub chair_height_m: Option<f64>,
+    /// The chair's build and where NAO sits on it (its `height_m` is
+    /// replaced by `chair_height_m` or the inferred height).
+    pub chair: Chair,
+    /// How close a robot shell may come to the chair (once off the seat, for
+    /// the parts NAO sits on) or to the floor (anything but the soles), m.
+    pub clearance_m: f64,
     /// Table 1's region boundaries, m in front of the ankles: (back, front).
     pub regions_m: (f64, f64),
     /// How far inside the support polygon the CoP must stay when the hips
@@ -67,6 +81,8 @@ impl Default for CheckOptions {
         CheckOptions {
             step_s: 0.01,
             chair_height_m: None,
+            chair: Chair::new(ChairStyle::Stool, 0.0),
+            clearance_m: DEFAULT_CLEARANCE_M,
             regions_m: (-0.02, 0.02),
             margin_m: 0.01,
             seat_tolerance_m: 0.002,
@@ -130,6 +146,10 @@ pub enum Rule {
     HipBelowSeat,
     FootOffFloor,
     CopOutsidePolygon,
+    /// A shell closer to the chair than the required clearance (or into it).
+    ChairClearance,
+    /// A shell other than a sole closer to the floor than the clearance.
+    FloorClearance,
 }
 
 /// One broken rule: where it first broke and how badly it got.
@@ -170,11 +190,33 @@ pub struct CheckSample {
     pub seated: bool,
     /// Top of the head above the floor.
     pub head_floor_m: f64,
-    /// Buttocks above the seat (hip axis minus clearance minus seat); `None`
-    /// without a chair.
+    /// How far the parts NAO sits on are above the seat: the seat shells'
+    /// distance to it (negative: into it; without shells, the hip axis
+    /// above its seated height); `None` without a chair.
     pub hip_seat_m: Option<f64>,
     /// Hip axis above the floor.
     pub hip_floor_m: f64,
+    /// Smallest distance from a judged shell to the chair (see
+    /// [`StabilityReport::min_chair_clearance`]), m; `None` without a chair
+    /// or while every shell near it rests on it.
+    pub chair_clearance_m: Option<f64>,
+    /// Smallest height of a shell other than the soles above the floor, m.
+    pub floor_clearance_m: f64,
+    /// Where the chair's front edge is in this sample's ground frame, m
+    /// (it moves against the feet while they slide under the seat).
+    pub chair_front_x_m: Option<f64>,
+}
+
+/// The closest approach of a robot shell to the chair or the floor.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Closest {
+    /// Distance, m (negative: into it).
+    pub distance_m: f64,
+    /// The shell, e.g. `LTibia (calf)`.
+    pub shell: String,
+    /// `seat board`, `box`, `front-left leg`, `backrest`, or `floor`.
+    pub part: &'static str,
+    pub time_s: f64,
 }
 
 /// Minimum and maximum of a quantity, and when they happened.
@@ -215,6 +257,21 @@ pub struct StabilityReport {
     pub head_floor_m: Extent,
     pub hip_floor_m: Extent,
     pub hip_seat_m: Option<Extent>,
+    /// The chair the motion was checked on (with the seat height used), and
+    /// the x of its front edge in the ground frame of the first pose, m (see
+    /// [`CheckSample::chair_front_x_m`] for the others).
+    pub chair: Option<Chair>,
+    pub chair_front_edge_x_m: Option<f64>,
+    /// The required clearance, m.
+    pub clearance_m: f64,
+    /// The closest any shell came to the chair over the whole motion: the
+    /// parts NAO does not sit on always, the thighs only if they come back
+    /// within the clearance after lifting off the seat by it.
+    pub min_chair_clearance: Option<Closest>,
+    /// The same, after seat-off only.
+    pub min_chair_clearance_unseated: Option<Closest>,
+    /// The closest a shell other than the soles came to the floor.
+    pub min_floor_clearance: Option<Closest>,
     pub violations: Vec<Violation>,
     /// Every sample (left out of JSON unless asked for).
     #[serde(skip)]
@@ -264,6 +321,8 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
     let mut tracker = LimitTracker::default();
     let mut pose = rest.clone();
     let mut bodies: Vec<Kin> = Vec::with_capacity(times.len());
+    // Every shell of every sample, placed in the ground frame.
+    let mut placed: Vec<Placed> = Vec::with_capacity(times.len() * robot.shells.len());
     let head = HeadPoint::of(robot);
     for &t in &times {
         for (i, sampler) in &mut curves {
@@ -273,6 +332,7 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
         }
         kin.update(robot, &pose);
         bodies.push(Kin::of(robot, &kin, head));
+        placed.extend(crate::clearance::placed_shells(robot, &kin));
     }
     // Keys themselves, where the sampling may fall between.
     for curve in timeline.curves.iter().filter(|c| !c.muted) {
@@ -286,15 +346,36 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
 
     let straight_hip = Body::new(robot, &Pose::zeros(robot)).hip_m(robot).z;
     let clearance = robot.seat.hip_above_seat_m;
+    let shells = robot.shells.len();
+    let shells_at = |k: usize| &placed[k * shells..(k + 1) * shells];
     let first_hip = bodies.first().map_or(straight_hip, |b| b.hip.z);
     let (chair, inferred) = match options.chair_height_m {
         Some(h) => (Some(h), false),
-        // A first pose with the hips well below standing height is seated.
-        None if first_hip < 0.75 * straight_hip => (Some(first_hip - clearance), true),
+        // A first pose with the hips well below standing height is seated,
+        // on a seat where its shells rest (or its hips' clearance below).
+        None if first_hip < 0.75 * straight_hip => {
+            let front = bodies[0].hip.x + options.chair.hip_behind_edge_m;
+            let resting = crate::clearance::resting_seat_height_m(robot, shells_at(0), &options.chair, front);
+            (Some(resting.unwrap_or(first_hip - clearance)), true)
+        }
         None => (None, false),
     };
+    // The hips' height on the seat with level thighs.
     let seat_hip = chair.map(|h| h + clearance);
-
+    let placed_chair = chair.map(|h| options.chair.with_height(h));
+    // The chair stands still in the world, not in the ground frame of the
+    // feet: where it is in each sample's frame, and whether the hips rest
+    // on it, follow from [`seat_states`].
+    let front_edge_x = seat_hip.zip(placed_chair).map(|(s, c)| {
+        c.front_edge_x_m(
+            bodies.len(),
+            |k| bodies[k].hip.x,
+            |k, front| {
+                crate::clearance::seat_gap(robot, shells_at(k), &c.seat(front)).unwrap_or(bodies[k].hip.z - s)
+            },
+        )
+    });
+    let seat = seat_states(robot, &bodies, &placed, placed_chair.zip(front_edge_x), seat_hip, options.seat_tolerance_m);
     let span = ((ALMOTION_PERIOD_S / step).round() as usize).max(1);
     let mut samples = Vec::with_capacity(times.len());
     let mut feet = FootTracker::default();
@@ -334,9 +415,9 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
             Region::Middle
         };
         let hip = body.hip;
-        let seated = seat_hip.is_some_and(|s| hip.z <= s + options.seat_tolerance_m);
-        if let Some(s) = seat_hip {
-            seat_depth.sample(t, s - hip.z);
+        let SeatState { front_x, gap, seated } = seat[k];
+        if let Some(g) = gap {
+            seat_depth.sample(t, -g);
         }
         feet.sample(robot, &body.left_sole, &body.right_sole, t);
         samples.push(CheckSample {
@@ -349,10 +430,15 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
             support_x_m: x_extent(polygon),
             seated,
             head_floor_m: body.head.z,
-            hip_seat_m: chair.map(|h| hip.z - clearance - h),
+            hip_seat_m: gap,
             hip_floor_m: hip.z,
+            chair_clearance_m: None,
+            floor_clearance_m: f64::INFINITY,
+            chair_front_x_m: front_x,
         });
     }
+    let near = clearances(robot, &placed, &mut samples, placed_chair.as_ref(), options.clearance_m);
+    violations.extend(near.violations);
     violations.extend(seat_depth.violation(options.seat_tolerance_m));
     violations.extend(feet.violation());
 
@@ -454,8 +540,252 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
         head_floor_m: extent(&|s| s.head_floor_m),
         hip_floor_m: extent(&|s| s.hip_floor_m),
         hip_seat_m: chair.map(|_| extent(&|s| s.hip_seat_m.unwrap_or(0.0))),
+        chair: placed_chair,
+        chair_front_edge_x_m: front_edge_x,
+        clearance_m: options.clearance_m,
+        min_chair_clearance: near.chair,
+        min_chair_clearance_unseated: near.chair_unseated,
+        min_floor_clearance: near.floor,
         violations,
         samples,
+    }
+}
+
+/// What [`clearances`] found.
+struct Clearances {
+    chair: Option<Closest>,
+    chair_unseated: Option<Closest>,
+    floor: Option<Closest>,
+    violations: Vec<Violation>,
+}
+
+/// The shells' distances to the chair and the floor at every sample
+/// (`placed` holds every shell of every sample in order): fills in each
+/// sample's clearances and returns the closest approaches and the
+/// violations of `required_m`.
+///
+/// Judged against the chair: the soles and the body parts at every sample;
+/// the parts NAO sits on (role `seat`) only while the hips are off the seat,
+/// once they have risen `required_m` clear of it (a thigh leaving the seat
+/// starts at 0 mm), and only when they come back closer than that. Judged
+/// against the floor: every shell but the soles.
+fn clearances(
+    robot: &Robot,
+    placed: &[Placed],
+    samples: &mut [CheckSample],
+    chair: Option<&Chair>,
+    required_m: f64,
+) -> Clearances {
+    use crate::robot::ShellRole;
+    let n = robot.shells.len();
+    let mut lifted = vec![false; n];
+    let mut out = Clearances { chair: None, chair_unseated: None, floor: None, violations: Vec::new() };
+    let mut chair_rule = ClosenessTracker::default();
+    let mut floor_rule = ClosenessTracker::default();
+    if n == 0 {
+        return out;
+    }
+    for (s, shells) in samples.iter_mut().zip(placed.chunks_exact(n)) {
+        if s.seated {
+            lifted.fill(false);
+        }
+        let parts = chair.zip(s.chair_front_x_m).map(|(c, x)| c.parts(x));
+        let parts = parts.as_deref();
+        let mut nearest_chair: Option<(f64, usize, &'static str)> = None;
+        let mut nearest_floor: Option<(f64, usize)> = None;
+        for (j, (shell, p)) in robot.shells.iter().zip(shells).enumerate() {
+            if shell.role != ShellRole::Sole {
+                let d = p.above_floor();
+                if nearest_floor.is_none_or(|(b, _)| d < b) {
+                    nearest_floor = Some((d, j));
+                }
+            }
+            let Some(parts) = parts else { continue };
+            if shell.role == ShellRole::Seat && s.seated {
+                continue;
+            }
+            // A thigh still leaving the seat is judged once it is clear.
+            let leaving = shell.role == ShellRole::Seat && !lifted[j];
+            let (center, radius) = p.bounding_sphere();
+            let mut own: Option<(f64, &'static str)> = None;
+            for part in parts {
+                // The bounding sphere's distance is a lower bound: skip the
+                // exact distance when it cannot be the nearest.
+                let bound = crate::clearance::point_to_box(&center, &part.center_m.into(), &part.half_m.into()) - radius;
+                let beaten = own.is_some_and(|(b, _)| bound >= b)
+                    || (!leaving && nearest_chair.is_some_and(|(b, _, _)| bound >= b));
+                if beaten {
+                    continue;
+                }
+                let d = p.distance_to(part);
+                if own.is_none_or(|(b, _)| d < b) {
+                    own = Some((d, part.name));
+                }
+            }
+            let Some((d, part)) = own else { continue };
+            if shell.role == ShellRole::Seat {
+                // A thigh that has left the seat counts once it comes back
+                // closer than the clearance; on its way up it does not.
+                if leaving {
+                    lifted[j] = d >= required_m;
+                    continue;
+                }
+                if d >= required_m {
+                    continue;
+                }
+            }
+            if nearest_chair.is_none_or(|(b, _, _)| d < b) {
+                nearest_chair = Some((d, j, part));
+            }
+        }
+        let closest = |d: f64, j: usize, part: &'static str| Closest {
+            distance_m: d,
+            shell: robot.shells[j].name.clone(),
+            part,
+            time_s: s.time_s,
+        };
+        if let Some((d, j)) = nearest_floor {
+            s.floor_clearance_m = d;
+            if out.floor.as_ref().is_none_or(|c| d < c.distance_m) {
+                out.floor = Some(closest(d, j, "floor"));
+            }
+            floor_rule.sample(d, required_m, j, "floor", s.time_s);
+        }
+        if let Some((d, j, part)) = nearest_chair {
+            s.chair_clearance_m = Some(d);
+            if out.chair.as_ref().is_none_or(|c| d < c.distance_m) {
+                out.chair = Some(closest(d, j, part));
+            }
+            if !s.seated && out.chair_unseated.as_ref().is_none_or(|c| d < c.distance_m) {
+                out.chair_unseated = Some(closest(d, j, part));
+            }
+            chair_rule.sample(d, required_m, j, part, s.time_s);
+        }
+    }
+    out.violations.extend(chair_rule.violation(robot, Rule::ChairClearance, required_m));
+    out.violations.extend(floor_rule.violation(robot, Rule::FloorClearance, required_m));
+    out
+}
+
+/// How much the parts NAO sits on may rise from one sample to the next
+/// while the hips still slide on the seat, m.
+const SLIDE_GAP_M: f64 = 2e-5;
+
+/// Where the chair is in one sample's ground frame and how NAO rests on it.
+#[derive(Debug, Clone, Copy)]
+struct SeatState {
+    /// The seat's front edge, m (`None` without a chair).
+    front_x: Option<f64>,
+    /// How far the parts NAO sits on are above the seat, m.
+    gap: Option<f64>,
+    /// Whether the hips rest on the seat (gap within the tolerance).
+    seated: bool,
+}
+
+/// The seat state of every sample.
+///
+/// The ground frame is the feet's, and either the feet or the hips may
+/// slide while NAO sits, so the chair's place in that frame follows the
+/// motion. While the hips rest on the seat, a motion that moves them
+/// against the feet along the seat (horizontally, within a slope of 1 in 4)
+/// slides the feet (feet pulled back under the seat: the seat carries the
+/// hips); one that raises or lowers them against the feet does so with the
+/// feet planted (the ankles turning the body forward lifts the hips off the
+/// seat). Whichever would drive the parts NAO sits on into the seat gives
+/// way to the other. The chair itself is placed where the hips first rest
+/// (`front_edge`, world = the first sample's frame). Without seat shells
+/// the hips' height above `seat_hip_z` is the gap.
+fn seat_states(
+    robot: &Robot,
+    bodies: &[Kin],
+    placed: &[Placed],
+    chair: Option<(Chair, f64)>,
+    seat_hip_z: Option<f64>,
+    tolerance: f64,
+) -> Vec<SeatState> {
+    let n = robot.shells.len();
+    let mut out = Vec::with_capacity(bodies.len());
+    let Some(((chair, front_world), seat_hip_z)) = chair.zip(seat_hip_z) else {
+        out.resize(bodies.len(), SeatState { front_x: None, gap: None, seated: false });
+        return out;
+    };
+    // The gap of sample k with the ground frame `offset` ahead in the world.
+    let gap_at = |k: usize, offset: f64| {
+        let seat = chair.seat(front_world - offset);
+        crate::clearance::seat_gap(robot, &placed[k * n..(k + 1) * n], &seat)
+            .unwrap_or(bodies[k].hip.z - seat_hip_z)
+    };
+    let mut offset = 0.0;
+    let mut seated = false;
+    let mut previous_gap = f64::INFINITY;
+    for (k, b) in bodies.iter().enumerate() {
+        let feet_still = offset;
+        let hips_still = match k {
+            0 => offset,
+            _ => bodies[k - 1].hip.x + offset - b.hip.x,
+        };
+        // Held by the seat, the hips slide along it: their height against
+        // the feet stays (within a slope of 1 in 4) and so does the gap.
+        let held = seated && k > 0 && {
+            let (dx, dz) = (b.hip.x - bodies[k - 1].hip.x, b.hip.z - bodies[k - 1].hip.z);
+            dz.abs() <= 0.25 * dx.abs() && gap_at(k, hips_still) <= previous_gap + SLIDE_GAP_M
+        };
+        let (first, second) = if held { (hips_still, feet_still) } else { (feet_still, hips_still) };
+        let mut gap = gap_at(k, first);
+        offset = first;
+        if gap < -tolerance && first != second {
+            let other = gap_at(k, second);
+            if other > gap {
+                gap = other;
+                offset = second;
+            }
+        }
+        seated = gap <= tolerance;
+        previous_gap = gap;
+        out.push(SeatState { front_x: Some(front_world - offset), gap: Some(gap), seated });
+    }
+    out
+}
+
+/// The first and the worst time a distance fell below its requirement.
+#[derive(Default)]
+struct ClosenessTracker {
+    first_s: Option<f64>,
+    /// (distance, shell, part, time)
+    worst: Option<(f64, usize, &'static str, f64)>,
+}
+
+impl ClosenessTracker {
+    fn sample(&mut self, d: f64, required: f64, shell: usize, part: &'static str, t: f64) {
+        if d < required {
+            self.first_s.get_or_insert(t);
+            if self.worst.is_none_or(|w| d < w.0) {
+                self.worst = Some((d, shell, part, t));
+            }
+        }
+    }
+
+    fn violation(&self, robot: &Robot, rule: Rule, required: f64) -> Option<Violation> {
+        let (first, (d, shell, part, worst_s)) = (self.first_s?, self.worst?);
+        let what = if part == "floor" { "the floor".to_string() } else { format!("the chair's {part}") };
+        let how = if d < 0.0 {
+            format!("cuts {} mm into {what}", format_mm(-d))
+        } else {
+            format!("comes within {} mm of {what}", format_mm(d))
+        };
+        Some(Violation {
+            rule,
+            joint: None,
+            first_s: first,
+            worst_s,
+            worst_value: d,
+            limit: required,
+            message: format!(
+                "`{}` {how} at {worst_s:.2} s ({} mm required, closer from {first:.2} s)",
+                robot.shells[shell].name,
+                format_mm(required)
+            ),
+        })
     }
 }
 

@@ -89,7 +89,7 @@ pub fn sweep(template: &CompileRequest, heights_m: &[f64], tick: &(dyn Fn() + Sy
 }
 
 /// [`sweep`], and with `simulation` also simulates every compiled motion on
-/// a chair of that `style` (the planned feet kept out of a box chair).
+/// the request's chair at each height.
 pub fn sweep_with(
     template: &CompileRequest,
     heights_m: &[f64],
@@ -100,15 +100,9 @@ pub fn sweep_with(
         .par_iter()
         .map(|&h| {
             let mut request = template.clone();
-            request.chair_height_m = h;
-            let sim = simulation.map(|o| {
-                let mut o = o.clone();
-                if let Some(chair) = &mut o.chair {
-                    *chair = crate::simulate::Chair { height_m: h, ..*chair };
-                    request.min_ankle_ahead_of_hip_m = chair.min_ankle_ahead_of_hip_m(&request.robot);
-                }
-                o
-            });
+            request.chair = request.chair.with_height(h);
+            let sim = simulation
+                .map(|o| crate::simulate::SimOptions { chair: Some(request.chair), ..o.clone() });
             let result = compile(&request).map(|c| SweepResult {
                 simulated: sim.as_ref().map(|o| match crate::simulate::simulate(&request.robot, &c.timeline, o) {
                     Ok(r) => Simulated { verdict: r.verdict, seat_off_s: r.seat_off_s, reason: r.reason },

@@ -273,13 +273,13 @@ fn the_default_plans_stand_up_wherever_the_kinematic_check_says_so() {
 fn a_box_chair_keeps_the_planned_feet_out_of_it() {
     let robot = Robot::nao_v5();
     let chair = Chair::new(ChairStyle::Box, 0.12);
-    let min = chair.min_ankle_ahead_of_hip_m(&robot);
-    assert!((min - (chair.hip_behind_edge_m + robot.sole.back_m + stsc::simulate::HEEL_CLEARANCE_M)).abs() < 1e-12);
-    assert_eq!(Chair::new(ChairStyle::Stool, 0.12).min_ankle_ahead_of_hip_m(&robot), 0.0);
     let mut request = CompileRequest::new(Robot::nao_v5(), 0.12);
-    request.min_ankle_ahead_of_hip_m = min;
+    request.chair = chair;
     let compiled = compile(&request).unwrap();
-    assert!(compiled.prepared_pose.ankle_ahead_of_hip_m >= min - 1e-9);
+    // The heels stay the clearance in front of the box's face.
+    let clearance = request.check.clearance_m;
+    let min = chair.hip_behind_edge_m + robot.sole.back_m + clearance;
+    assert!(compiled.prepared_pose.ankle_ahead_of_hip_m >= min - 1e-6, "{}", compiled.prepared_pose.ankle_ahead_of_hip_m);
     let report =
         simulate(&robot, &compiled.timeline, &SimOptions { chair: Some(chair), ..SimOptions::default() }).unwrap();
     assert_eq!(report.verdict, SimVerdict::Stood, "{}", report.reason);
@@ -287,7 +287,7 @@ fn a_box_chair_keeps_the_planned_feet_out_of_it() {
     let edge = report.chair.unwrap().front_edge_x_m;
     for s in &report.samples {
         for sole in &s.sole_m {
-            assert!(sole[0] - robot.sole.back_m > edge - 0.002, "a heel at {} behind the front {edge}", sole[0]);
+            assert!(sole[0] - robot.sole.back_m > edge + 0.005, "a heel at {} behind the front {edge}", sole[0]);
         }
     }
 }

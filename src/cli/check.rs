@@ -65,16 +65,16 @@ pub fn run(args: CheckCommandArgs) -> Result<(), Error> {
     let output = Destination::parse(&args.output);
     let (title, robot, report) = match &args.file {
         None => {
-            let Some(chair) = chair else {
+            if chair.is_none() && !args.plan.has_chair_file() {
                 return Err(Error::Usage("give a motion FILE to check, or `--chair` to compile one".into()));
-            };
+            }
             let request = args.plan.into_request(chair)?;
             let compiled = compile(&request)?;
             let title = format!("compiled motion ({} model)", request.model.name);
             (title, request.robot, compiled.check)
         }
         Some(path) => {
-            let request = args.plan.into_request(chair.unwrap_or(0.11))?;
+            let (robot, options) = args.plan.check_setup(chair)?;
             let motion = read_file(path)?;
             let item = match &args.item {
                 Some(name) => {
@@ -93,9 +93,8 @@ pub fn run(args: CheckCommandArgs) -> Result<(), Error> {
                     .first()
                     .ok_or_else(|| Error::Usage(format!("`{}` holds no motion timeline", path.display())))?,
             };
-            let options = crate::stability::CheckOptions { chair_height_m: chair, ..request.check.clone() };
-            let report = check(&request.robot, &item.timeline, &options);
-            (format!("`{}`", path.display()), request.robot, report)
+            let report = check(&robot, &item.timeline, &options);
+            (format!("`{}`", path.display()), robot, report)
         }
     };
     let text = if args.json {

@@ -27,9 +27,9 @@ Defaults marked \"from the model\" come from the robot description's
 
 #[derive(Debug, Args)]
 pub struct CompileArgs {
-    /// Seat height above the floor, centimetres.
-    #[arg(long, value_name = "CM", allow_negative_numbers = true)]
-    chair: f64,
+    /// Seat height above the floor, centimetres [default: the chair file's].
+    #[arg(long, value_name = "CM", allow_negative_numbers = true, required_unless_present = "chair_file")]
+    chair: Option<f64>,
 
     #[command(flatten)]
     output: OutputArgs,
@@ -92,7 +92,7 @@ pub struct CompileConfig {
 impl CompileArgs {
     /// Checks every value and loads every file the compile needs.
     pub fn into_config(self) -> Result<CompileConfig, Error> {
-        let chair = chair_m("--chair", self.chair)?;
+        let chair = self.chair.map(|cm| chair_m("--chair", cm)).transpose()?;
         let inputs = self.plan.input_files();
         let request = self.plan.into_request(chair)?;
         let box_name = match request.motion {
@@ -152,5 +152,5 @@ pub(crate) fn describe(request: &CompileRequest) -> String {
         (Motion::Sit, PhaseSet::All) => "sit down on",
         (Motion::Sit, PhaseSet::Transfer) => "halfway down to",
     };
-    format!("{what} a chair {} cm high", crate::number::format_g(request.chair_height_m * 100.0, 6))
+    format!("{what} a chair {} cm high", crate::number::format_g(request.chair.height_m * 100.0, 6))
 }

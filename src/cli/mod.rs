@@ -115,6 +115,12 @@ pub(crate) struct CheckArgs {
     /// 10 ms).
     #[arg(long, value_name = "S", default_value_t = 0.01)]
     check_step: f64,
+
+    /// How close the robot's shells may come to the chair (and, but for the
+    /// soles, to the floor), millimetres: the planner keeps it, the check
+    /// requires it.
+    #[arg(long, value_name = "MM", default_value_t = crate::stability::DEFAULT_CLEARANCE_M * 1000.0)]
+    clearance: f64,
 }
 
 impl CheckArgs {
@@ -147,8 +153,15 @@ impl CheckArgs {
                 self.check_step
             )));
         }
+        if !self.clearance.is_finite() || !(0.0..=100.0).contains(&self.clearance) {
+            return Err(Error::Usage(format!(
+                "`--clearance` must be between 0 and 100 mm, got `{}`",
+                self.clearance
+            )));
+        }
         Ok(crate::stability::CheckOptions {
             step_s: self.check_step,
+            clearance_m: self.clearance / 1000.0,
             chair_height_m: None,
             regions_m: (back / 100.0, front / 100.0),
             margin_m: self.margin / 100.0,

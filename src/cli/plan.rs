@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 
+use crate::chair::{Chair, ChairStyle};
 use crate::compile::CompileRequest;
 use crate::error::Error;
 use crate::pose::read_pose_file;
@@ -13,15 +14,22 @@ use crate::stages::phase_plan::{Motion, PhaseSet};
 
 #[derive(Debug, Clone, Args)]
 pub struct PlanArgs {
+    /// A chair file (TOML: style, seat height, board, where the hips sit,
+    /// friction; docs/chair-files.md); `--chair`, `--chair-style` and
+    /// `--hip-behind-edge` override its fields.
+    #[arg(long, value_name = "FILE")]
+    chair_file: Option<PathBuf>,
+
     /// The chair: `stool` (a seat on legs, room under it for the feet) or
-    /// `box` (solid to the floor: the planned feet stay in front of it).
-    #[arg(long, value_enum, default_value_t = ChairStyleArg::Stool)]
-    chair_style: ChairStyleArg,
+    /// `box` (solid to the floor: the planned feet stay in front of it)
+    /// [default: stool].
+    #[arg(long, value_enum)]
+    chair_style: Option<ChairStyleArg>,
 
     /// How far the hip axes sit behind the seat's front edge, centimetres
-    /// (where NAO sits on the chair).
-    #[arg(long, value_name = "CM", default_value_t = 3.0)]
-    hip_behind_edge: f64,
+    /// (where NAO sits on the chair) [default: 1].
+    #[arg(long, value_name = "CM", allow_negative_numbers = true)]
+    hip_behind_edge: Option<f64>,
 
     /// Stand up from the chair, or sit down on it.
     #[arg(long, value_enum, default_value_t = MotionArg::Stand)]
@@ -145,8 +153,8 @@ pub fn chair_m(flag: &str, cm: f64) -> Result<f64, Error> {
 
 impl PlanArgs {
     /// Checks every value, loads every file, and returns the request for a
-    /// chair `chair_m` high (metres).
-    pub fn into_request(self, chair_m: f64) -> Result<CompileRequest, Error> {
+    /// chair `chair_m` high (metres; `None`: the chair file's height).
+    pub fn into_request(self, chair_m: Option<f64>) -> Result<CompileRequest, Error> {
         let chair = self.chair(chair_m)?;
         if !(1..=1000).contains(&self.fps) {
             return Err(Error::Usage(format!("`--fps` must be between 1 and 1000, got `{}`", self.fps)));
@@ -237,7 +245,8 @@ impl PlanArgs {
             sources.push(path.display().to_string());
         }
         let pose_source = if sources.is_empty() { "derived".to_string() } else { sources.join(" + ") };
-        let mut request = CompileRequest::new(model, chair_m);
+        let mut request = CompileRequest::new(model, chair.height_m);
+        request.chair = chair;
         request.robot = robot;
         request.motion = match self.motion {
             MotionArg::Stand => Motion::Stand,
@@ -254,36 +263,59 @@ impl PlanArgs {
         request.key_every_frames = self.key_every;
         request.lead_in_s = self.lead_in;
         request.check = self.check.into_options()?;
-        // The planned feet must stay out of a box chair.
-        request.min_ankle_ahead_of_hip_m = chair.min_ankle_ahead_of_hip_m(&request.robot);
         Ok(request)
     }
 }
 
 impl PlanArgs {
+    /// Whether `--chair-file` gives the chair.
+    pub fn has_chair_file(&self) -> bool {
+        self.chair_file.is_some()
+    }
+
     /// The files the plan reads (an output must not overwrite them).
     pub fn input_files(&self) -> Vec<PathBuf> {
-        let mut files: Vec<PathBuf> = self.pose.iter().cloned().chain(self.robot.iter().cloned()).collect();
+        let mut files: Vec<PathBuf> =
+            self.pose.iter().chain(&self.robot).chain(&self.chair_file).cloned().collect();
         files.extend(self.pose_from.as_deref().map(|s| PathBuf::from(split_pose_from(s).0)));
         files
     }
 
-    /// The chair `chair_m` high that `--chair-style` and `--hip-behind-edge`
-    /// describe.
-    pub fn chair(&self, chair_m: f64) -> Result<crate::simulate::Chair, Error> {
-        if !self.hip_behind_edge.is_finite() || !(0.0..20.0).contains(&self.hip_behind_edge) {
-            return Err(Error::Usage(format!(
-                "`--hip-behind-edge` must be 0 to 20 cm (the seat is 20 cm deep), got `{}`",
-                self.hip_behind_edge
-            )));
+    /// The chair `--chair-file`, `--chair-style` and `--hip-behind-edge`
+    /// describe, `chair_m` high (metres; `None`: the file's height).
+    pub fn chair(&self, chair_m: Option<f64>) -> Result<Chair, Error> {
+        match self.chair_or_template(chair_m)? {
+            (Some(h), chair) => Ok(chair.with_height(h)),
+            (None, _) => Err(Error::Usage("give the seat height with `--chair CM` or `--chair-file`".into())),
         }
-        let style = match self.chair_style {
-            ChairStyleArg::Stool => crate::simulate::ChairStyle::Stool,
-            ChairStyleArg::Box => crate::simulate::ChairStyle::Box,
+    }
+
+    /// The chair's seat height, if `--chair` or the chair file gives one,
+    /// and the chair (with a placeholder height when neither does).
+    fn chair_or_template(&self, chair_m: Option<f64>) -> Result<(Option<f64>, Chair), Error> {
+        let (height, mut chair) = match (&self.chair_file, chair_m) {
+            (Some(path), h) => {
+                let chair = Chair::from_file(path)?;
+                (Some(h.unwrap_or(chair.height_m)), chair)
+            }
+            (None, h) => (h, Chair::new(ChairStyle::Stool, h.unwrap_or(0.10))),
         };
-        let mut chair = crate::simulate::Chair::new(style, chair_m);
-        chair.hip_behind_edge_m = self.hip_behind_edge / 100.0;
-        Ok(chair)
+        if let Some(style) = self.chair_style {
+            chair.style = match style {
+                ChairStyleArg::Stool => ChairStyle::Stool,
+                ChairStyleArg::Box => ChairStyle::Box,
+            };
+        }
+        if let Some(cm) = self.hip_behind_edge {
+            if !cm.is_finite() || !(-5.0..20.0).contains(&cm) {
+                return Err(Error::Usage(format!(
+                    "`--hip-behind-edge` must be -5 to 20 cm (the seat is 20 cm deep), got `{cm}`"
+                )));
+            }
+            chair.hip_behind_edge_m = cm / 100.0;
+        }
+        chair.validate().map_err(|m| Error::Usage(format!("the chair: {m}")))?;
+        Ok((height, chair))
     }
 
     /// The robot description `--robot` names, or the built-in NAO V5.
@@ -295,11 +327,16 @@ impl PlanArgs {
     }
 
     /// The robot to check on (`--robot`, or the built-in NAO V5) and the
-    /// check options, for commands that check a motion they did not plan
-    /// (the other planning options do not apply there).
-    pub fn check_setup(self) -> Result<(Robot, crate::stability::CheckOptions), Error> {
+    /// check options with the chair (`chair_m` high, or the chair file's
+    /// height, or inferred from the motion), for commands that check a
+    /// motion they did not plan (the other planning options do not apply
+    /// there).
+    pub fn check_setup(self, chair_m: Option<f64>) -> Result<(Robot, crate::stability::CheckOptions), Error> {
         let robot = self.robot()?;
-        Ok((robot, self.check.into_options()?))
+        let (height, chair) = self.chair_or_template(chair_m)?;
+        let options =
+            crate::stability::CheckOptions { chair_height_m: height, chair, ..self.check.into_options()? };
+        Ok((robot, options))
     }
 }
 

@@ -110,10 +110,10 @@ pub fn run(args: PlotArgs) -> Result<(), Error> {
     };
     let chair = args.chair.map(|cm| chair_m("--chair", cm)).transpose()?;
     let (text, what, verdict) = match (&args.file, chair) {
-        (None, None) => {
+        (None, None) if !args.plan.has_chair_file() => {
             return Err(Error::Usage("`stsc plot` needs a motion FILE or `--chair CM` to compile one".into()));
         }
-        (None, Some(chair)) => {
+        (None, chair) => {
             if args.item.is_some() {
                 return Err(Error::Usage("`--item` picks a timeline of a FILE; there is none".into()));
             }
@@ -127,8 +127,7 @@ pub fn run(args: PlotArgs) -> Result<(), Error> {
             (render(&data, view, format), title, compiled.check.verdict)
         }
         (Some(path), chair) => {
-            let (robot, mut options) = args.plan.check_setup()?;
-            options.chair_height_m = chair;
+            let (robot, options) = args.plan.check_setup(chair)?;
             let motion = crate::read::read_file(path)?;
             if !args.quiet {
                 super::print_warnings(motion.warnings.iter().map(String::as_str));

@@ -121,7 +121,7 @@ impl SimulateArgs {
                 self.chair
             )));
         }
-        let chair = self.plan.chair(self.chair / 100.0)?;
+        let chair = self.plan.chair(Some(self.chair / 100.0))?;
         for (flag, v, lo, hi) in [
             ("--stiffness", self.stiffness, 0.0, 1.0),
             ("--settle", self.settle, 0.0, 60.0),
@@ -142,12 +142,11 @@ impl SimulateArgs {
         };
         let (source, robot) = match self.file {
             Some(path) => {
-                let (robot, mut check) = self.plan.check_setup()?;
-                check.chair_height_m = Some(self.chair / 100.0);
+                let (robot, check) = self.plan.check_setup(Some(self.chair / 100.0))?;
                 (Source::File(path, Box::new(check)), robot)
             }
             None => {
-                let request = self.plan.into_request(self.chair / 100.0)?;
+                let request = self.plan.into_request(Some(self.chair / 100.0))?;
                 let robot = request.robot.clone();
                 (Source::Compiled(Box::new(request)), robot)
             }

@@ -69,8 +69,8 @@ pub fn run(args: SweepArgs) -> Result<(), Error> {
     let (from, to) = range(&args.chair)?;
     let heights = heights(from, to, args.step)?;
     // Any reachable height validates the options; each row compiles its own.
-    let chair = args.plan.chair(heights[0])?;
-    let template = args.plan.into_request(heights[0])?;
+    let template = args.plan.into_request(Some(heights[0]))?;
+    let chair = template.chair;
     let output = Destination::parse(&args.output);
     let bar = if !args.quiet && std::io::stderr().is_terminal() {
         let bar = indicatif::ProgressBar::new(heights.len() as u64);

@@ -56,7 +56,8 @@ pub fn write(request: &CompileRequest, compiled: &Compiled) -> String {
     let report = json!({
         "schema": SCHEMA_VERSION,
         "request": {
-            "chair_height_m": request.chair_height_m,
+            "chair_height_m": request.chair.height_m,
+            "chair": request.chair,
             "motion": request.motion,
             "phases": request.phases,
             "model": model.name,

@@ -469,6 +469,9 @@ mod tests {
             head_floor_m: 0.5,
             hip_seat_m: None,
             hip_floor_m: 0.2,
+            chair_clearance_m: None,
+            floor_clearance_m: 0.03,
+            chair_front_x_m: None,
         }
     }
 

@@ -23,7 +23,7 @@ use std::path::Path;
 use std::sync::OnceLock;
 
 use nalgebra::{Unit, Vector3};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use toml::Spanned;
 
 use crate::error::{Error, Location};
@@ -65,6 +65,9 @@ pub struct Robot {
     pub root: usize,
     pub sole: SoleOutline,
     pub seat: Seat,
+    /// Collision shells: the body's outer surface as primitives fixed to
+    /// links (what touches the floor, the seat and the chair).
+    pub shells: Vec<Shell>,
     /// Named postures; joints a posture does not list keep their value.
     pub postures: BTreeMap<String, Posture>,
     pub estimate: Estimate,
@@ -172,6 +175,40 @@ pub struct SoleOutline {
     pub inner_m: f64,
     /// From the ankle to the sole's outer edge.
     pub outer_m: f64,
+}
+
+/// What a shell does in contacts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ShellRole {
+    /// A sole: stands on the floor, carries the centre of pressure.
+    Sole,
+    /// What NAO sits on (the thighs and buttocks): rests on the seat while
+    /// seated.
+    Seat,
+    /// Every other part: touching the chair or the floor with it is leaning
+    /// on something.
+    Body,
+}
+
+/// A primitive shape in a link's frame, metres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Shape {
+    Sphere { center_m: Vector3<f64>, radius_m: f64 },
+    /// The points within `radius_m` of the segment `a_m`-`b_m`.
+    Capsule { a_m: Vector3<f64>, b_m: Vector3<f64>, radius_m: f64 },
+    /// A box aligned with the link frame's axes.
+    Cuboid { center_m: Vector3<f64>, half_m: Vector3<f64> },
+}
+
+/// One collision shell.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Shell {
+    /// For reports, e.g. `LTibia (calf)`.
+    pub name: String,
+    pub link: usize,
+    pub role: ShellRole,
+    pub shape: Shape,
 }
 
 /// How the robot sits.
@@ -375,6 +412,8 @@ struct RobotFile {
     sole: SoleOutline,
     seat: SeatSpec,
     #[serde(default)]
+    shells: Vec<ShellSpec>,
+    #[serde(default)]
     postures: BTreeMap<String, BTreeMap<String, Spanned<f64>>>,
     estimate: Estimate,
     planner: PlannerSettings,
@@ -419,6 +458,64 @@ struct FrameSpec {
     name: Spanned<String>,
     link: String,
     origin_m: [f64; 3],
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ShellSpec {
+    name: Spanned<String>,
+    link: String,
+    role: ShellRole,
+    sphere: Option<SphereSpec>,
+    capsule: Option<CapsuleSpec>,
+    #[serde(rename = "box")]
+    cuboid: Option<BoxSpec>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SphereSpec {
+    center_m: [f64; 3],
+    radius_m: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CapsuleSpec {
+    a_m: [f64; 3],
+    b_m: [f64; 3],
+    radius_m: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BoxSpec {
+    center_m: [f64; 3],
+    half_m: [f64; 3],
+}
+
+impl ShellSpec {
+    /// The one shape the entry gives, checked.
+    fn shape(&self) -> Result<Shape, String> {
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        let length = |v: f64| v.is_finite() && v > 0.0 && v < 1.0;
+        match (&self.sphere, &self.capsule, &self.cuboid) {
+            (Some(s), None, None) if finite(&s.center_m) && length(s.radius_m) => {
+                Ok(Shape::Sphere { center_m: Vector3::from(s.center_m), radius_m: s.radius_m })
+            }
+            (None, Some(c), None) if finite(&c.a_m) && finite(&c.b_m) && length(c.radius_m) => {
+                Ok(Shape::Capsule { a_m: Vector3::from(c.a_m), b_m: Vector3::from(c.b_m), radius_m: c.radius_m })
+            }
+            (None, None, Some(b)) if finite(&b.center_m) && b.half_m.iter().all(|h| length(*h)) => {
+                Ok(Shape::Cuboid { center_m: Vector3::from(b.center_m), half_m: Vector3::from(b.half_m) })
+            }
+            (None, None, None) => Err("give one of `sphere`, `capsule` or `box`".into()),
+            (s, c, b) if [s.is_some(), c.is_some(), b.is_some()].iter().filter(|x| **x).count() > 1 => {
+                Err("give only one of `sphere`, `capsule` or `box`".into())
+            }
+            _ => Err("coordinates must be finite and sizes between 0 and 1 m".into()),
+        }
+    }
 }
 
 #[derive(Debug, Deserialize)]
@@ -634,6 +731,16 @@ fn build(file: RobotFile, origin: &str, text: &str) -> Result<Robot, Error> {
         return Err(bad(whole(), "`estimate` is `whole-body` but no link has mass".into()));
     }
 
+    let mut shells = Vec::with_capacity(file.shells.len());
+    for spec in &file.shells {
+        let name = spec.name.get_ref().clone();
+        let loc = || at(spec.name.span());
+        let link = link_of(&spec.link)
+            .ok_or_else(|| bad(loc(), format!("shell `{name}`: link `{}` is not defined", spec.link)))?;
+        let shape = spec.shape().map_err(|m| bad(loc(), format!("shell `{name}`: {m}")))?;
+        shells.push(Shell { name, link, role: spec.role, shape });
+    }
+
     let joints_for_axes: Vec<Unit<Vector3<f64>>> = joints.iter().map(|j| j.axis).collect();
     let mut robot = Robot {
         name: file.name,
@@ -643,6 +750,7 @@ fn build(file: RobotFile, origin: &str, text: &str) -> Result<Robot, Error> {
         frames,
         root,
         sole: file.sole,
+        shells,
         seat: Seat {
             hip_above_seat_m: file.seat.hip_above_seat_m,
             knee_height_m: 0.0,

@@ -45,11 +45,7 @@ use rapier3d_f64::math::Vector as RVec;
 use rapier3d_f64::prelude::{IntegrationParameters, PhysicsWorld};
 use serde::Serialize;
 
-pub use model::{
-    ARM_RADIUS_M, FOOT_HEIGHT_M, HAND_RADIUS_M, HEAD_RADIUS_M, SHANK_RADIUS_M, THIGH_RADIUS_M, TORSO_CENTER_M,
-    TORSO_HALF_M,
-};
-pub use world::{Chair, ChairStyle, HEEL_CLEARANCE_M};
+pub use crate::chair::{Chair, ChairStyle};
 
 use crate::pose::Pose;
 use crate::robot::Robot;
@@ -85,14 +81,13 @@ pub struct Materials {
     /// Every other robot shape (NAO's plastic shells).
     pub body_friction: f64,
     pub floor_friction: f64,
-    pub chair_friction: f64,
     /// Restitution of every robot shape (0: no bounce).
     pub restitution: f64,
 }
 
 impl Default for Materials {
     fn default() -> Materials {
-        Materials { sole_friction: 0.8, body_friction: 0.5, floor_friction: 1.0, chair_friction: 0.5, restitution: 0.0 }
+        Materials { sole_friction: 0.8, body_friction: 0.5, floor_friction: 1.0, restitution: 0.0 }
     }
 }
 
@@ -481,7 +476,7 @@ fn validate(options: &SimOptions) -> Result<(), SimError> {
         return bad("the servo gains must be positive".into());
     }
     let m = o.materials;
-    if ![m.sole_friction, m.body_friction, m.floor_friction, m.chair_friction, m.restitution]
+    if ![m.sole_friction, m.body_friction, m.floor_friction, m.restitution]
         .iter()
         .all(|v| v.is_finite() && *v >= 0.0)
     {
@@ -504,14 +499,7 @@ fn validate(options: &SimOptions) -> Result<(), SimError> {
         return bad("the fall thresholds must be finite".into());
     }
     if let Some(c) = &o.chair {
-        let dims = [c.height_m, c.depth_m, c.width_m, c.seat_thickness_m, c.leg_side_m];
-        let sizes_ok = dims.iter().all(|v| v.is_finite() && *v > 0.0) && c.height_m <= 1.0 && c.depth_m <= 2.0;
-        if !(sizes_ok && c.width_m <= 2.0) {
-            return bad("the chair's height, depth, width, seat and legs must be positive (and under 1-2 m)".into());
-        }
-        if !(c.hip_behind_edge_m.is_finite() && c.hip_behind_edge_m >= 0.0 && c.hip_behind_edge_m < c.depth_m) {
-            return bad("the hips must sit on the seat: 0 <= hip behind edge < depth".into());
-        }
+        c.validate().map_err(|m| SimError::Options(format!("the chair: {m}")))?;
     }
     Ok(())
 }
@@ -555,8 +543,7 @@ pub fn simulate(robot: &Robot, timeline: &Timeline, options: &SimOptions) -> Res
     // Placement: the start pose's ground frame is the world.
     let body0 = Body::new(robot, &pose0);
     let chair = options.chair.map(|chair| {
-        let hip_x = seated_hip_x(robot, &curves, &pose0, duration, &chair);
-        PlacedChair { chair, front_edge_x_m: hip_x + chair.hip_behind_edge_m }
+        PlacedChair { chair, front_edge_x_m: chair_front_x(robot, &curves, &pose0, duration, &chair) }
     });
     let env_shapes = world::environment_shapes(chair.as_ref().map(|p| (&p.chair, p.front_edge_x_m)));
     let robot_shapes = model::shapes(robot);
@@ -586,7 +573,6 @@ pub fn simulate(robot: &Robot, timeline: &Timeline, options: &SimOptions) -> Res
         &mut world,
         chair.as_ref().map(|p| (&p.chair, p.front_edge_x_m)),
         options.materials.floor_friction,
-        options.materials.chair_friction,
     );
     let tuning = MotorTuning {
         stiffness: options.stiffness,
@@ -604,29 +590,35 @@ pub fn simulate(robot: &Robot, timeline: &Timeline, options: &SimOptions) -> Res
     Ok(runner.report(chair, lift, warnings))
 }
 
-/// x of the hips when they reach the seat: at the start if the start pose
-/// is seated, else the first time the timeline brings them down to the seat
-/// with the feet where they start (a sit-down motion); the start otherwise.
-fn seated_hip_x(robot: &Robot, curves: &[(usize, &Curve)], pose0: &Pose, duration: f64, chair: &Chair) -> f64 {
-    let seated_hip_z = chair.height_m + robot.seat.hip_above_seat_m;
-    let body0 = Body::new(robot, pose0);
-    let hip0 = body0.hip_m(robot);
-    if hip0.z <= seated_hip_z + 0.01 {
-        return hip0.x;
-    }
+/// x of the chair's front edge ([`Chair::front_edge_x_m`]), the timeline
+/// evaluated every 10 ms (the feet planted until the hips first rest).
+fn chair_front_x(robot: &Robot, curves: &[(usize, &Curve)], pose0: &Pose, duration: f64, chair: &Chair) -> f64 {
     let steps = (duration / 0.01).ceil().clamp(0.0, 60_000.0) as usize;
     let mut pose = pose0.clone();
-    for k in 0..=steps {
-        let t = (k as f64 * 0.01).min(duration);
-        for &(i, curve) in curves {
-            pose.set(i, curve.evaluate(t));
-        }
-        let hip = Body::new(robot, &pose).hip_m(robot);
-        if hip.z <= seated_hip_z + 0.001 {
-            return hip.x;
-        }
-    }
-    hip0.x
+    let mut kin = crate::robot::kinematics::Kinematics::new(robot);
+    let seated_hip_z = chair.height_m + robot.seat.hip_above_seat_m;
+    // Per sample: the hips (x, z) and the shells.
+    let samples: Vec<((f64, f64), Vec<crate::clearance::Placed>)> = (0..=steps)
+        .map(|k| {
+            let t = (k as f64 * 0.01).min(duration);
+            if k > 0 {
+                for &(i, curve) in curves {
+                    pose.set(i, curve.evaluate(t));
+                }
+            }
+            kin.update(robot, if k == 0 { pose0 } else { &pose });
+            let hip = kin.hip(robot);
+            ((hip.x, hip.z), crate::clearance::placed_shells(robot, &kin).collect())
+        })
+        .collect();
+    chair.front_edge_x_m(
+        samples.len(),
+        |k| samples[k].0.0,
+        |k, front| {
+            crate::clearance::seat_gap(robot, &samples[k].1, &chair.seat(front))
+                .unwrap_or(samples[k].0.1 - seated_hip_z)
+        },
+    )
 }
 
 /// How far the robot must be lifted so that none of its shapes starts inside

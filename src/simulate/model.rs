@@ -15,8 +15,8 @@
 //! * `RHipYawPitch` is coupled to `LHipYawPitch` by a holonomic constraint
 //!   (`q_R = q_L`) and has no motor of its own: on NAO both joints are driven
 //!   by one motor, so one torque cap serves both.
-//! * Primitive collision shapes (see [`shapes`]) that touch only the floor and
-//!   the chair, never each other.
+//! * The description's collision shells (see [`shapes`]), touching only the
+//!   floor and the chair, never each other.
 //!
 //! Conversions between stsc's nalgebra types and rapier's glam types happen
 //! here and in [`super::world`] only.
@@ -33,7 +33,7 @@ use rapier3d_f64::prelude::{
 use super::SimError;
 use crate::pose::Pose;
 use crate::robot::kinematics::Body;
-use crate::robot::{Robot, names};
+use crate::robot::{Robot, Shape, ShellRole};
 
 /// Collision group of the robot's shapes; they collide with [`ENVIRONMENT`]
 /// only.
@@ -64,150 +64,36 @@ pub(crate) struct ShapeSpec {
     pub name: String,
 }
 
-/// Radius of the thigh capsules, m.
-pub const THIGH_RADIUS_M: f64 = 0.025;
-/// Radius of the shank capsules, m.
-pub const SHANK_RADIUS_M: f64 = 0.022;
-/// Radius of the upper-arm and forearm capsules, m.
-pub const ARM_RADIUS_M: f64 = 0.02;
-/// Radius of the hand capsules, m.
-pub const HAND_RADIUS_M: f64 = 0.015;
-/// Radius of the head sphere, m.
-pub const HEAD_RADIUS_M: f64 = 0.055;
-/// Height of the foot boxes above the sole, m.
-pub const FOOT_HEIGHT_M: f64 = 0.025;
-/// Torso box in the root frame: centre and half extents, m.
-pub const TORSO_CENTER_M: [f64; 3] = [-0.005, 0.0, 0.035];
-pub const TORSO_HALF_M: [f64; 3] = [0.05, 0.06, 0.075];
-
-/// The robot's collision shapes, derived from the description's structure
-/// (docs/simulation.md lists them with their sizes):
-///
-/// * soles: a box per foot, the `[sole]` outline (front, back, inner, outer)
-///   around the sole frame, [`FOOT_HEIGHT_M`] high, bottom face on the sole;
-/// * buttocks: a sphere of radius `[seat] hip_above_seat_m` centred on each
-///   hip pitch axis (fixed to the thigh), so that NAO rests on the seat
-///   exactly where the seated-pose stage puts it, whatever the knee angle;
-/// * thighs: capsules from the hip pitch axis to the knee axis;
-/// * shanks: capsules from the knee axis to the ankle axis;
-/// * torso: a box on the root link;
-/// * head: a sphere touching the `head_top` frame;
-/// * arms: a capsule along every arm link that reaches to its child joint
-///   (upper arm, forearm, hand).
+/// The robot's collision shapes: the description's shells
+/// ([`Robot::shells`], docs/robot-files.md), each on its link. A sole
+/// shell is the left sole if it hangs from the left sole frame's link, the
+/// right one otherwise.
 pub(crate) fn shapes(robot: &Robot) -> Vec<ShapeSpec> {
-    let mut out = Vec::new();
-    let c = &robot.chain;
-    let s = robot.sole;
-    for (side, frame) in [(0usize, robot.left_sole), (1, robot.right_sole)] {
-        let f = &robot.frames[frame];
-        // Left foot: outer edge at +y; right foot mirrored.
-        let sign = if side == 0 { 1.0 } else { -1.0 };
-        let center = f.origin_m
-            + Vector3::new(0.5 * (s.front_m - s.back_m), sign * 0.5 * (s.outer_m - s.inner_m), 0.5 * FOOT_HEIGHT_M);
-        out.push(ShapeSpec {
-            link: f.link,
-            role: Role::Sole(side),
-            shape: SharedShape::cuboid(
-                0.5 * (s.front_m + s.back_m),
-                0.5 * (s.outer_m + s.inner_m),
-                0.5 * FOOT_HEIGHT_M,
-            ),
-            local: Isometry3::translation(center.x, center.y, center.z),
-            name: format!("{} (sole)", robot.links[f.link].name),
-        });
-    }
-    for (hip, knee, ankle) in [(c.l_hip, c.l_knee, c.l_ankle), (c.r_hip, c.r_knee, c.r_ankle)] {
-        let thigh = robot.joints[hip].child;
-        let knee_at = robot.joints[knee].origin_m;
-        let r = robot.seat.hip_above_seat_m;
-        if r > 0.0 {
-            out.push(ShapeSpec {
-                link: thigh,
-                role: Role::Seat,
-                shape: SharedShape::ball(r),
-                local: Isometry3::identity(),
-                name: format!("{} (buttock)", robot.links[thigh].name),
-            });
-        }
-        if let Some(shape) = capsule(Vector3::zeros(), knee_at, THIGH_RADIUS_M) {
-            out.push(ShapeSpec {
-                link: thigh,
-                role: Role::Seat,
-                shape,
-                local: Isometry3::identity(),
-                name: name(robot, thigh),
-            });
-        }
-        let shank = robot.joints[knee].child;
-        if let Some(shape) = capsule(Vector3::zeros(), robot.joints[ankle].origin_m, SHANK_RADIUS_M) {
-            out.push(ShapeSpec {
-                link: shank,
-                role: Role::Other,
-                shape,
-                local: Isometry3::identity(),
-                name: name(robot, shank),
-            });
-        }
-    }
-    out.push(ShapeSpec {
-        link: robot.root,
-        role: Role::Other,
-        shape: SharedShape::cuboid(TORSO_HALF_M[0], TORSO_HALF_M[1], TORSO_HALF_M[2]),
-        local: Isometry3::translation(TORSO_CENTER_M[0], TORSO_CENTER_M[1], TORSO_CENTER_M[2]),
-        name: name(robot, robot.root),
-    });
-    if let Some(f) = robot.frames.iter().find(|f| f.name == "head_top") {
-        let center = f.origin_m - Vector3::new(0.0, 0.0, HEAD_RADIUS_M);
-        out.push(ShapeSpec {
-            link: f.link,
-            role: Role::Other,
-            shape: SharedShape::ball(HEAD_RADIUS_M),
-            local: Isometry3::translation(center.x, center.y, center.z),
-            name: name(robot, f.link),
-        });
-    }
-    for shoulder in [names::L_SHOULDER_PITCH, names::R_SHOULDER_PITCH] {
-        let Some(start) = robot.joint_index(shoulder) else { continue };
-        for link in subtree_links(robot, robot.joints[start].child) {
-            // A capsule to every joint the link carries that is at least a
-            // centimetre away: the elbow, the wrist, the hand.
-            for j in robot.joints.iter().filter(|j| j.parent == link) {
-                let radius = if robot.links[j.child].mass_kg > 0.0 { ARM_RADIUS_M } else { HAND_RADIUS_M };
-                if let Some(shape) = capsule(Vector3::zeros(), j.origin_m, radius) {
-                    out.push(ShapeSpec {
-                        link,
-                        role: Role::Other,
-                        shape,
-                        local: Isometry3::identity(),
-                        name: name(robot, link),
-                    });
+    let left_foot = robot.frames[robot.left_sole].link;
+    robot
+        .shells
+        .iter()
+        .map(|shell| {
+            let role = match shell.role {
+                ShellRole::Sole => Role::Sole(if shell.link == left_foot { 0 } else { 1 }),
+                ShellRole::Seat => Role::Seat,
+                ShellRole::Body => Role::Other,
+            };
+            let (shape, local) = match shell.shape {
+                Shape::Sphere { center_m, radius_m } => {
+                    (SharedShape::ball(radius_m), Isometry3::translation(center_m.x, center_m.y, center_m.z))
                 }
-            }
-        }
-    }
-    out
-}
-
-fn name(robot: &Robot, link: usize) -> String {
-    robot.links[link].name.clone()
-}
-
-/// A capsule between two points of a link frame, if they are at least a
-/// centimetre apart.
-fn capsule(a: Vector3<f64>, b: Vector3<f64>, radius: f64) -> Option<SharedShape> {
-    ((b - a).norm() >= 0.01).then(|| SharedShape::capsule(rvec(&a), rvec(&b), radius))
-}
-
-/// `link` and every link below it that carries mass, parents first.
-fn subtree_links(robot: &Robot, link: usize) -> Vec<usize> {
-    let mut out = vec![link];
-    for &j in &robot.fk_order {
-        let joint = &robot.joints[j];
-        if out.contains(&joint.parent) && robot.links[joint.child].mass_kg > 0.0 {
-            out.push(joint.child);
-        }
-    }
-    out
+                Shape::Capsule { a_m, b_m, radius_m } => {
+                    (SharedShape::capsule(rvec(&a_m), rvec(&b_m), radius_m), Isometry3::identity())
+                }
+                Shape::Cuboid { center_m, half_m } => (
+                    SharedShape::cuboid(half_m.x, half_m.y, half_m.z),
+                    Isometry3::translation(center_m.x, center_m.y, center_m.z),
+                ),
+            };
+            ShapeSpec { link: shell.link, role, shape, local, name: shell.name.clone() }
+        })
+        .collect()
 }
 
 /// One simulated joint.

@@ -1,8 +1,8 @@
 //! The floor, the chair, and what touches them.
 //!
 //! The floor is a fixed box whose top face is the plane z = 0. The chair is
-//! fixed too, its seat surface at the chair height, its front edge in front of
-//! the robot's hips (see [`Chair`]). Robot shapes collide with these and with
+//! fixed too: the boxes of [`Chair::parts`], its seat surface at the chair
+//! height, its front edge in front of the robot's hips. Robot shapes collide with these and with
 //! nothing else; after every physics step the contact impulses are sorted by
 //! what they act on: the soles on the floor (which give the centre of
 //! pressure), the seat parts on the chair, and any other body part on the
@@ -12,106 +12,8 @@ use nalgebra::{Isometry3, Point3};
 use rapier3d_f64::prelude::{
     ColliderBuilder, InteractionGroups, InteractionTestMode, PhysicsWorld, RigidBodyBuilder, SharedShape,
 };
-use serde::Serialize;
-
 use super::model::{ENVIRONMENT, Model, ROBOT, Role, na_point, rpose};
-use crate::robot::Robot;
-
-/// How the chair is built.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ChairStyle {
-    /// A solid block from the floor to the seat: the feet cannot go under it.
-    Box,
-    /// A seat board on four corner legs: the feet can be pulled back under
-    /// the seat.
-    Stool,
-}
-
-impl ChairStyle {
-    pub fn name(self) -> &'static str {
-        match self {
-            ChairStyle::Box => "box",
-            ChairStyle::Stool => "stool",
-        }
-    }
-}
-
-/// A rigid chair, metres.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Chair {
-    pub style: ChairStyle,
-    /// Seat surface above the floor.
-    pub height_m: f64,
-    /// Seat depth, front edge to back edge.
-    pub depth_m: f64,
-    /// Seat width (across the robot).
-    pub width_m: f64,
-    /// How far the hip pitch axes sit behind the seat's front edge.
-    pub hip_behind_edge_m: f64,
-    /// Thickness of a stool's seat board.
-    pub seat_thickness_m: f64,
-    /// Side of a stool's square legs.
-    pub leg_side_m: f64,
-}
-
-/// Space the box chair's front face keeps in front of the heels, m.
-pub const HEEL_CLEARANCE_M: f64 = 0.005;
-
-impl Chair {
-    /// A chair of `style` whose seat is `height_m` above the floor, with
-    /// stsc's default geometry: a 20 x 30 cm seat, the hips 3 cm behind the
-    /// front edge, a 2 cm seat board on 2 cm legs for a stool.
-    pub fn new(style: ChairStyle, height_m: f64) -> Chair {
-        Chair {
-            style,
-            height_m,
-            depth_m: 0.20,
-            width_m: 0.30,
-            hip_behind_edge_m: 0.03,
-            seat_thickness_m: 0.02,
-            leg_side_m: 0.02,
-        }
-    }
-
-    /// The smallest horizontal distance from the hips forward to the ankles
-    /// that keeps the feet out of the chair, m
-    /// ([`crate::CompileRequest::min_ankle_ahead_of_hip_m`]): for a box, the
-    /// front edge, plus the sole behind the ankle, plus
-    /// [`HEEL_CLEARANCE_M`]; 0 for a stool, whose seat leaves room for the
-    /// feet.
-    pub fn min_ankle_ahead_of_hip_m(&self, robot: &Robot) -> f64 {
-        match self.style {
-            ChairStyle::Box => self.hip_behind_edge_m + robot.sole.back_m + HEEL_CLEARANCE_M,
-            ChairStyle::Stool => 0.0,
-        }
-    }
-
-    /// The chair's solid parts, each a box given by its half extents and its
-    /// centre in the world, with the front edge at `front_x` and the seat
-    /// centred on y = 0.
-    pub(crate) fn boxes(&self, front_x: f64) -> Vec<([f64; 3], [f64; 3])> {
-        let (h, d, w) = (self.height_m, self.depth_m, self.width_m);
-        let cx = front_x - 0.5 * d;
-        match self.style {
-            ChairStyle::Box => vec![([0.5 * d, 0.5 * w, 0.5 * h], [cx, 0.0, 0.5 * h])],
-            ChairStyle::Stool => {
-                let t = self.seat_thickness_m.min(h);
-                let mut parts = vec![([0.5 * d, 0.5 * w, 0.5 * t], [cx, 0.0, h - 0.5 * t])];
-                let leg_h = h - t;
-                if leg_h > 0.0 {
-                    let s = 0.5 * self.leg_side_m;
-                    for (x, y) in [(front_x - s, 0.5 * w - s), (front_x - s, s - 0.5 * w)] {
-                        for dx in [0.0, -(d - 2.0 * s)] {
-                            parts.push(([s, s, 0.5 * leg_h], [x + dx, y, 0.5 * leg_h]));
-                        }
-                    }
-                }
-                parts
-            }
-        }
-    }
-}
+use crate::chair::Chair;
 
 /// What an environment collider is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -133,7 +35,8 @@ pub(crate) fn environment_shapes(chair: Option<(&Chair, f64)>) -> Vec<(Thing, Sh
         Isometry3::translation(0.0, 0.0, -FLOOR_HALF_M),
     )];
     if let Some((chair, front_x)) = chair {
-        for (half, center) in chair.boxes(front_x) {
+        for part in chair.parts(front_x) {
+            let (half, center) = (part.half_m, part.center_m);
             out.push((
                 Thing::Chair,
                 SharedShape::cuboid(half[0], half[1], half[2]),
@@ -149,8 +52,9 @@ pub(crate) fn environment_shapes(chair: Option<(&Chair, f64)>) -> Vec<(Thing, Sh
 const ENVIRONMENT_TAG: u128 = 1 << 64;
 
 /// Adds the floor and the chair to `world`.
-pub(crate) fn build(world: &mut PhysicsWorld, chair: Option<(&Chair, f64)>, floor_friction: f64, chair_friction: f64) {
+pub(crate) fn build(world: &mut PhysicsWorld, chair: Option<(&Chair, f64)>, floor_friction: f64) {
     let ground = world.bodies.insert(RigidBodyBuilder::fixed().build());
+    let chair_friction = chair.map_or(0.0, |(c, _)| c.friction);
     for (thing, shape, pose) in environment_shapes(chair) {
         let (friction, tag) = match thing {
             Thing::Floor => (floor_friction, 0),
@@ -261,42 +165,5 @@ impl Contacts {
             (Thing::Floor, _) => self.floor[collider] += impulse,
             (Thing::Chair, _) => self.chair[collider] += impulse,
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_stool_is_a_seat_board_on_four_corner_legs() {
-        let chair = Chair::new(ChairStyle::Stool, 0.11);
-        let parts = chair.boxes(0.05);
-        assert_eq!(parts.len(), 5);
-        let (seat_half, seat_center) = parts[0];
-        // The seat's top face is the chair height, its front edge at x = 0.05.
-        assert!((seat_center[2] + seat_half[2] - 0.11).abs() < 1e-12);
-        assert!((seat_center[0] + seat_half[0] - 0.05).abs() < 1e-12);
-        assert!((2.0 * seat_half[0] - chair.depth_m).abs() < 1e-12);
-        for (half, center) in &parts[1..] {
-            // Legs stand on the floor, reach the board, and sit in its corners.
-            assert!((center[2] - half[2]).abs() < 1e-12);
-            assert!((center[2] + half[2] - (0.11 - chair.seat_thickness_m)).abs() < 1e-12);
-            assert!((center[1].abs() + half[1] - 0.5 * chair.width_m).abs() < 1e-12);
-            let front = (center[0] + half[0] - 0.05).abs() < 1e-12;
-            let back = (center[0] - half[0] - (0.05 - chair.depth_m)).abs() < 1e-12;
-            assert!(front || back, "leg at {center:?}");
-        }
-        // Room for the feet under the seat: the legs are wider apart than the
-        // soles' outer edges (10 cm from the midline).
-        assert!(parts[1..].iter().all(|(half, c)| c[1].abs() - half[1] > 0.10));
-    }
-
-    #[test]
-    fn a_box_is_solid_to_the_floor() {
-        let parts = Chair::new(ChairStyle::Box, 0.09).boxes(0.0);
-        assert_eq!(parts.len(), 1);
-        let (half, center) = parts[0];
-        assert!((center[2] - half[2]).abs() < 1e-12 && (center[2] + half[2] - 0.09).abs() < 1e-12);
     }
 }

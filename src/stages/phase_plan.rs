@@ -119,6 +119,23 @@ pub struct PlanInputs<'a> {
     pub leg_path: &'a [LegAngles],
     /// The prepared pose with the hip and ankle updates (stage 4).
     pub transferred: &'a Pose,
+    /// The pose the motion stands up to ([`standing_pose`]).
+    pub standing: &'a Pose,
+}
+
+/// The pose NAO stands up to: `base` (any pose, for the joints the final
+/// posture leaves out) in the planner's final posture, its ankles turned so
+/// that the CoM ends at the target if the planner corrects the final ankle
+/// (Table 1's region rule applied offline).
+pub fn standing_pose(model: &Robot, planner: &PlannerSettings, base: &Pose, warnings: &mut Vec<Warning>) -> Pose {
+    let mut pose = base.clone();
+    if let Some(p) = model.posture(&planner.final_posture) {
+        pose.apply(p);
+    }
+    if planner.correct_final_ankle {
+        pose = ankle_corrected(model, planner, &pose, warnings, "the final pose");
+    }
+    pose
 }
 
 /// Stage 5.
@@ -195,13 +212,7 @@ pub fn plan_phases(
     frame = end;
 
     // 3. Standing.
-    let mut final_pose = inputs.transferred.clone();
-    if let Some(p) = model.posture(&planner.final_posture) {
-        final_pose.apply(p);
-    }
-    if planner.correct_final_ankle {
-        final_pose = ankle_corrected(model, planner, &final_pose, warnings, "the final pose");
-    }
+    let final_pose = inputs.standing.clone();
     let end = frame + frames(planner.rise_s);
     let waypoints = planner.rise_waypoints;
     let mut rise_poses = Vec::new();
@@ -381,7 +392,14 @@ mod tests {
 
     fn plan(model: &Robot, motion: Motion, phases: PhaseSet) -> PhasePlan {
         let (seated, prepared, transferred) = poses(model);
-        let inputs = PlanInputs { seated: &seated, prepared: &prepared, leg_path: &[], transferred: &transferred };
+        let standing = standing_pose(model, &model.planner, &seated, &mut Vec::new());
+        let inputs = PlanInputs {
+            seated: &seated,
+            prepared: &prepared,
+            leg_path: &[],
+            transferred: &transferred,
+            standing: &standing,
+        };
         plan_phases(
             model,
             &model.planner,

@@ -14,10 +14,17 @@
 //! knee 90 deg; NAO V5: torso upright), clamped to the hip limit. The ankle is
 //! 0 (shank vertical). The head, arms and leg rolls take the description's
 //! seated posture. A user's pose file overrides any of these joints.
+//!
+//! A robot with collision shells rests them on the seat: where the thighs
+//! slope down towards the knees (chairs above about 10.4 cm for NAO) they
+//! lie on the seat's front edge, and the hips sit a few millimetres higher
+//! than `hip_above_seat_m` (solved so that the thigh shells touch the seat,
+//! [`crate::clearance::pose_seat_gap`]).
 
 use serde::Serialize;
 
 use super::Warning;
+use crate::chair::Chair;
 use crate::error::Error;
 use crate::pose::{LegAngles, Pose};
 use crate::robot::kinematics::{self, Body};
@@ -28,7 +35,8 @@ use crate::robot::{PlannerSettings, Robot};
 pub struct SeatedPose {
     /// Seat surface above the floor, m.
     pub chair_height_m: f64,
-    /// Where the hip axis should be: seat plus the robot's clearance, m.
+    /// Where the hip axis is: the seat plus the robot's clearance, or higher
+    /// where the thighs rest on the seat's front edge, m.
     pub hip_height_m: f64,
     /// Thigh slope, rad: positive when the hip is above the knee.
     pub thigh_slope_rad: f64,
@@ -68,15 +76,16 @@ fn limits(model: &Robot, planner: &PlannerSettings) -> [crate::robot::Limits; 3]
     model.leg_pitch_limits(planner.limit_margin_rad)
 }
 
-/// Derives the seated pose for `chair_height_m` and applies `overrides`
-/// (joint name, value in rad or ratio), which the caller has validated.
+/// Derives the seated pose on `chair` and applies `overrides` (joint name,
+/// value in rad or ratio), which the caller has validated.
 pub fn seated_pose(
     model: &Robot,
     planner: &PlannerSettings,
-    chair_height_m: f64,
+    chair: &Chair,
     overrides: &[(String, f64)],
     warnings: &mut Vec<Warning>,
 ) -> Result<SeatedPose, Error> {
+    let chair_height_m = chair.height_m;
     if !(chair_height_m.is_finite() && chair_height_m > 0.0) {
         return Err(Error::Usage(format!(
             "the chair height must be a positive number of centimetres, got {chair_height_m}"
@@ -93,21 +102,31 @@ pub fn seated_pose(
         )));
     }
     let (thigh, _) = kinematics::leg_lengths(model);
-    let hip_height_m = chair_height_m + model.seat.hip_above_seat_m;
-    let thigh_slope_rad = ((hip_height_m - model.seat.knee_height_m) / thigh).clamp(-1.0, 1.0).asin();
-    let knee_rad = std::f64::consts::FRAC_PI_2 - thigh_slope_rad;
-    // Eq. (3).
-    let hip_unclamped_rad = model.seat.reference_hip_rad + (model.seat.reference_knee_rad - knee_rad);
     let [hip_limits, _, _] = limits(model, planner);
-    let hip_rad = hip_limits.clamp(hip_unclamped_rad);
-    let hip_clamped = hip_rad != hip_unclamped_rad;
-    let ankle_rad = 0.0;
-
-    let mut pose = Pose::zeros(model);
+    let mut base = Pose::zeros(model);
     if let Some(p) = model.posture(&planner.seated_posture) {
-        pose.apply(p);
+        base.apply(p);
     }
-    pose = pose.with_legs(model, LegAngles { hip_rad, knee_rad, ankle_rad });
+    // The pose with the hip axis `hip_height_m` above the floor, shank
+    // vertical; Eq. (3) for the hip.
+    let legs_at = |hip_height_m: f64| {
+        let thigh_slope_rad = ((hip_height_m - model.seat.knee_height_m) / thigh).clamp(-1.0, 1.0).asin();
+        let knee_rad = std::f64::consts::FRAC_PI_2 - thigh_slope_rad;
+        let hip_unclamped_rad = model.seat.reference_hip_rad + (model.seat.reference_knee_rad - knee_rad);
+        (thigh_slope_rad, hip_unclamped_rad, LegAngles { hip_rad: hip_limits.clamp(hip_unclamped_rad), knee_rad, ankle_rad: 0.0 })
+    };
+    let nominal = chair_height_m + model.seat.hip_above_seat_m;
+    // Where the shells rest on the seat: the gap rises with the hips.
+    let gap = |z: f64| crate::clearance::pose_seat_gap(model, &base.with_legs(model, legs_at(z).2), chair);
+    let hip_height_m = match gap(nominal) {
+        // The first height up from level thighs at which they clear the seat.
+        Some(g) if g < -1e-9 => super::first_root(nominal, nominal + 0.05, 100, |z| gap(z).unwrap_or(0.0)).unwrap_or(nominal),
+        _ => nominal,
+    };
+    let (thigh_slope_rad, hip_unclamped_rad, legs) = legs_at(hip_height_m);
+    let LegAngles { hip_rad, knee_rad, ankle_rad } = legs;
+    let hip_clamped = hip_rad != hip_unclamped_rad;
+    let mut pose = base.with_legs(model, legs);
     let mut overridden = Vec::with_capacity(overrides.len());
     for (name, value) in overrides {
         let index = model
@@ -159,8 +178,12 @@ pub fn seated_pose(
 mod tests {
     use super::*;
 
+    fn stool(h: f64) -> Chair {
+        Chair::new(crate::chair::ChairStyle::Stool, h)
+    }
+
     fn derive(model: &Robot, h: f64) -> SeatedPose {
-        seated_pose(model, &model.planner, h, &[], &mut Vec::new()).unwrap()
+        seated_pose(model, &model.planner, &stool(h), &[], &mut Vec::new()).unwrap()
     }
 
     #[test]
@@ -190,11 +213,24 @@ mod tests {
             let ankle = body.ankle_m(&nao);
             assert!((knee.x - ankle.x).abs() < 1e-9, "shank vertical");
         }
-        // At 11 cm the thighs are nearly level, so Eq. (3) wants the hip
-        // beyond its -88 deg limit: it is clamped.
-        let s = derive(&nao, 0.11);
+        // At 10.4 cm the thighs are level (hip axis 44 mm above the seat,
+        // knee 148 mm above the floor), so Eq. (3) wants the hip beyond its
+        // -88 deg limit: it is clamped.
+        let s = derive(&nao, 0.104);
         assert!((s.knee_rad.to_degrees() - 90.0).abs() < 0.2, "{}", s.knee_rad.to_degrees());
         assert!(s.hip_clamped && s.hip_rad > s.hip_unclamped_rad);
+        // Lower, the thighs rise to the knees and the hips sit at their
+        // clearance; higher, they slope down onto the seat's front edge and
+        // the hips rest a little higher, the thigh shells just touching.
+        let low = derive(&nao, 0.09);
+        assert!((low.hip_height_m - 0.09 - nao.seat.hip_above_seat_m).abs() < 1e-12);
+        for behind in [0.01, 0.03] {
+            let chair = Chair { hip_behind_edge_m: behind, ..stool(0.12) };
+            let high = seated_pose(&nao, &nao.planner, &chair, &[], &mut Vec::new()).unwrap();
+            assert!(high.hip_height_m > 0.12 + nao.seat.hip_above_seat_m + 0.001, "{behind}: {}", high.hip_height_m);
+            let gap = crate::clearance::pose_seat_gap(&nao, &high.pose, &chair).unwrap();
+            assert!(gap.abs() < 1e-9 && high.seat_gap_m.abs() < 1e-9, "{gap}");
+        }
     }
 
     #[test]
@@ -203,10 +239,10 @@ mod tests {
         let (low, high) = reachable_chair_heights(&nao, &nao.planner);
         assert!(low > 0.05 && low < 0.07 && high > 0.19, "{low} {high}");
         for h in [0.0, -0.1, f64::NAN, f64::INFINITY, low - 0.001, high + 0.001] {
-            let err = seated_pose(&nao, &nao.planner, h, &[], &mut Vec::new());
+            let err = seated_pose(&nao, &nao.planner, &stool(h), &[], &mut Vec::new());
             assert!(err.is_err(), "chair {h} should be refused");
         }
-        assert!(seated_pose(&nao, &nao.planner, low + 1e-6, &[], &mut Vec::new()).is_ok());
+        assert!(seated_pose(&nao, &nao.planner, &stool(low + 1e-6), &[], &mut Vec::new()).is_ok());
     }
 
     #[test]
@@ -214,7 +250,7 @@ mod tests {
         let nao = Robot::nao_v5();
         let mut w = Vec::new();
         let s =
-            seated_pose(&nao, &nao.planner, 0.11, &[("LKneePitch".into(), 1.2), ("RKneePitch".into(), 1.2)], &mut w)
+            seated_pose(&nao, &nao.planner, &stool(0.11), &[("LKneePitch".into(), 1.2), ("RKneePitch".into(), 1.2)], &mut w)
                 .unwrap();
         assert_eq!(s.pose.value(nao.joint_index("LKneePitch").unwrap()), 1.2);
         assert_eq!(s.overridden, ["LKneePitch", "RKneePitch"]);
