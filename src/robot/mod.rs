@@ -4,17 +4,20 @@
 //! kinematic tree of links and revolute joints with NAOqi joint names, their
 //! limits, each link's mass, centre of mass and inertia, the soles, the
 //! hip-above-seat clearance, named postures, and how the planner estimates
-//! the centre of mass ([`Estimate`]). Two descriptions are built in and
+//! the centre of mass ([`Estimate`]). Three descriptions are built in and
 //! embedded in the binary:
 //!
 //! * `nao-v5` (`robots/nao-v5.toml`): the whole-body NAO V5 (H25) model with
 //!   the figures of the qiBullet URDF and the limit tables of the paper;
+//! * `nao-v6` (`robots/nao-v6.toml`): NAO V6, the same links with the V6
+//!   head's mass and the V6 motors' speeds;
 //! * `paper` (`robots/paper.toml`): the paper's simplified head-arm-torso
 //!   (HAT) model, a planar chain with massless legs, used with
 //!   `--model paper` to plan exactly as the paper does.
 //!
-//! A user passes another file with `--robot FILE.toml`; it is validated the
-//! same way, and its errors name the file, the line and the offending entry.
+//! A user picks one by name (`--robot nao-v6`) or passes a file with
+//! `--robot FILE.toml`; a file is validated the same way, and its errors
+//! name the file, the line and the offending entry.
 
 pub mod kinematics;
 
@@ -30,10 +33,11 @@ use crate::error::{Error, Location};
 use crate::timeline::CurveUnit;
 
 const NAO_V5_TOML: &str = include_str!("../../robots/nao-v5.toml");
+const NAO_V6_TOML: &str = include_str!("../../robots/nao-v6.toml");
 const PAPER_TOML: &str = include_str!("../../robots/paper.toml");
 
 /// Names of the built-in descriptions, for help texts and errors.
-pub const BUILTIN_NAMES: [&str; 2] = ["nao-v5", "paper"];
+pub const BUILTIN_NAMES: [&str; 3] = ["nao-v5", "nao-v6", "paper"];
 
 /// The NAOqi names of the sagittal leg chain the stages move; every robot
 /// file must define them.
@@ -260,7 +264,7 @@ pub enum RobotSource {
 }
 
 impl RobotSource {
-    /// `nao-v5`, `paper`, or a path to a TOML file.
+    /// `nao-v5`, `nao-v6`, `paper`, or a path to a TOML file.
     pub fn parse(text: &str) -> RobotSource {
         match BUILTIN_NAMES.iter().find(|n| **n == text) {
             Some(name) => RobotSource::Builtin(name),
@@ -280,6 +284,17 @@ impl Robot {
             .clone()
     }
 
+    /// The built-in NAO V6 whole-body description: V5's links with the V6
+    /// head and motor speeds (parsed once per process).
+    pub fn nao_v6() -> Robot {
+        static NAO_V6: OnceLock<Robot> = OnceLock::new();
+        NAO_V6
+            .get_or_init(|| {
+                Robot::from_toml(NAO_V6_TOML, "robots/nao-v6.toml").expect("the built-in nao-v6 description is valid")
+            })
+            .clone()
+    }
+
     /// The built-in description of the paper's HAT model (parsed once per
     /// process).
     pub fn paper() -> Robot {
@@ -295,6 +310,7 @@ impl Robot {
     pub fn load(source: &RobotSource) -> Result<Robot, Error> {
         match source {
             RobotSource::Builtin("paper") => Ok(Robot::paper()),
+            RobotSource::Builtin("nao-v6") => Ok(Robot::nao_v6()),
             RobotSource::Builtin(_) => Ok(Robot::nao_v5()),
             RobotSource::File(path) => Robot::from_file(path),
         }
