@@ -519,7 +519,10 @@ fn unknown_joints(robot: &Robot, timeline: &Timeline) -> Vec<Violation> {
             worst_s: 0.0,
             worst_value: 0.0,
             limit: 0.0,
-            message: format!("`{}` is not a joint of `{}`", c.joint, robot.name),
+            message: format!(
+                "`{}` is not a joint of `{}`: ALMotion refuses a motion that drives it",
+                c.joint, robot.name
+            ),
         })
         .collect()
 }

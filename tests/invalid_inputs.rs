@@ -1,7 +1,9 @@
 //! The bad-input catalogue (`fixtures/invalid/cases.toml`): every case runs
 //! the real binary under a 1 GiB address-space cap and a timeout, and must
-//! exit with its documented status, print exactly one line on stderr (no
-//! panic, no backtrace), write nothing, and never run code from its input.
+//! exit with its documented status, print exactly one `error:` line on
+//! stderr and nothing on stdout (no panic, no backtrace, no warning before
+//! the error, no usage block), write nothing, and never run code from its
+//! input.
 //! All messages are snapshotted together, so any change to a message is a
 //! reviewable diff.
 
@@ -149,6 +151,7 @@ fn every_bad_input_is_one_clear_line_with_its_status() {
     assert!(cases.case.len() >= 40, "the catalogue has {} cases", cases.case.len());
     let binary = assert_cmd::cargo::cargo_bin("stsc");
     let mut report = String::new();
+    let mut failures: Vec<String> = Vec::new();
     for case in &cases.case {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("out");
@@ -186,25 +189,27 @@ fn every_bad_input_is_one_clear_line_with_its_status() {
             .unwrap();
         let elapsed = started.elapsed();
         let stderr = String::from_utf8_lossy(&output.stderr).to_string();
+        let stdout = String::from_utf8_lossy(&output.stdout).to_string();
         let status = output.status.code();
-        assert_eq!(status, Some(case.status), "{}: status {status:?}, stderr:\n{stderr}", case.name);
-        assert!(elapsed < Duration::from_secs(30), "{}: took {elapsed:?}", case.name);
-        assert!(!stderr.contains("panicked") && !stderr.contains("RUST_BACKTRACE"), "{}: {stderr}", case.name);
-        // clap's usage errors add a usage block; every other error is one line.
-        let first = stderr.lines().next().unwrap_or("").to_string();
-        if !first.starts_with("error: unrecognized") && !first.contains("invalid value") && !stderr.contains("Usage:") {
-            assert_eq!(
-                stderr.trim_end().lines().filter(|l| l.starts_with("error")).count(),
-                1,
-                "{}: {stderr}",
-                case.name
-            );
+        // The promise, literally: one line on stderr, an `error:` line,
+        // nothing on stdout, the documented status, in bounded time.
+        let lines: Vec<&str> = stderr.lines().collect();
+        if status != Some(case.status) {
+            failures.push(format!("{}: status {status:?}, expected {}; stderr:\n{stderr}", case.name, case.status));
         }
-        assert!(
-            first.starts_with("error:") || first.starts_with("warning:") || stderr.contains("Usage:"),
-            "{}: {stderr}",
-            case.name
-        );
+        if lines.len() != 1 || !stderr.ends_with('\n') || !lines[0].starts_with("error: ") {
+            failures.push(format!(
+                "{}: expected one `error:` line on stderr, got {}:\n{stderr}",
+                case.name,
+                lines.len()
+            ));
+        }
+        if !stdout.is_empty() {
+            failures.push(format!("{}: expected nothing on stdout, got:\n{stdout}", case.name));
+        }
+        if elapsed >= Duration::from_secs(30) {
+            failures.push(format!("{}: took {elapsed:?}", case.name));
+        }
         // Nothing was written, and nothing the input asked for happened.
         for ext in ["", ".py", ".xar", ".docx"] {
             let p = PathBuf::from(format!("{}{ext}", out.display()));
@@ -219,13 +224,20 @@ fn every_bad_input_is_one_clear_line_with_its_status() {
         if occupied.exists() {
             assert_eq!(std::fs::read_to_string(occupied).unwrap(), "precious");
         }
-        let line = stderr
-            .lines()
-            .find(|l| l.starts_with("error"))
-            .unwrap_or(first.as_str())
+        let line = lines
+            .first()
+            .copied()
+            .unwrap_or("")
             .replace(&dir.path().display().to_string(), "{tmp}")
             .replace(&fixtures.display().to_string(), "{fixtures}");
         report.push_str(&format!("{} [exit {}]\n    {line}\n", case.name, case.status));
     }
+    assert!(
+        failures.is_empty(),
+        "{} of {} cases broke the promise:\n\n{}",
+        failures.len(),
+        cases.case.len(),
+        failures.join("\n")
+    );
     insta::assert_snapshot!("bad_input_messages", report);
 }

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
+use super::ReportFormat;
 use super::compile::{RequireArg, require};
 use super::plan::{PlanArgs, chair_m};
 use crate::compile::compile;
@@ -19,7 +20,8 @@ Examples:
   stsc check stand.py --chair 11          a Choregraphe export, on an 11 cm chair
   stsc check behavior.xar                 the chair is inferred from a seated first pose
   stsc check --chair 10 --model paper     compile, then check
-  stsc check sit.py --chair 11 --json --samples > report.json";
+  stsc check sit.py --chair 11 --format json --samples > report.json
+  stsc check pepper.xar --drop-unknown-joints   without the joints NAO does not have";
 
 #[derive(Debug, Args)]
 pub struct CheckCommandArgs {
@@ -41,13 +43,23 @@ pub struct CheckCommandArgs {
     #[command(flatten)]
     plan: PlanArgs,
 
-    /// Write the report as JSON.
+    /// Check the motion without the curves of joints the robot does not
+    /// have, as `stsc convert --drop-unknown-joints` writes it [default:
+    /// such a motion is infeasible: ALMotion refuses it].
+    #[arg(long)]
+    drop_unknown_joints: bool,
+
+    /// Report format [default: text].
+    #[arg(long, value_enum, value_name = "FORMAT", conflicts_with = "json")]
+    format: Option<ReportFormat>,
+
+    /// Write the report as JSON (`--format json`).
     #[arg(long)]
     json: bool,
 
-    /// With --json, include every sample (CoM, CoP, region, distances every
+    /// With JSON, include every sample (CoM, CoP, region, distances every
     /// check step).
-    #[arg(long, requires = "json")]
+    #[arg(long)]
     samples: bool,
 
     /// Exit with status 3 unless the verdict is at least this good.
@@ -57,12 +69,22 @@ pub struct CheckCommandArgs {
     /// Output file, or `-` for standard output.
     #[arg(short, long, value_name = "PATH", default_value = "-")]
     output: String,
+
+    /// Print no warnings.
+    #[arg(short, long)]
+    quiet: bool,
 }
 
 /// Runs `stsc check`.
 pub fn run(args: CheckCommandArgs) -> Result<(), Error> {
     let chair = args.chair.map(|cm| chair_m("--chair", cm)).transpose()?;
     let output = Destination::parse(&args.output);
+    let format = ReportFormat::pick(args.format, args.json);
+    if args.samples && format != ReportFormat::Json {
+        return Err(Error::Usage("`--samples` adds the samples to the JSON report; add `--format json`".into()));
+    }
+    let mut warnings = Vec::new();
+    let mut ignored_joints = Vec::new();
     let (title, robot, report) = match &args.file {
         None => {
             let Some(chair) = chair else {
@@ -94,20 +116,35 @@ pub fn run(args: CheckCommandArgs) -> Result<(), Error> {
                     .ok_or_else(|| Error::Usage(format!("`{}` holds no motion timeline", path.display())))?,
             };
             let options = crate::stability::CheckOptions { chair_height_m: chair, ..request.check.clone() };
-            let report = check(&request.robot, &item.timeline, &options);
+            warnings.extend(motion.warnings.iter().cloned());
+            ignored_joints = super::unknown_joints(&request.robot, &item.timeline);
+            let timeline = if args.drop_unknown_joints {
+                warnings.extend(super::dropped_joints_warning(&request.robot, &ignored_joints));
+                super::drop_joints(&item.timeline, &ignored_joints)
+            } else {
+                let hint = "`--drop-unknown-joints` checks the motion without them";
+                warnings.extend(super::ignored_joints_warning(&request.robot, &ignored_joints, hint));
+                item.timeline.clone()
+            };
+            let report = check(&request.robot, &timeline, &options);
             (format!("`{}`", path.display()), request.robot, report)
         }
     };
-    let text = if args.json {
-        let mut value = serde_json::to_value(&report).expect("reports serialise");
-        if args.samples {
-            value["samples"] = serde_json::to_value(&report.samples).expect("samples serialise");
+    let text = match format {
+        ReportFormat::Json => {
+            let mut value = serde_json::to_value(&report).expect("reports serialise");
+            value["ignored_joints"] = serde_json::json!(ignored_joints);
+            if args.samples {
+                value["samples"] = serde_json::to_value(&report.samples).expect("samples serialise");
+            }
+            crate::emit::json::to_pretty(&crate::emit::json::rounded(value))
         }
-        crate::emit::json::to_pretty(&crate::emit::json::rounded(value))
-    } else {
-        text_report(&title, &robot, &report)
+        ReportFormat::Text => text_report(&title, &robot, &report),
     };
     write_output(&output, text.as_bytes())?;
+    if !args.quiet {
+        super::print_warnings(warnings.iter().map(String::as_str));
+    }
     require(args.require.map(RequireArg::verdict), &report, "")
 }
 

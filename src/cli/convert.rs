@@ -9,7 +9,6 @@ use crate::emit::{OutputFormat, write_timeline};
 use crate::error::Error;
 use crate::io::{ensure_not_an_input, write_written};
 use crate::read::read_file;
-use crate::robot::Robot;
 use crate::timeline::Timeline;
 
 pub const EXAMPLES: &str = "\
@@ -18,7 +17,8 @@ Examples:
   stsc convert stand.py -o stand.xar
   stsc convert stand.xar -o Stand/                   a Choregraphe project folder
   stsc convert poses.xap --item StandInit -o standinit.py
-  stsc convert TurnLeft60.motion -o turn.py";
+  stsc convert TurnLeft60.motion -o turn.py
+  stsc convert pepper.xar --drop-unknown-joints -o nao.py   leave out joints NAO lacks";
 
 #[derive(Debug, Args)]
 pub struct ConvertArgs {
@@ -34,10 +34,17 @@ pub struct ConvertArgs {
     #[command(flatten)]
     output: OutputArgs,
 
-    /// Robot description for the runtime monitor's sensors [default: the
-    /// built-in NAO V5].
-    #[arg(long, value_name = "FILE")]
-    robot: Option<PathBuf>,
+    /// Robot the motion is for (`nao-v5`, `nao-v6` or a description file):
+    /// its joints, limits and the runtime monitor's sensors [default:
+    /// nao-v5].
+    #[arg(long, value_name = "NAME|FILE")]
+    robot: Option<String>,
+
+    /// Leave out the curves of joints the robot does not have (with a
+    /// warning) instead of refusing the motion: ALMotion rejects a whole
+    /// motion that names one.
+    #[arg(long)]
+    drop_unknown_joints: bool,
 
     /// Print nothing but errors.
     #[arg(short, long)]
@@ -46,10 +53,7 @@ pub struct ConvertArgs {
 
 /// Runs `stsc convert`.
 pub fn run(args: ConvertArgs) -> Result<(), Error> {
-    let robot = match &args.robot {
-        Some(path) => Robot::from_file(path)?,
-        None => Robot::nao_v5(),
-    };
+    let robot = super::load_robot(args.robot.as_deref())?;
     ensure_not_an_input(&crate::io::Destination::parse(&args.output.output), &[args.input.as_path()])?;
     let motion = read_file(&args.input)?;
     let item = match &args.item {
@@ -79,7 +83,20 @@ pub fn run(args: ConvertArgs) -> Result<(), Error> {
             names.join(", ")
         ));
     }
-    let mut timeline = item.timeline.clone();
+    let unknown = super::unknown_joints(&robot, &item.timeline);
+    if !unknown.is_empty() && !args.drop_unknown_joints {
+        return Err(Error::invalid(
+            crate::error::Location::file(&args.input.display().to_string()),
+            format!(
+                "drives {}, which `{}` does not have; ALMotion refuses a motion with an unknown joint: pass \
+                 `--drop-unknown-joints` to leave them out, or `--robot` for another robot",
+                super::joint_list(&unknown),
+                robot.name
+            ),
+        ));
+    }
+    notes.extend(super::dropped_joints_warning(&robot, &unknown));
+    let mut timeline = super::drop_joints(&item.timeline, &unknown);
     notes.extend(
         crate::stability::limit_violations(&robot, &timeline, 0.01)
             .into_iter()

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use clap::Args;
 use serde::Serialize;
 
+use super::ReportFormat;
 use crate::error::Error;
 use crate::io::{Destination, write_output};
 use crate::number::format_fixed;
@@ -25,12 +26,16 @@ pub struct InspectArgs {
     #[arg(value_name = "FILE")]
     file: PathBuf,
 
-    /// Robot description to check the joints and limits against [default:
-    /// the built-in NAO V5].
-    #[arg(long, value_name = "FILE")]
-    robot: Option<PathBuf>,
+    /// Robot to check the joints and limits against: `nao-v5`, `nao-v6` or
+    /// a description file [default: nao-v5].
+    #[arg(long, value_name = "NAME|FILE")]
+    robot: Option<String>,
 
-    /// Write the summary as JSON.
+    /// Report format [default: text].
+    #[arg(long, value_enum, value_name = "FORMAT", conflicts_with = "json")]
+    format: Option<ReportFormat>,
+
+    /// Write the summary as JSON (`--format json`).
     #[arg(long)]
     json: bool,
 
@@ -178,15 +183,12 @@ pub fn render_text(summary: &Summary) -> String {
 
 /// Runs `stsc inspect`.
 pub fn run(args: InspectArgs) -> Result<(), Error> {
-    let robot = match &args.robot {
-        Some(path) => Robot::from_file(path)?,
-        None => Robot::nao_v5(),
-    };
+    let robot = super::load_robot(args.robot.as_deref())?;
     let output = Destination::parse(&args.output);
     crate::io::ensure_not_an_input(&output, &[args.file.as_path()])?;
     let motion = read_file(&args.file)?;
     let summary = summarize(&motion, &robot);
-    let text = if args.json {
+    let text = if ReportFormat::pick(args.format, args.json) == ReportFormat::Json {
         let value = serde_json::to_value(&summary).expect("summaries serialise");
         crate::emit::json::to_pretty(&crate::emit::json::rounded(value))
     } else {

@@ -5,17 +5,21 @@ mod check;
 mod compile;
 mod convert;
 mod inspect;
+mod manual;
 mod output;
 mod plan;
 mod plot;
 mod simulate;
 mod sweep;
+mod terminal;
 
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 
 use crate::error::Error;
+use crate::robot::{Robot, RobotSource};
+use crate::timeline::Timeline;
 
 const EXAMPLES: &str = "\
 Examples:
@@ -64,17 +68,28 @@ enum Command {
     /// really stand up?
     #[command(after_help = simulate::EXAMPLES)]
     Simulate(Box<simulate::SimulateArgs>),
+    /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
+    #[command(after_help = manual::COMPLETIONS_EXAMPLES)]
+    Completions(manual::CompletionsArgs),
+    /// Print stsc's manual page (roff), every command and option included.
+    #[command(after_help = manual::MAN_EXAMPLES)]
+    Man(manual::ManArgs),
 }
 
 /// Runs stsc with the process's arguments and returns its exit status.
 pub fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
-        Err(e) => {
-            // Help and version go to stdout with status 0; usage errors to
-            // stderr with status 2, as clap prints them.
+        Err(e) if !e.use_stderr() => {
+            // Help and version go to stdout with status 0.
             let _ = e.print();
-            return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+            return ExitCode::SUCCESS;
+        }
+        Err(e) => {
+            // Usage errors are one line with status 2, like every error.
+            let args: Vec<String> = std::env::args().skip(1).collect();
+            eprintln!("{}", usage_error(&e, &args));
+            return ExitCode::from(2);
         }
     };
     match run(cli) {
@@ -95,6 +110,137 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Convert(args) => convert::run(*args),
         Command::Plot(args) => plot::run(*args),
         Command::Simulate(args) => simulate::run(*args),
+        Command::Completions(args) => manual::completions(&args),
+        Command::Man(args) => manual::man(&args),
+    }
+}
+
+/// One line for a command-line error clap found: its message with the
+/// details clap puts on further lines (the missing arguments, the possible
+/// values, a tip), and where to read more. `args` are the process's
+/// arguments, to name the command whose help to read.
+fn usage_error(e: &clap::Error, args: &[String]) -> String {
+    let command = Cli::command();
+    let names: Vec<&str> = command.get_subcommands().map(|c| c.get_name()).filter(|n| *n != "help").collect();
+    if e.kind() == clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+        let list: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
+        return format!("error: no command given; expected one of {} (see `stsc --help`)", list.join(", "));
+    }
+    let help = match args.iter().find(|a| names.contains(&a.as_str())) {
+        Some(name) => format!("stsc {name} --help"),
+        None => "stsc --help".to_string(),
+    };
+    let mut line = String::new();
+    for part in e.render().to_string().lines().map(str::trim) {
+        if part.is_empty() || part.starts_with("Usage:") || part.starts_with("For more information") {
+            continue;
+        }
+        if !line.is_empty() {
+            line.push_str(if line.ends_with(':') || part.starts_with('[') {
+                " "
+            } else if part.starts_with("tip:") {
+                "; "
+            } else {
+                ", "
+            });
+        }
+        line.push_str(part);
+    }
+    if !line.starts_with("error:") {
+        line.insert_str(0, "error: ");
+    }
+    format!("{line} (see `{help}`)")
+}
+
+/// The robot a `--robot` value names: a built-in description
+/// ([`crate::robot::BUILTIN_NAMES`]) or a description file; the built-in
+/// NAO V5 without one.
+pub(crate) fn load_robot(arg: Option<&str>) -> Result<Robot, Error> {
+    match arg {
+        Some(text) => load_description("--robot", text),
+        None => Ok(Robot::nao_v5()),
+    }
+}
+
+/// The description `text` names for `flag` (`--robot`, `--model`): a
+/// built-in name or a file; a name that is neither says so.
+pub(crate) fn load_description(flag: &str, text: &str) -> Result<Robot, Error> {
+    let source = RobotSource::parse(text);
+    if let RobotSource::File(path) = &source {
+        if !path.exists() {
+            let names: Vec<String> = crate::robot::BUILTIN_NAMES.iter().map(|n| format!("`{n}`")).collect();
+            return Err(Error::Usage(format!(
+                "`{flag}`: `{text}` is neither a built-in description ({}) nor a file",
+                names.join(", ")
+            )));
+        }
+    }
+    Robot::load(&source)
+}
+
+/// The joints that unmuted curves of `timeline` drive and `robot` does not
+/// have, each once, in the timeline's order. ALMotion refuses a whole
+/// `angleInterpolation` call that names one of them; muted curves are
+/// never sent, so they do not count.
+pub(crate) fn unknown_joints(robot: &Robot, timeline: &Timeline) -> Vec<String> {
+    let mut names: Vec<String> = Vec::new();
+    for curve in timeline.curves.iter().filter(|c| !c.muted && robot.joint_index(&c.joint).is_none()) {
+        if !names.contains(&curve.joint) {
+            names.push(curve.joint.clone());
+        }
+    }
+    names
+}
+
+/// `timeline` without the unmuted curves of the joints `names`.
+pub(crate) fn drop_joints(timeline: &Timeline, names: &[String]) -> Timeline {
+    let mut kept = timeline.clone();
+    kept.curves.retain(|c| c.muted || !names.contains(&c.joint));
+    kept
+}
+
+/// Joint names as a list for messages: `` `A`, `B` ``.
+pub(crate) fn joint_list(names: &[String]) -> String {
+    names.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ")
+}
+
+/// The one warning `check` and `simulate` print about the joints they
+/// leave out of their analysis; `hint` says how to leave them out of the
+/// motion itself.
+pub(crate) fn ignored_joints_warning(robot: &Robot, names: &[String], hint: &str) -> Option<String> {
+    (!names.is_empty()).then(|| {
+        format!(
+            "ignored {}: not joints of `{}` (ALMotion refuses a motion that drives them; {hint})",
+            joint_list(names),
+            robot.name
+        )
+    })
+}
+
+/// The warning `convert` and `check` print for the joints
+/// `--drop-unknown-joints` removed.
+pub(crate) fn dropped_joints_warning(robot: &Robot, names: &[String]) -> Option<String> {
+    (!names.is_empty()).then(|| format!("dropped {}: not joints of `{}`", joint_list(names), robot.name))
+}
+
+/// How a command writes its report (`inspect`, `check`, `simulate`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum ReportFormat {
+    /// Aligned text for people.
+    #[value(alias = "txt")]
+    Text,
+    /// JSON (`docs/json-format.md`).
+    Json,
+}
+
+impl ReportFormat {
+    /// The format `--format` and the `--json` shorthand ask for.
+    pub(crate) fn pick(format: Option<ReportFormat>, json: bool) -> ReportFormat {
+        match (format, json) {
+            (Some(f), _) => f,
+            (None, true) => ReportFormat::Json,
+            (None, false) => ReportFormat::Text,
+        }
     }
 }
 

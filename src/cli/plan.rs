@@ -32,16 +32,17 @@ pub struct PlanArgs {
     #[arg(long, value_enum, default_value_t = PhasesArg::All)]
     phases: PhasesArg,
 
-    /// CoM model the planner uses: `nao-v5` (the robot's whole-body model),
-    /// `paper` (the paper's HAT model and literal plan), or a description
-    /// file.
-    #[arg(long, value_name = "NAME|FILE", default_value = "nao-v5")]
-    model: String,
+    /// CoM model the planner uses: a built-in description (`nao-v5`,
+    /// `nao-v6`, `paper`: the paper's HAT model and literal plan) or a
+    /// description file [default: the robot's own whole-body model].
+    #[arg(long, value_name = "NAME|FILE")]
+    model: Option<String>,
 
-    /// Robot description (TOML, the schema of robots/nao-v5.toml) to plan
-    /// for and check on instead of the built-in NAO V5.
-    #[arg(long, value_name = "FILE")]
-    robot: Option<PathBuf>,
+    /// Robot to plan for and check on: `nao-v5`, `nao-v6`, or a description
+    /// file (TOML, the schema of robots/nao-v5.toml) [default: the model
+    /// when it is a whole-body one, else nao-v5].
+    #[arg(long, value_name = "NAME|FILE")]
+    robot: Option<String>,
 
     /// Seated pose (TOML or JSON, `unit = "deg"|"rad"` plus joint values);
     /// joints it leaves out take their derived seated values [default: all
@@ -161,14 +162,7 @@ impl PlanArgs {
                 self.lead_in
             )));
         }
-        let robot = match &self.robot {
-            Some(path) => Robot::from_file(path)?,
-            None => Robot::nao_v5(),
-        };
-        let model = match self.model.as_str() {
-            "nao-v5" | "whole-body" => robot.clone(),
-            other => Robot::load(&RobotSource::parse(other))?,
-        };
+        let (robot, model) = self.robot_and_model()?;
         let mut planner = model.planner.clone();
         if let Some(name) = self.final_posture {
             if model.posture(&name).is_none() {
@@ -261,9 +255,31 @@ impl PlanArgs {
 }
 
 impl PlanArgs {
+    /// The robot to plan for and check on, and the model to plan with:
+    /// `--model` alone picks both when it is a whole-body description
+    /// (`--model nao-v6` plans for NAO V6 and checks on it); a `paper-hat`
+    /// model plans for the robot, NAO V5 unless `--robot` says.
+    fn robot_and_model(&self) -> Result<(Robot, Robot), Error> {
+        let model = match self.model.as_deref() {
+            None | Some("whole-body") => None,
+            Some(name) => Some(super::load_description("--model", name)?),
+        };
+        let robot = match (&self.robot, &model) {
+            (None, Some(m)) if m.estimate == crate::robot::Estimate::WholeBody => m.clone(),
+            (robot, _) => super::load_robot(robot.as_deref())?,
+        };
+        let model = model.unwrap_or_else(|| robot.clone());
+        Ok((robot, model))
+    }
+
     /// The files the plan reads (an output must not overwrite them).
     pub fn input_files(&self) -> Vec<PathBuf> {
-        let mut files: Vec<PathBuf> = self.pose.iter().cloned().chain(self.robot.iter().cloned()).collect();
+        let files_of = |arg: &Option<String>| match arg.as_deref().map(RobotSource::parse) {
+            Some(RobotSource::File(path)) => Some(path),
+            _ => None,
+        };
+        let mut files: Vec<PathBuf> =
+            self.pose.iter().cloned().chain(files_of(&self.robot)).chain(files_of(&self.model)).collect();
         files.extend(self.pose_from.as_deref().map(|s| PathBuf::from(split_pose_from(s).0)));
         files
     }
@@ -286,19 +302,12 @@ impl PlanArgs {
         Ok(chair)
     }
 
-    /// The robot description `--robot` names, or the built-in NAO V5.
-    pub fn robot(&self) -> Result<Robot, Error> {
-        match &self.robot {
-            Some(path) => Robot::from_file(path),
-            None => Ok(Robot::nao_v5()),
-        }
-    }
-
-    /// The robot to check on (`--robot`, or the built-in NAO V5) and the
-    /// check options, for commands that check a motion they did not plan
-    /// (the other planning options do not apply there).
+    /// The robot to check on (`--robot`, or a whole-body `--model`, or the
+    /// built-in NAO V5) and the check options, for commands that check a
+    /// motion they did not plan (the other planning options do not apply
+    /// there).
     pub fn check_setup(self) -> Result<(Robot, crate::stability::CheckOptions), Error> {
-        let robot = self.robot()?;
+        let (robot, _) = self.robot_and_model()?;
         Ok((robot, self.check.into_options()?))
     }
 }

@@ -109,6 +109,8 @@ pub fn run(args: PlotArgs) -> Result<(), Error> {
         ViewArg::Figure => View::Figure,
     };
     let chair = args.chair.map(|cm| chair_m("--chair", cm)).transpose()?;
+    // Printed once the plot is written: a plot that fails says only its error.
+    let mut warnings: Vec<String> = Vec::new();
     let (text, what, verdict) = match (&args.file, chair) {
         (None, None) => {
             return Err(Error::Usage("`stsc plot` needs a motion FILE or `--chair CM` to compile one".into()));
@@ -119,9 +121,7 @@ pub fn run(args: PlotArgs) -> Result<(), Error> {
             }
             let request = args.plan.into_request(chair)?;
             let compiled = compile(&request)?;
-            if !args.quiet {
-                super::print_warnings(compiled.warnings.iter().map(|w| w.message.as_str()));
-            }
+            warnings.extend(compiled.warnings.iter().map(|w| w.message.clone()));
             let title = super::compile::describe(&request);
             let data = PlotData::compiled(&request.robot, &compiled, &title);
             (render(&data, view, format), title, compiled.check.verdict)
@@ -130,9 +130,7 @@ pub fn run(args: PlotArgs) -> Result<(), Error> {
             let (robot, mut options) = args.plan.check_setup()?;
             options.chair_height_m = chair;
             let motion = crate::read::read_file(path)?;
-            if !args.quiet {
-                super::print_warnings(motion.warnings.iter().map(String::as_str));
-            }
+            warnings.extend(motion.warnings.iter().cloned());
             let index = pick_item(path, &motion.items, args.item.as_deref())?;
             let item = &motion.items[index];
             let report = check(&robot, &item.timeline, &options);
@@ -146,6 +144,7 @@ pub fn run(args: PlotArgs) -> Result<(), Error> {
     };
     write_output(&output, text.as_bytes())?;
     if !args.quiet {
+        super::print_warnings(warnings.iter().map(String::as_str));
         let target = match output.path() {
             Some(p) => format!("`{}`", p.display()),
             None => "standard output".into(),

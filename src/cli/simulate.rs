@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use clap::{Args, ValueEnum};
 use serde_json::json;
 
+use super::ReportFormat;
 use super::plan::PlanArgs;
 use crate::compile::compile;
 use crate::error::Error;
@@ -19,7 +20,7 @@ pub const EXAMPLES: &str = "\
 Examples:
   stsc simulate --chair 11                        compile the default plan, then simulate it
   stsc simulate --chair 10 --chair-style box      a solid chair: the feet cannot go under it
-  stsc simulate --chair 11 --rise-time 2 --json   the report as JSON
+  stsc simulate --chair 11 --rise-time 2 --format json   the report as JSON
   stsc simulate stand.py --chair 11 --trace t.csv a motion file; a CSV row per 10 ms
   stsc simulate --chair 9 --require stood         exit status 3 unless it stands up
   stsc simulate --chair 11 --plot sim.svg         CoM, CoP and heights against the check
@@ -66,7 +67,11 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "S", default_value_t = 0.005)]
     step: f64,
 
-    /// Print the report as JSON instead of text.
+    /// Report format [default: text].
+    #[arg(long, value_enum, value_name = "FORMAT", conflicts_with = "json")]
+    format: Option<ReportFormat>,
+
+    /// Print the report as JSON (`--format json`).
     #[arg(long)]
     json: bool,
 
@@ -106,7 +111,7 @@ struct SimulateConfig {
     source: Source,
     robot: Robot,
     options: SimOptions,
-    json: bool,
+    format: ReportFormat,
     trace: Option<PathBuf>,
     plot: Option<PathBuf>,
     require: Option<SimVerdict>,
@@ -156,7 +161,7 @@ impl SimulateArgs {
             source,
             robot,
             options,
-            json: self.json,
+            format: ReportFormat::pick(self.format, self.json),
             trace: self.trace,
             plot: self.plot,
             require: self.require.map(|SimRequireArg::Stood| SimVerdict::Stood),
@@ -169,6 +174,7 @@ impl SimulateArgs {
 pub fn run(args: SimulateArgs) -> Result<(), Error> {
     let config = args.into_config()?;
     let mut warnings: Vec<String> = Vec::new();
+    let mut ignored_joints: Vec<String> = Vec::new();
     // The timeline, its kinematic check (for a file, only when plotted) and
     // the plan's phases, what it is, and a title for the picture.
     let (timeline, check_report, phases, kinematic, what, title) = match &config.source {
@@ -181,9 +187,14 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
                     message: "the file holds no motion".into(),
                 });
             };
-            let report = config.plot.is_some().then(|| check(&config.robot, &item.timeline, check_options));
+            // ALMotion would refuse the motion; the physics plays the rest.
+            ignored_joints = super::unknown_joints(&config.robot, &item.timeline);
+            let hint = "`stsc convert --drop-unknown-joints` writes it without them";
+            warnings.extend(super::ignored_joints_warning(&config.robot, &ignored_joints, hint));
+            let timeline = super::drop_joints(&item.timeline, &ignored_joints);
+            let report = config.plot.is_some().then(|| check(&config.robot, &timeline, check_options));
             let what = format!("`{}`", path.display());
-            (item.timeline, report, Vec::new(), None, what.clone(), what)
+            (timeline, report, Vec::new(), None, what.clone(), what)
         }
         Source::Compiled(request) => {
             let compiled = compile(request)?;
@@ -201,9 +212,6 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
     };
     let report = simulate(&config.robot, &timeline, &config.options)?;
     warnings.extend(report.warnings.iter().cloned());
-    if !config.quiet {
-        super::print_warnings(warnings.iter().map(String::as_str));
-    }
     if let Some(path) = &config.trace {
         write_file_atomic(path, trace::csv(&report).as_bytes())?;
     }
@@ -212,11 +220,12 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
         data.phases = phases;
         write_file_atomic(path, crate::plot::simulation_svg(&data, &report).as_bytes())?;
     }
-    let text = if config.json {
+    let text = if config.format == ReportFormat::Json {
         let value = json!({
             "schema": "stsc-simulate/1",
             "motion": what,
             "robot": config.robot.name,
+            "ignored_joints": ignored_joints,
             "kinematic_check": kinematic,
             "simulation": report,
         });
@@ -228,6 +237,9 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
         describe(&report, &what, kinematic.as_ref())
     };
     crate::io::write_output(&crate::io::Destination::Stdout, text.as_bytes())?;
+    if !config.quiet {
+        super::print_warnings(warnings.iter().map(String::as_str));
+    }
     if let Some(required) = config.require {
         if report.verdict != required {
             return Err(Error::CheckFailed(format!(

@@ -1,7 +1,5 @@
 //! `stsc sweep`.
 
-use std::io::IsTerminal;
-
 use clap::{Args, ValueEnum};
 
 use super::plan::PlanArgs;
@@ -50,8 +48,11 @@ pub struct SweepArgs {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum TableArg {
     /// A Markdown table.
+    #[value(alias = "markdown")]
     Md,
+    /// Comma-separated values, one header row.
     Csv,
+    /// A JSON array of rows.
     Json,
 }
 
@@ -72,18 +73,7 @@ pub fn run(args: SweepArgs) -> Result<(), Error> {
     let chair = args.plan.chair(heights[0])?;
     let template = args.plan.into_request(heights[0])?;
     let output = Destination::parse(&args.output);
-    let bar = if !args.quiet && std::io::stderr().is_terminal() {
-        let bar = indicatif::ProgressBar::new(heights.len() as u64);
-        bar.set_style(
-            indicatif::ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} chairs ({eta})")
-                .expect("a valid progress template")
-                .progress_chars("=> "),
-        );
-        bar.set_prefix("sweep");
-        bar
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
+    let bar = super::terminal::progress_bar(heights.len() as u64, "sweep", "chairs", args.quiet);
     let simulation = args.simulate.then(|| crate::simulate::SimOptions { chair: Some(chair), ..Default::default() });
     let rows = sweep_with(&template, &heights, simulation.as_ref(), &|| bar.inc(1));
     bar.finish_and_clear();

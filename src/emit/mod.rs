@@ -15,24 +15,28 @@ pub mod json;
 pub mod python;
 pub mod webots;
 
-/// A format stsc writes (also the values of `--format`).
+/// A format stsc writes (also the values of `--format`, which takes the
+/// aliases below as well: `py`, `simplified`, `pml`, `webots`, ...).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum OutputFormat {
     /// Choregraphe bezier export in Python, with a runtime footer.
+    #[value(alias = "py")]
     Python,
     /// Choregraphe simplified export in Python (values only).
+    #[value(aliases = ["simplified", "python-simplified"])]
     PySimplified,
     /// The plan, every stage's values, the keyframes and the check (compile only).
     Json,
     /// A Choregraphe behavior.xar with one Timeline box.
     Xar,
     /// A Choregraphe project folder: `<name>.pml`, `manifest.xml`, `behavior_1/`.
+    #[value(alias = "pml")]
     Project,
     /// A Choregraphe box library archive.
     Cbl,
     /// A Webots `.motion` file.
-    #[value(name = "motion")]
+    #[value(name = "motion", aliases = ["webots", "webots-motion"])]
     WebotsMotion,
 }
 

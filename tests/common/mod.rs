@@ -19,14 +19,29 @@ pub fn root() -> PathBuf {
 /// corpus fails the test instead.
 pub fn corpus(test: &str) -> Option<PathBuf> {
     let dir = std::env::var_os("STSC_CORPUS").map(PathBuf::from).unwrap_or_else(|| root().join("../shared/corpus"));
-    if dir.is_dir() {
-        return Some(dir);
+    present_or_skipped(test, "the corpus", dir.is_dir(), dir)
+}
+
+/// `path` if it is there; otherwise `None` after saying the test was
+/// skipped, or a failure under `STSC_REQUIRE_CORPUS=1`.
+fn present_or_skipped(test: &str, what: &str, present: bool, path: PathBuf) -> Option<PathBuf> {
+    if present {
+        return Some(path);
     }
     if std::env::var_os("STSC_REQUIRE_CORPUS").is_some_and(|v| v == "1") {
-        panic!("{test}: the corpus is required (STSC_REQUIRE_CORPUS=1) but {} does not exist", dir.display());
+        panic!("{test}: {what} is required (STSC_REQUIRE_CORPUS=1) but {} does not exist", path.display());
     }
-    eprintln!("{test}: skipped, the corpus {} is not on this machine", dir.display());
+    eprintln!("{test}: skipped, {what} {} is not on this machine", path.display());
     None
+}
+
+/// A file of `../shared/reference` (facts the tests may check against,
+/// never copied into the repository), if present; absent, the calling test
+/// prints that it was skipped, or fails under `STSC_REQUIRE_CORPUS=1` as
+/// [`corpus`] does.
+pub fn reference(test: &str, name: &str) -> Option<PathBuf> {
+    let path = root().join("../shared/reference").join(name);
+    present_or_skipped(test, "the reference file", path.is_file(), path)
 }
 
 fn limits_json(robot: &Robot) -> String {
