@@ -225,18 +225,21 @@ impl Chair {
         parts
     }
 
-    /// Reads a chair file (`docs/chair-files.md`).
-    pub fn from_file(path: &Path) -> Result<Chair, Error> {
+    /// Reads a chair file (`docs/chair-files.md`); also says whether it
+    /// gives where the hips sit (`hip_behind_edge_cm`; if not, the default,
+    /// and the planner may choose).
+    pub fn from_file(path: &Path) -> Result<(Chair, bool), Error> {
         let text = crate::io::read_text(path, crate::io::MAX_DESCRIPTION_BYTES)?;
         Chair::from_toml(&text, &path.display().to_string())
     }
 
-    /// Parses a chair file's text; `origin` names it in errors.
-    pub fn from_toml(text: &str, origin: &str) -> Result<Chair, Error> {
+    /// Parses a chair file's text ([`Chair::from_file`]); `origin` names it
+    /// in errors.
+    pub fn from_toml(text: &str, origin: &str) -> Result<(Chair, bool), Error> {
         let file: ChairFile = toml::from_str(text).map_err(|e| Error::toml(origin, text, &e))?;
         let chair = file.chair();
         chair.validate().map_err(|message| Error::Invalid { location: Some(Location::file(origin)), message })?;
-        Ok(chair)
+        Ok((chair, file.hip_behind_edge_cm.is_some()))
     }
 }
 
@@ -273,8 +276,7 @@ struct ChairFile {
     seat_depth_cm: f64,
     #[serde(default = "default_cm::width")]
     seat_width_cm: f64,
-    #[serde(default = "default_cm::hip_behind_edge")]
-    hip_behind_edge_cm: f64,
+    hip_behind_edge_cm: Option<f64>,
     #[serde(default = "default_cm::board")]
     board_thickness_cm: f64,
     #[serde(default = "default_cm::leg")]
@@ -323,7 +325,7 @@ impl ChairFile {
             height_m: m(self.seat_height_cm),
             depth_m: m(self.seat_depth_cm),
             width_m: m(self.seat_width_cm),
-            hip_behind_edge_m: m(self.hip_behind_edge_cm),
+            hip_behind_edge_m: m(self.hip_behind_edge_cm.unwrap_or(default_cm::hip_behind_edge())),
             board_thickness_m: m(self.board_thickness_cm),
             leg_side_m: m(self.leg_side_cm),
             backrest: self
@@ -382,12 +384,15 @@ mod tests {
 
     #[test]
     fn chair_files_read_the_flags_fields_in_centimetres() {
-        let chair = Chair::from_toml(
+        let (chair, placed) = Chair::from_toml(
             "style = \"stool\"\nseat_height_cm = 10.5\nhip_behind_edge_cm = 1.5\nboard_thickness_cm = 4\nfriction = 0.4\n\
              [backrest]\nheight_above_seat_cm = 30\n",
             "chair.toml",
         )
         .unwrap();
+        assert!(placed);
+        let (default, placed) = Chair::from_toml("style = \"box\"\nseat_height_cm = 10\n", "chair.toml").unwrap();
+        assert!(!placed && default.hip_behind_edge_m == defaults::HIP_BEHIND_EDGE_M);
         assert_eq!(chair.style, ChairStyle::Stool);
         assert!((chair.height_m - 0.105).abs() < 1e-12 && (chair.hip_behind_edge_m - 0.015).abs() < 1e-12);
         assert!((chair.board_thickness_m - 0.04).abs() < 1e-12 && chair.friction == 0.4);

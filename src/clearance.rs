@@ -21,17 +21,28 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::chair::{Chair, ChairPart};
+use crate::robot::kinematics::Frame;
 use crate::robot::kinematics::Kinematics;
 use crate::robot::{Robot, Shape, ShellRole};
-use crate::robot::kinematics::Frame;
 
 /// A shell's shape placed in the ground frame, metres.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Placed {
-    Sphere { center: Vector3<f64>, radius: f64 },
-    Capsule { a: Vector3<f64>, b: Vector3<f64>, radius: f64 },
+    Sphere {
+        center: Vector3<f64>,
+        radius: f64,
+    },
+    Capsule {
+        a: Vector3<f64>,
+        b: Vector3<f64>,
+        radius: f64,
+    },
     /// An oriented box: centre, axes (columns) and half extents.
-    Cuboid { center: Vector3<f64>, axes: Matrix3<f64>, half: Vector3<f64> },
+    Cuboid {
+        center: Vector3<f64>,
+        axes: Matrix3<f64>,
+        half: Vector3<f64>,
+    },
 }
 
 /// `shape` (link frame) placed with the link's frame `link`.
@@ -41,7 +52,9 @@ pub fn place(shape: &Shape, link: &Frame) -> Placed {
         Shape::Capsule { a_m, b_m, radius_m } => {
             Placed::Capsule { a: link.point(&a_m), b: link.point(&b_m), radius: radius_m }
         }
-        Shape::Cuboid { center_m, half_m } => Placed::Cuboid { center: link.point(&center_m), axes: link.r, half: half_m },
+        Shape::Cuboid { center_m, half_m } => {
+            Placed::Cuboid { center: link.point(&center_m), axes: link.r, half: half_m }
+        }
     }
 }
 

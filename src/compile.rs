@@ -4,7 +4,8 @@ use serde::Serialize;
 
 use crate::chair::{Chair, ChairStyle};
 use crate::error::Error;
-use crate::robot::{PlannerSettings, Robot};
+use crate::robot::{PlannerSettings, Robot, SearchSpace};
+use crate::search::SearchReport;
 use crate::stability::{CheckOptions, StabilityReport, Verdict, check};
 use crate::stages::com_estimate::{ComEstimate, estimate_com};
 use crate::stages::joint_update::{JointUpdate, update_joints, updated_pose};
@@ -34,6 +35,10 @@ pub struct CompileRequest {
     pub check: CheckOptions,
     /// The model's planner settings with the command line's overrides.
     pub planner: PlannerSettings,
+    /// The values the search may choose from where the command line left
+    /// them open ([`crate::search`]); empty lists take `chair` and
+    /// `planner` as they are.
+    pub search: SearchSpace,
     /// Joint values of the seated pose given by the user (name, rad or
     /// ratio); the other joints take their derived values.
     pub pose_overrides: Vec<(String, f64)>,
@@ -64,10 +69,70 @@ pub struct Compiled {
     /// The verdict the request asks for (stand: `stands`, sit: `seated`,
     /// `--phases transfer`: `halfway`).
     pub expected: Verdict,
+    /// Where NAO sits: the chair with the hip setback the plan assumes.
+    pub chair: Chair,
+    /// What the search for margin tried and chose (`None`: nothing was
+    /// left open).
+    pub search: Option<SearchReport>,
     pub warnings: Vec<Warning>,
 }
 
+/// How to put NAO on the chair the way the plan assumes.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Placement {
+    pub motion: Motion,
+    pub chair_style: ChairStyle,
+    /// Seat height, m.
+    pub chair_height_m: f64,
+    /// Hip pitch axes behind the seat's front edge, m.
+    pub hip_behind_edge_m: f64,
+    /// Ankle axes in front of the hip axes, seated at the start (standing
+    /// up) or at the end (sitting down), m.
+    pub seated_ankle_ahead_of_hip_m: f64,
+    /// Ankle axes in front of the seat's front edge while standing, m
+    /// (negative: under the seat): where NAO stands up, or where to stand it
+    /// before it sits down.
+    pub standing_ankle_ahead_of_edge_m: f64,
+    /// The posture the arms hold seated.
+    pub seated_arms: String,
+}
+
+impl Placement {
+    /// One line for people: how to seat (or stand) NAO.
+    pub fn describe(&self) -> String {
+        let cm = |m: f64| crate::number::format_fixed(m * 100.0, 1);
+        let chair =
+            format!("the {} cm {}", crate::number::format_g(self.chair_height_m * 100.0, 6), self.chair_style.name());
+        match self.motion {
+            Motion::Stand => format!(
+                "seat NAO on {chair} with its hip joints {} cm behind the seat's front edge and its ankles {} cm in front of the hips, arms in the `{}` posture",
+                cm(self.hip_behind_edge_m),
+                cm(self.seated_ankle_ahead_of_hip_m),
+                self.seated_arms
+            ),
+            Motion::Sit => format!(
+                "stand NAO facing away from {chair}, its ankles {} cm in front of the seat's front edge",
+                cm(self.standing_ankle_ahead_of_edge_m)
+            ),
+        }
+    }
+}
+
 impl Compiled {
+    /// How to put NAO on the chair the way the plan assumes.
+    pub fn placement(&self, request: &CompileRequest) -> Placement {
+        let p = &self.prepared_pose;
+        Placement {
+            motion: request.motion,
+            chair_style: self.chair.style,
+            chair_height_m: self.chair.height_m,
+            hip_behind_edge_m: self.chair.hip_behind_edge_m,
+            seated_ankle_ahead_of_hip_m: p.ankle_ahead_of_hip_before_m,
+            standing_ankle_ahead_of_edge_m: p.ankle_ahead_of_hip_m - self.chair.hip_behind_edge_m,
+            seated_arms: request.planner.seated_posture.clone(),
+        }
+    }
+
     /// The plan's named poses (seated, prepared, transferred, standing), in
     /// the order the motion passes them.
     pub fn key_poses(&self) -> &[KeyPose] {
@@ -75,8 +140,21 @@ impl Compiled {
     }
 }
 
-/// Runs the pipeline (see the crate documentation).
+/// Runs the pipeline (see the crate documentation), with the search for
+/// margin over whatever the request leaves open.
 pub fn compile(request: &CompileRequest) -> Result<Compiled, Error> {
+    if crate::search::candidates(request).len() <= 1 {
+        return pipeline(request);
+    }
+    let (mut compiled, report) = crate::search::search(request, pipeline)?;
+    compiled.search = Some(report);
+    Ok(compiled)
+}
+
+/// The stages and the check, for a request with nothing left open.
+fn pipeline(request: &CompileRequest) -> Result<Compiled, Error> {
+    let request =
+        &crate::search::fixed(request, (request.chair.hip_behind_edge_m, request.planner.seat_off_target_m()));
     let model = &request.model;
     let planner = &request.planner;
     let mut warnings = Vec::new();
@@ -96,7 +174,7 @@ pub fn compile(request: &CompileRequest) -> Result<Compiled, Error> {
         standing: &standing,
     };
     let timing = Timing { fps: request.fps, first_frame };
-    let plan = plan_phases(model, planner, &inputs, request.motion, request.phases, timing, &mut warnings);
+    let plan = plan_phases(model, planner, &inputs, request.motion, request.phases, timing);
     let trajectories = trajectories(&plan);
     let timeline =
         sample(model, &trajectories, SamplingOptions { fps: request.fps, key_every_frames: request.key_every_frames });
@@ -119,6 +197,8 @@ pub fn compile(request: &CompileRequest) -> Result<Compiled, Error> {
         timeline,
         check,
         expected,
+        chair: request.chair,
+        search: None,
         warnings,
     })
 }
@@ -143,6 +223,7 @@ impl CompileRequest {
             motion: Motion::Stand,
             phases: PhaseSet::All,
             planner: model.planner.clone(),
+            search: model.planner.search.clone(),
             model,
             robot: Robot::nao_v5(),
             check: CheckOptions::default(),

@@ -370,9 +370,7 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
         c.front_edge_x_m(
             bodies.len(),
             |k| bodies[k].hip.x,
-            |k, front| {
-                crate::clearance::seat_gap(robot, shells_at(k), &c.seat(front)).unwrap_or(bodies[k].hip.z - s)
-            },
+            |k, front| crate::clearance::seat_gap(robot, shells_at(k), &c.seat(front)).unwrap_or(bodies[k].hip.z - s),
         )
     });
     let seat = seat_states(robot, &bodies, &placed, placed_chair.zip(front_edge_x), seat_hip, options.seat_tolerance_m);
@@ -611,7 +609,8 @@ fn clearances(
             for part in parts {
                 // The bounding sphere's distance is a lower bound: skip the
                 // exact distance when it cannot be the nearest.
-                let bound = crate::clearance::point_to_box(&center, &part.center_m.into(), &part.half_m.into()) - radius;
+                let bound =
+                    crate::clearance::point_to_box(&center, &part.center_m.into(), &part.half_m.into()) - radius;
                 let beaten = own.is_some_and(|(b, _)| bound >= b)
                     || (!leaving && nearest_chair.is_some_and(|(b, _, _)| bound >= b));
                 if beaten {
@@ -712,8 +711,7 @@ fn seat_states(
     // The gap of sample k with the ground frame `offset` ahead in the world.
     let gap_at = |k: usize, offset: f64| {
         let seat = chair.seat(front_world - offset);
-        crate::clearance::seat_gap(robot, &placed[k * n..(k + 1) * n], &seat)
-            .unwrap_or(bodies[k].hip.z - seat_hip_z)
+        crate::clearance::seat_gap(robot, &placed[k * n..(k + 1) * n], &seat).unwrap_or(bodies[k].hip.z - seat_hip_z)
     };
     let mut offset = 0.0;
     let mut seated = false;

@@ -101,8 +101,7 @@ pub fn sweep_with(
         .map(|&h| {
             let mut request = template.clone();
             request.chair = request.chair.with_height(h);
-            let sim = simulation
-                .map(|o| crate::simulate::SimOptions { chair: Some(request.chair), ..o.clone() });
+            let sim = simulation.map(|o| crate::simulate::SimOptions { chair: Some(request.chair), ..o.clone() });
             let result = compile(&request).map(|c| SweepResult {
                 simulated: sim.as_ref().map(|o| match crate::simulate::simulate(&request.robot, &c.timeline, o) {
                     Ok(r) => Simulated { verdict: r.verdict, seat_off_s: r.seat_off_s, reason: r.reason },

@@ -279,7 +279,11 @@ fn a_box_chair_keeps_the_planned_feet_out_of_it() {
     // The heels stay the clearance in front of the box's face.
     let clearance = request.check.clearance_m;
     let min = chair.hip_behind_edge_m + robot.sole.back_m + clearance;
-    assert!(compiled.prepared_pose.ankle_ahead_of_hip_m >= min - 1e-6, "{}", compiled.prepared_pose.ankle_ahead_of_hip_m);
+    assert!(
+        compiled.prepared_pose.ankle_ahead_of_hip_m >= min - 1e-6,
+        "{}",
+        compiled.prepared_pose.ankle_ahead_of_hip_m
+    );
     let report =
         simulate(&robot, &compiled.timeline, &SimOptions { chair: Some(chair), ..SimOptions::default() }).unwrap();
     assert_eq!(report.verdict, SimVerdict::Stood, "{}", report.reason);

@@ -129,6 +129,7 @@ pub fn run(args: CompileArgs) -> Result<(), Error> {
         if compiled.check.verdict <= compiled.expected {
             eprintln!("check: {} ({})", compiled.check.verdict.name(), compiled.check.reason);
         }
+        eprintln!("placement: {}", compiled.placement(request).describe());
         let keys: usize = compiled.timeline.curves.iter().map(|c| c.keys.len()).sum();
         let target = match config.output.dest.path() {
             Some(p) => format!("`{}`", p.display()),

@@ -300,10 +300,7 @@ impl CheckArgs {
             )));
         }
         if !self.clearance.is_finite() || !(0.0..=100.0).contains(&self.clearance) {
-            return Err(Error::Usage(format!(
-                "`--clearance` must be between 0 and 100 mm, got `{}`",
-                self.clearance
-            )));
+            return Err(Error::Usage(format!("`--clearance` must be between 0 and 100 mm, got `{}`", self.clearance)));
         }
         Ok(crate::stability::CheckOptions {
             step_s: self.check_step,

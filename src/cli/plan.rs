@@ -157,6 +157,7 @@ impl PlanArgs {
     /// chair `chair_m` high (metres; `None`: the chair file's height).
     pub fn into_request(self, chair_m: Option<f64>) -> Result<CompileRequest, Error> {
         let chair = self.chair(chair_m)?;
+        let placement_given = self.placement_given()?;
         if !(1..=1000).contains(&self.fps) {
             return Err(Error::Usage(format!("`--fps` must be between 1 and 1000, got `{}`", self.fps)));
         }
@@ -195,6 +196,8 @@ impl PlanArgs {
                 return Err(Error::Usage(format!("`--target-com` must be within 20 cm of the ankles, got `{cm}`")));
             }
             planner.target_com_x_m = cm / 100.0;
+            planner.seat_off_com_x_m = Some(cm / 100.0);
+            planner.search.seat_off_com_x_m.clear();
         }
         for (flag, value, slot) in [
             ("--prepare-time", self.prepare_time, &mut planner.prepare_s),
@@ -239,8 +242,12 @@ impl PlanArgs {
             sources.push(path.display().to_string());
         }
         let pose_source = if sources.is_empty() { "derived".to_string() } else { sources.join(" + ") };
+        if placement_given {
+            planner.search.hip_behind_edge_m.clear();
+        }
         let mut request = CompileRequest::new(model, chair.height_m);
         request.chair = chair;
+        request.search = planner.search.clone();
         request.robot = robot;
         request.motion = match self.motion {
             MotionArg::Stand => Motion::Stand,
@@ -265,6 +272,16 @@ impl PlanArgs {
     /// Whether `--chair-file` gives the chair.
     pub fn has_chair_file(&self) -> bool {
         self.chair_file.is_some()
+    }
+
+    /// Whether the command line or the chair file says where the hips sit
+    /// (otherwise the planner chooses).
+    fn placement_given(&self) -> Result<bool, Error> {
+        Ok(self.hip_behind_edge.is_some()
+            || match &self.chair_file {
+                Some(path) => Chair::from_file(path)?.1,
+                None => false,
+            })
     }
 
     /// The robot to plan for and check on, and the model to plan with:
@@ -316,7 +333,7 @@ impl PlanArgs {
     fn chair_or_template(&self, chair_m: Option<f64>) -> Result<(Option<f64>, Chair), Error> {
         let (height, mut chair) = match (&self.chair_file, chair_m) {
             (Some(path), h) => {
-                let chair = Chair::from_file(path)?;
+                let (chair, _) = Chair::from_file(path)?;
                 (Some(h.unwrap_or(chair.height_m)), chair)
             }
             (None, h) => (h, Chair::new(ChairStyle::Stool, h.unwrap_or(0.10))),
@@ -347,8 +364,7 @@ impl PlanArgs {
     pub fn check_setup(self, chair_m: Option<f64>) -> Result<(Robot, crate::stability::CheckOptions), Error> {
         let (robot, _) = self.robot_and_model()?;
         let (height, chair) = self.chair_or_template(chair_m)?;
-        let options =
-            crate::stability::CheckOptions { chair_height_m: height, chair, ..self.check.into_options()? };
+        let options = crate::stability::CheckOptions { chair_height_m: height, chair, ..self.check.into_options()? };
         Ok((robot, options))
     }
 }

@@ -85,6 +85,8 @@ pub fn write(request: &CompileRequest, compiled: &Compiled) -> String {
             "duration_s": timeline.duration_s(),
             "joints": joints,
         },
+        "placement": to_value(&compiled.placement(request)),
+        "search": to_value(&compiled.search),
         "check": to_value(&compiled.check),
         "expected_verdict": compiled.expected,
         "warnings": to_value(&compiled.warnings),

@@ -198,11 +198,21 @@ pub enum ShellRole {
 /// A primitive shape in a link's frame, metres.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Shape {
-    Sphere { center_m: Vector3<f64>, radius_m: f64 },
+    Sphere {
+        center_m: Vector3<f64>,
+        radius_m: f64,
+    },
     /// The points within `radius_m` of the segment `a_m`-`b_m`.
-    Capsule { a_m: Vector3<f64>, b_m: Vector3<f64>, radius_m: f64 },
+    Capsule {
+        a_m: Vector3<f64>,
+        b_m: Vector3<f64>,
+        radius_m: f64,
+    },
     /// A box aligned with the link frame's axes.
-    Cuboid { center_m: Vector3<f64>, half_m: Vector3<f64> },
+    Cuboid {
+        center_m: Vector3<f64>,
+        half_m: Vector3<f64>,
+    },
 }
 
 /// One collision shell.
@@ -263,9 +273,14 @@ pub enum Estimate {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlannerSettings {
-    /// Where the CoM should be brought, metres in front of the ankle axis
+    /// Where the CoM should end, standing, metres in front of the ankle axis
     /// (algorithm.md §4 "Target"; 0 is the middle of Table 1's Middle region).
     pub target_com_x_m: f64,
+    /// Where the feet's tuck and the CoM transfer bring the CoM before the
+    /// hips leave the seat, m in front of the ankle axis (the rise then
+    /// moves it to `target_com_x_m`); `target_com_x_m` if not given.
+    #[serde(default)]
+    pub seat_off_com_x_m: Option<f64>,
     /// Planned angles stay this far inside every joint limit, rad.
     pub limit_margin_rad: f64,
     /// Pull the feet back under the seat before rising (not in the paper).
@@ -291,6 +306,30 @@ pub struct PlannerSettings {
     /// Waypoints inside the standing phase at which the ankle is corrected
     /// to keep the CoM at the target (0 for a single cubic, as the paper).
     pub rise_waypoints: u32,
+    /// The values the planner's search may choose from, where the command
+    /// line leaves them free (docs/algorithm.md, "Plans chosen for margin");
+    /// none: no search.
+    #[serde(default)]
+    pub search: SearchSpace,
+}
+
+impl PlannerSettings {
+    /// Where the CoM goes before seat-off, m in front of the ankles.
+    pub fn seat_off_target_m(&self) -> f64 {
+        self.seat_off_com_x_m.unwrap_or(self.target_com_x_m)
+    }
+}
+
+/// The free parameters of a plan and the values the search tries.
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SearchSpace {
+    /// Where NAO sits: its hip axes this far behind the seat's front edge, m.
+    #[serde(default)]
+    pub hip_behind_edge_m: Vec<f64>,
+    /// Where the CoM is brought before seat-off, m in front of the ankles.
+    #[serde(default)]
+    pub seat_off_com_x_m: Vec<f64>,
 }
 
 /// Which built-in or file-based description to load.
@@ -731,6 +770,15 @@ fn build(file: RobotFile, origin: &str, text: &str) -> Result<Robot, Error> {
         return Err(bad(
             whole(),
             "`planner`: phase durations must be positive and `ankle_lag_s` shorter than `transfer_s`".into(),
+        ));
+    }
+    let seat_off_ok = p.seat_off_com_x_m.is_none_or(|x| x.is_finite() && x.abs() <= 0.2);
+    let search_ok = p.search.hip_behind_edge_m.iter().all(|v| v.is_finite() && (-0.05..0.2).contains(v))
+        && p.search.seat_off_com_x_m.iter().all(|v| v.is_finite() && v.abs() <= 0.2);
+    if !(seat_off_ok && search_ok) {
+        return Err(bad(
+            whole(),
+            "`planner`: `seat_off_com_x_m` and `search` values must be finite, within 20 cm of the ankles (seat setbacks -5 to 20 cm)".into(),
         ));
     }
     if !(p.limit_margin_rad.is_finite() && p.limit_margin_rad >= 0.0 && p.target_com_x_m.is_finite()) {

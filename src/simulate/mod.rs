@@ -476,10 +476,7 @@ fn validate(options: &SimOptions) -> Result<(), SimError> {
         return bad("the servo gains must be positive".into());
     }
     let m = o.materials;
-    if ![m.sole_friction, m.body_friction, m.floor_friction, m.restitution]
-        .iter()
-        .all(|v| v.is_finite() && *v >= 0.0)
-    {
+    if ![m.sole_friction, m.body_friction, m.floor_friction, m.restitution].iter().all(|v| v.is_finite() && *v >= 0.0) {
         return bad("friction and restitution must be >= 0".into());
     }
     let ratio = o.control_period_s / o.step_s;
@@ -542,9 +539,9 @@ pub fn simulate(robot: &Robot, timeline: &Timeline, options: &SimOptions) -> Res
 
     // Placement: the start pose's ground frame is the world.
     let body0 = Body::new(robot, &pose0);
-    let chair = options.chair.map(|chair| {
-        PlacedChair { chair, front_edge_x_m: chair_front_x(robot, &curves, &pose0, duration, &chair) }
-    });
+    let chair = options
+        .chair
+        .map(|chair| PlacedChair { chair, front_edge_x_m: chair_front_x(robot, &curves, &pose0, duration, &chair) });
     let env_shapes = world::environment_shapes(chair.as_ref().map(|p| (&p.chair, p.front_edge_x_m)));
     let robot_shapes = model::shapes(robot);
     let lift = start_lift(&body0, &robot_shapes, &env_shapes);
@@ -569,11 +566,7 @@ pub fn simulate(robot: &Robot, timeline: &Timeline, options: &SimOptions) -> Res
         num_internal_pgs_iterations: options.solver_iterations,
         ..IntegrationParameters::default()
     };
-    world::build(
-        &mut world,
-        chair.as_ref().map(|p| (&p.chair, p.front_edge_x_m)),
-        options.materials.floor_friction,
-    );
+    world::build(&mut world, chair.as_ref().map(|p| (&p.chair, p.front_edge_x_m)), options.materials.floor_friction);
     let tuning = MotorTuning {
         stiffness: options.stiffness,
         saturation_error_rad: options.servo.saturation_error_rad,

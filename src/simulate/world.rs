@@ -8,12 +8,12 @@
 //! pressure), the seat parts on the chair, and any other body part on the
 //! chair or the floor.
 
+use super::model::{ENVIRONMENT, Model, ROBOT, Role, na_point, rpose};
+use crate::chair::Chair;
 use nalgebra::{Isometry3, Point3};
 use rapier3d_f64::prelude::{
     ColliderBuilder, InteractionGroups, InteractionTestMode, PhysicsWorld, RigidBodyBuilder, SharedShape,
 };
-use super::model::{ENVIRONMENT, Model, ROBOT, Role, na_point, rpose};
-use crate::chair::Chair;
 
 /// What an environment collider is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

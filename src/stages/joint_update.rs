@@ -83,7 +83,7 @@ pub fn update_joints(
     warnings: &mut Vec<Warning>,
 ) -> JointUpdate {
     let [hip_limits, _, ankle_limits] = model.leg_pitch_limits(planner.limit_margin_rad);
-    let target = planner.target_com_x_m;
+    let target = planner.seat_off_target_m();
     let x_i = estimate.x_i_m;
     let x_update = target - x_i;
     let legs = start.legs(model);

@@ -133,7 +133,7 @@ pub fn standing_pose(model: &Robot, planner: &PlannerSettings, base: &Pose, warn
         pose.apply(p);
     }
     if planner.correct_final_ankle {
-        pose = ankle_corrected(model, planner, &pose, warnings, "the final pose");
+        pose = ankle_corrected(model, planner, &pose, planner.target_com_x_m, warnings, "the final pose");
     }
     pose
 }
@@ -146,7 +146,6 @@ pub fn plan_phases(
     motion: Motion,
     phases: PhaseSet,
     timing: Timing,
-    warnings: &mut Vec<Warning>,
 ) -> PhasePlan {
     let fps = timing.fps;
     let frames = |s: f64| ((s * f64::from(fps)).round() as u32).max(1);
@@ -219,7 +218,9 @@ pub fn plan_phases(
     for k in 1..=waypoints {
         let s = f64::from(k) / f64::from(waypoints + 1);
         let pose = inputs.transferred.lerp(&final_pose, s);
-        let pose = ankle_corrected(model, planner, &pose, &mut Vec::new(), "");
+        // The CoM moves from its seat-off place to the final target.
+        let target = planner.seat_off_target_m() + s * (planner.target_com_x_m - planner.seat_off_target_m());
+        let pose = ankle_corrected(model, planner, &pose, target, &mut Vec::new(), "");
         rise_poses.push((frame + ((end - frame) as f64 * s).round() as u32, pose));
     }
     for track in &mut tracks {
@@ -352,12 +353,12 @@ fn ankle_corrected(
     model: &Robot,
     planner: &PlannerSettings,
     pose: &Pose,
+    target: f64,
     warnings: &mut Vec<Warning>,
     what: &str,
 ) -> Pose {
     let [_, _, ankle_limits] = model.leg_pitch_limits(planner.limit_margin_rad);
     let legs = pose.legs(model);
-    let target = planner.target_com_x_m;
     let f = |a: f64| com_x(model, &pose.with_legs(model, LegAngles { ankle_rad: a, ..legs })) - target;
     let solved = bisect(ankle_limits.lower, ankle_limits.upper, 1e-12, f);
     let ankle = match solved {
@@ -400,15 +401,7 @@ mod tests {
             transferred: &transferred,
             standing: &standing,
         };
-        plan_phases(
-            model,
-            &model.planner,
-            &inputs,
-            motion,
-            phases,
-            Timing { fps: 25, first_frame: 10 },
-            &mut Vec::new(),
-        )
+        plan_phases(model, &model.planner, &inputs, motion, phases, Timing { fps: 25, first_frame: 10 })
     }
 
     #[test]

@@ -84,7 +84,7 @@ pub fn prepare(
     if let Some(p) = arms {
         pose.apply(p);
     }
-    let target = planner.target_com_x_m;
+    let target = planner.seat_off_target_m();
     // The lowest the hips can sit relative to the ankles (level thighs).
     let dz_low = dz0 - (seated.hip_height_m - seated.chair_height_m - model.seat.hip_above_seat_m);
     // Legs with the ankle `ahead` in front of the hip and the torso at
@@ -92,9 +92,8 @@ pub fn prepare(
     // the feet come back the thighs tilt, and where they would sink into the
     // seat's front edge the hips rise with them.
     let legs_at = |ahead: f64, torso: f64| {
-        let legs = |dz: f64| {
-            leg_ik(model, -ahead, dz, torso).map(|l| LegAngles { hip_rad: hip_limits.clamp(l.hip_rad), ..l })
-        };
+        let legs =
+            |dz: f64| leg_ik(model, -ahead, dz, torso).map(|l| LegAngles { hip_rad: hip_limits.clamp(l.hip_rad), ..l });
         let gap = |dz: f64| legs(dz).and_then(|l| pose_seat_gap(model, &pose.with_legs(model, l), chair));
         match gap(dz_low) {
             Some(g) if g < -1e-9 => {

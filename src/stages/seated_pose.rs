@@ -113,14 +113,20 @@ pub fn seated_pose(
         let thigh_slope_rad = ((hip_height_m - model.seat.knee_height_m) / thigh).clamp(-1.0, 1.0).asin();
         let knee_rad = std::f64::consts::FRAC_PI_2 - thigh_slope_rad;
         let hip_unclamped_rad = model.seat.reference_hip_rad + (model.seat.reference_knee_rad - knee_rad);
-        (thigh_slope_rad, hip_unclamped_rad, LegAngles { hip_rad: hip_limits.clamp(hip_unclamped_rad), knee_rad, ankle_rad: 0.0 })
+        (
+            thigh_slope_rad,
+            hip_unclamped_rad,
+            LegAngles { hip_rad: hip_limits.clamp(hip_unclamped_rad), knee_rad, ankle_rad: 0.0 },
+        )
     };
     let nominal = chair_height_m + model.seat.hip_above_seat_m;
     // Where the shells rest on the seat: the gap rises with the hips.
     let gap = |z: f64| crate::clearance::pose_seat_gap(model, &base.with_legs(model, legs_at(z).2), chair);
     let hip_height_m = match gap(nominal) {
         // The first height up from level thighs at which they clear the seat.
-        Some(g) if g < -1e-9 => super::first_root(nominal, nominal + 0.05, 100, |z| gap(z).unwrap_or(0.0)).unwrap_or(nominal),
+        Some(g) if g < -1e-9 => {
+            super::first_root(nominal, nominal + 0.05, 100, |z| gap(z).unwrap_or(0.0)).unwrap_or(nominal)
+        }
         _ => nominal,
     };
     let (thigh_slope_rad, hip_unclamped_rad, legs) = legs_at(hip_height_m);
@@ -249,9 +255,14 @@ mod tests {
     fn overrides_win_and_report_the_seat_gap() {
         let nao = Robot::nao_v5();
         let mut w = Vec::new();
-        let s =
-            seated_pose(&nao, &nao.planner, &stool(0.11), &[("LKneePitch".into(), 1.2), ("RKneePitch".into(), 1.2)], &mut w)
-                .unwrap();
+        let s = seated_pose(
+            &nao,
+            &nao.planner,
+            &stool(0.11),
+            &[("LKneePitch".into(), 1.2), ("RKneePitch".into(), 1.2)],
+            &mut w,
+        )
+        .unwrap();
         assert_eq!(s.pose.value(nao.joint_index("LKneePitch").unwrap()), 1.2);
         assert_eq!(s.overridden, ["LKneePitch", "RKneePitch"]);
         assert!(s.seat_gap_m.abs() > 0.005 && w.iter().any(|w| w.code == "seat-gap"), "{w:?}");

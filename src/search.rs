@@ -1,0 +1,202 @@
+//! Plans chosen for margin: the planner's free parameters picked by a search
+//! that maximises the worst margin over the uncertainty a real chair and
+//! robot bring (docs/algorithm.md, "Plans chosen for margin").
+//!
+//! Free are the values the robot description's `[planner.search]` lists and
+//! the command line leaves open: where NAO sits on the seat (its hip axes
+//! behind the front edge) and where the CoM is brought before the hips leave
+//! the seat. Every combination is compiled and checked kinematically, then
+//! checked again in a *worst case*: the chair's front edge
+//! [`WorstCase::edge_m`] further from the hips than planned (the robot
+//! seated that much further back, or the chair measured that much off), a
+//! stool's board [`WorstCase::board_thickness_m`] thick, the body's shells
+//! (all but the soles and the thighs NAO sits on) [`WorstCase::shell_scale`]
+//! larger; and the CoP margin less [`WorstCase::com_shift_m`] for link masses
+//! and centres of mass that are not the model's. A candidate's score is the
+//! smaller of its worst-case chair clearance and CoP margin. The candidate
+//! chosen is the best-scoring one among those whose nominal check gives the
+//! verdict the request asks for (if none does, the best-scoring of all, and
+//! the compile warns); a tie within half a millimetre goes to the larger
+//! seat setback (a safer seat), then to the seat-off CoM nearer the middle
+//! of the feet.
+
+use serde::Serialize;
+
+use crate::chair::ChairStyle;
+use crate::compile::{CompileRequest, Compiled};
+use crate::error::Error;
+use crate::robot::{Robot, Shape, ShellRole};
+use crate::stability::{StabilityReport, Verdict, check};
+
+/// The worst case the search judges every candidate in.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct WorstCase {
+    /// The seat's front edge this much further from the hips, m.
+    pub edge_m: f64,
+    /// A stool's board this thick, m.
+    pub board_thickness_m: f64,
+    /// The body's shells (not the soles or thighs) this much larger.
+    pub shell_scale: f64,
+    /// The whole-body CoM this far off the model's, m.
+    pub com_shift_m: f64,
+}
+
+/// The uncertainty the search keeps margin for (docs/robustness.md): a
+/// chair's front edge measured and a robot seated to 1.5 cm, boards up to
+/// 4 cm, shells up to 20 % larger, link masses 10 % and centres of mass
+/// 5 mm off.
+pub const WORST_CASE: WorstCase =
+    WorstCase { edge_m: 0.015, board_thickness_m: 0.04, shell_scale: 1.2, com_shift_m: 0.005 };
+
+/// One candidate and how it did.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Candidate {
+    /// Where NAO sits: hip axes behind the seat's front edge, m.
+    pub hip_behind_edge_m: f64,
+    /// Where the CoM is brought before seat-off, m in front of the ankles.
+    pub seat_off_com_x_m: f64,
+    /// The nominal check's verdict and reason.
+    pub verdict: Verdict,
+    pub reason: String,
+    /// The closest a shell NAO does not sit on comes to the chair, nominal
+    /// and in the worst case, m (`None` without a chair).
+    pub clearance_m: Option<f64>,
+    pub clearance_worst_m: Option<f64>,
+    /// The CoP's smallest margin inside the support polygon off the seat,
+    /// nominal and less the CoM uncertainty, m.
+    pub cop_margin_m: Option<f64>,
+    pub cop_margin_worst_m: Option<f64>,
+    /// The smaller of the two worst-case margins, m.
+    pub score_m: f64,
+}
+
+/// What the search tried and chose.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SearchReport {
+    pub worst_case: WorstCase,
+    /// Every candidate, in the order tried.
+    pub candidates: Vec<Candidate>,
+    /// Index of the chosen one.
+    pub chosen: usize,
+}
+
+impl SearchReport {
+    pub fn chosen(&self) -> &Candidate {
+        &self.candidates[self.chosen]
+    }
+}
+
+/// The candidates a request leaves open: every combination of its search
+/// space's values, the request's own value where a list is empty.
+pub fn candidates(request: &CompileRequest) -> Vec<(f64, f64)> {
+    let space = &request.search;
+    let edges = if space.hip_behind_edge_m.is_empty() {
+        vec![request.chair.hip_behind_edge_m]
+    } else {
+        space.hip_behind_edge_m.clone()
+    };
+    let targets = if space.seat_off_com_x_m.is_empty() {
+        vec![request.planner.seat_off_target_m()]
+    } else {
+        space.seat_off_com_x_m.clone()
+    };
+    edges.iter().flat_map(|&e| targets.iter().map(move |&t| (e, t))).collect()
+}
+
+/// The request with one candidate's values filled in and nothing left open.
+pub fn fixed(request: &CompileRequest, (edge_m, seat_off_m): (f64, f64)) -> CompileRequest {
+    let mut r = request.clone();
+    r.chair.hip_behind_edge_m = edge_m;
+    r.planner.seat_off_com_x_m = Some(seat_off_m);
+    r.search = Default::default();
+    r
+}
+
+/// Compiles every candidate with `pipeline` and returns the chosen one's
+/// compilation with the report of the search.
+pub fn search(
+    request: &CompileRequest,
+    pipeline: impl Fn(&CompileRequest) -> Result<Compiled, Error>,
+) -> Result<(Compiled, SearchReport), Error> {
+    let worst_robot = enlarged_shells(&request.robot, WORST_CASE.shell_scale);
+    let mut best: Option<(Compiled, usize)> = None;
+    let mut scored = Vec::new();
+    for values in candidates(request) {
+        let concrete = fixed(request, values);
+        let compiled = pipeline(&concrete)?;
+        let candidate = score(&concrete, &compiled, &worst_robot, values);
+        let better = match &best {
+            None => true,
+            Some((_, i)) => beats(&candidate, &scored[*i], compiled.expected),
+        };
+        scored.push(candidate);
+        if better {
+            best = Some((compiled, scored.len() - 1));
+        }
+    }
+    let (compiled, chosen) = best.expect("at least one candidate");
+    Ok((compiled, SearchReport { worst_case: WORST_CASE, candidates: scored, chosen }))
+}
+
+fn score(request: &CompileRequest, compiled: &Compiled, worst_robot: &Robot, values: (f64, f64)) -> Candidate {
+    let nominal = &compiled.check;
+    let mut options = request.check.clone();
+    options.chair_height_m = Some(request.chair.height_m);
+    options.chair = request.chair;
+    options.chair.hip_behind_edge_m += WORST_CASE.edge_m;
+    if options.chair.style == ChairStyle::Stool {
+        options.chair.board_thickness_m = WORST_CASE.board_thickness_m.min(request.chair.height_m);
+    }
+    let worst = check(worst_robot, &compiled.timeline, &options);
+    let clearance_m = body_clearance(nominal);
+    let clearance_worst_m = body_clearance(&worst);
+    let cop_margin_m = nominal.min_margin_unseated_m;
+    let cop_margin_worst_m = cop_margin_m.map(|m| m - WORST_CASE.com_shift_m);
+    let score_m = [clearance_worst_m, cop_margin_worst_m].into_iter().flatten().fold(f64::INFINITY, f64::min);
+    Candidate {
+        hip_behind_edge_m: values.0,
+        seat_off_com_x_m: values.1,
+        verdict: nominal.verdict,
+        reason: nominal.reason.clone(),
+        clearance_m,
+        clearance_worst_m,
+        cop_margin_m,
+        cop_margin_worst_m,
+        score_m,
+    }
+}
+
+/// The closest approach to the chair of the shells it is judged on.
+fn body_clearance(report: &StabilityReport) -> Option<f64> {
+    report.min_chair_clearance.as_ref().map(|c| c.distance_m)
+}
+
+/// Whether `a` beats the best so far, `b` (see the module documentation).
+fn beats(a: &Candidate, b: &Candidate, expected: Verdict) -> bool {
+    let (a_ok, b_ok) = (a.verdict <= expected, b.verdict <= expected);
+    if a_ok != b_ok {
+        return a_ok;
+    }
+    const TIE_M: f64 = 0.0005;
+    if (a.score_m - b.score_m).abs() > TIE_M {
+        return a.score_m > b.score_m;
+    }
+    if (a.hip_behind_edge_m - b.hip_behind_edge_m).abs() > 1e-9 {
+        return a.hip_behind_edge_m > b.hip_behind_edge_m;
+    }
+    a.seat_off_com_x_m.abs() < b.seat_off_com_x_m.abs()
+}
+
+/// `robot` with every shell but the soles and the parts it sits on `scale`
+/// times larger (radii and half extents; centres and axes stay).
+pub fn enlarged_shells(robot: &Robot, scale: f64) -> Robot {
+    let mut r = robot.clone();
+    for shell in r.shells.iter_mut().filter(|s| s.role == ShellRole::Body) {
+        shell.shape = match shell.shape {
+            Shape::Sphere { center_m, radius_m } => Shape::Sphere { center_m, radius_m: radius_m * scale },
+            Shape::Capsule { a_m, b_m, radius_m } => Shape::Capsule { a_m, b_m, radius_m: radius_m * scale },
+            Shape::Cuboid { center_m, half_m } => Shape::Cuboid { center_m, half_m: half_m * scale },
+        };
+    }
+    r
+}
