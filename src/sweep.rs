@@ -56,6 +56,16 @@ pub struct Simulated {
     pub reason: String,
 }
 
+/// Parses a chair range `FROM..TO` in centimetres, as `--chair` takes it
+/// (`flag` names the option in the error).
+pub fn parse_range_cm(flag: &str, text: &str) -> Result<(f64, f64), Error> {
+    let bad = || Error::Usage(format!("`{flag}` takes a range of centimetres like `8..14`, got `{text}`"));
+    let (a, b) = text.split_once("..").ok_or_else(bad)?;
+    let a: f64 = a.trim().parse().map_err(|_| bad())?;
+    let b: f64 = b.trim().parse().map_err(|_| bad())?;
+    Ok((a, b))
+}
+
 /// Chair heights from `from_cm` to `to_cm` inclusive every `step_cm`, in
 /// metres; the end is kept when the step does not divide the range.
 pub fn heights(from_cm: f64, to_cm: f64, step_cm: f64) -> Result<Vec<f64>, Error> {
@@ -224,6 +234,16 @@ fn csv_field(text: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ranges_parse_with_spaces_and_refuse_other_text() {
+        assert_eq!(parse_range_cm("--chair", "8..14").unwrap(), (8.0, 14.0));
+        assert_eq!(parse_range_cm("--chair", " 9.5 .. 11.5 ").unwrap(), (9.5, 11.5));
+        for bad in ["8", "8..", "..14", "a..b", "8-14"] {
+            let err = parse_range_cm("--chair", bad).unwrap_err().to_string();
+            assert!(err.contains("`--chair` takes a range of centimetres like `8..14`"), "{bad}: {err}");
+        }
+    }
 
     #[test]
     fn heights_are_exact_grid_points() {

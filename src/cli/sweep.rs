@@ -7,7 +7,7 @@ use clap::{Args, ValueEnum};
 use super::plan::PlanArgs;
 use crate::error::Error;
 use crate::io::{Destination, write_output};
-use crate::sweep::{TableFormat, heights, render, sweep_with};
+use crate::sweep::{TableFormat, heights, parse_range_cm, render, sweep_with};
 
 pub const EXAMPLES: &str = "\
 Examples:
@@ -55,18 +55,9 @@ enum TableArg {
     Json,
 }
 
-/// Parses `FROM..TO` in centimetres.
-fn range(text: &str) -> Result<(f64, f64), Error> {
-    let bad = || Error::Usage(format!("`--chair` takes a range of centimetres like `8..14`, got `{text}`"));
-    let (a, b) = text.split_once("..").ok_or_else(bad)?;
-    let a: f64 = a.trim().parse().map_err(|_| bad())?;
-    let b: f64 = b.trim().parse().map_err(|_| bad())?;
-    Ok((a, b))
-}
-
 /// Runs `stsc sweep`.
 pub fn run(args: SweepArgs) -> Result<(), Error> {
-    let (from, to) = range(&args.chair)?;
+    let (from, to) = parse_range_cm("--chair", &args.chair)?;
     let heights = heights(from, to, args.step)?;
     // Any reachable height validates the options; each row compiles its own.
     let chair = args.plan.chair(heights[0])?;
