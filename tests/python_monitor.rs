@@ -3,28 +3,40 @@
 //! scripted foot pressure readings: the paper's CoP region controller
 //! (Table 1) must stop a motion whose CoP reaches the edge of the loaded
 //! feet, and after the motion correct the ankles by bounded steps towards
-//! the Middle region.
+//! the Middle region. Before the motion, both feet must carry load.
 
 mod common;
 
 use common::Sandbox;
 use serde_json::Value;
-use stsc::emit::python::{Monitor, PythonExport, PythonOptions, Runtime, write};
+use stsc::emit::python::{Monitor, Preflight, PythonExport, PythonOptions, Runtime, write};
 use stsc::number::NumberStyle;
 use stsc::robot::Robot;
 use stsc::{CompileRequest, compile};
 
 fn script(runtime: Runtime) -> (String, Monitor) {
     let compiled = compile(&CompileRequest::new(Robot::nao_v5(), 0.11)).unwrap();
-    let monitor = Monitor::for_robot(&Robot::nao_v5(), (-0.02, 0.02), 3.0).expect("NAO V5 has foot pressure sensors");
+    (script_for(&compiled.timeline, runtime), monitor())
+}
+
+fn monitor() -> Monitor {
+    Monitor::for_robot(&Robot::nao_v5(), (-0.02, 0.02), 3.0).expect("NAO V5 has foot pressure sensors")
+}
+
+fn stand_up() -> stsc::timeline::Timeline {
+    compile(&CompileRequest::new(Robot::nao_v5(), 0.11)).unwrap().timeline
+}
+
+fn script_for(timeline: &stsc::timeline::Timeline, runtime: Runtime) -> String {
     let options = PythonOptions {
         export: PythonExport::Bezier,
         numbers: NumberStyle::G6,
         runtime,
         comments: Vec::new(),
-        monitor: Some(monitor.clone()),
+        monitor: Some(monitor()),
+        preflight: Some(Preflight::for_robot(&Robot::nao_v5(), 5f64.to_radians(), None)),
     };
-    (write(&compiled.timeline, &options).unwrap(), monitor)
+    write(timeline, &options).unwrap()
 }
 
 /// Eight readings (kg) whose CoP is `x` m in front of the ankles with
@@ -46,12 +58,25 @@ fn cop(monitor: &Monitor, values: &[f64]) -> f64 {
 }
 
 fn run(runtime: Runtime, frames: &[Vec<f64>], hold: &str) -> (std::process::Output, Vec<Value>, Monitor) {
-    let (text, monitor) = script(runtime);
+    run_feet(runtime, frames, hold, [2.0, 2.0])
+}
+
+/// Runs the script with both feet carrying `feet` kg before the motion.
+fn run_feet(
+    runtime: Runtime,
+    frames: &[Vec<f64>],
+    hold: &str,
+    feet: [f64; 2],
+) -> (std::process::Output, Vec<Value>, Monitor) {
+    let timeline = stand_up();
     let sandbox = Sandbox::new();
-    let path = sandbox.script("stand.py", &text);
+    let path = sandbox.script("stand.py", &script_for(&timeline, runtime));
     let fsr = serde_json::to_string(frames).unwrap();
-    let (output, log) = sandbox.run_with("python3", &path, &["--hold", hold], &[("STSC_FAKE_FSR", &fsr)]);
-    (output, log, monitor)
+    let angles = common::start_angles(&timeline, &[]);
+    let feet = serde_json::to_string(&feet).unwrap();
+    let env = [("STSC_FAKE_FSR", fsr.as_str()), ("STSC_FAKE_ANGLES", &angles), ("STSC_FAKE_FOOT_WEIGHTS", &feet)];
+    let (output, log) = sandbox.run_with("python3", &path, &["--hold", hold], &env);
+    (output, log, monitor())
 }
 
 fn calls<'a>(log: &'a [Value], name: &str) -> Vec<&'a Value> {
@@ -167,4 +192,34 @@ fn the_total_correction_is_bounded() {
     let total: f64 = changes(&log).iter().sum();
     assert!((total + monitor.max_total_rad).abs() < 1e-9, "total {total}, bound {}", monitor.max_total_rad);
     assert!(changes(&log).iter().all(|s| s.abs() <= monitor.max_step_rad + 1e-12));
+}
+
+#[test]
+fn unloaded_feet_keep_nao_seated() {
+    let m = monitor();
+    // NAO V5: half of the shank, ankle and foot, 0.3 kg.
+    assert!((m.foot_loaded_kg - 0.5 * (0.30142 + 0.13416 + 0.17184)).abs() < 1e-9, "{}", m.foot_loaded_kg);
+    let light = m.foot_loaded_kg - 0.01;
+    for (runtime, feet) in [(Runtime::Naoqi, [light, 1.0]), (Runtime::Qi, [1.0, light]), (Runtime::Naoqi, [0.0, 0.0])] {
+        let (output, log, _) = run_feet(runtime, &[readings(&m, 0.0, 4.0)], "0.2", feet);
+        assert_no_refusals(&log, &output);
+        assert_eq!(output.status.code(), Some(4), "{runtime:?} {feet:?}: {}", String::from_utf8_lossy(&output.stderr));
+        let err = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(
+            err.starts_with("preflight: the left foot carries ") && err.contains("put both feet flat on the floor"),
+            "{err}"
+        );
+        // Nothing moved, nothing stiffened; the robot is turned back on.
+        assert_eq!(common::assert_quiet_around(&log), ["getListData"], "{runtime:?}");
+        assert_eq!(calls(&log, "getListData")[0]["keys"][0], "Device/SubDeviceList/LFoot/FSR/TotalWeight/Sensor/Value");
+    }
+    // Loaded feet: the monitored motion runs.
+    let (output, log, _) = run_feet(Runtime::Naoqi, &[readings(&m, 0.0, 4.0)], "0.2", [m.foot_loaded_kg + 0.01; 2]);
+    assert_no_refusals(&log, &output);
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    assert_eq!(
+        common::assert_quiet_around(&log)[..4],
+        ["getListData", "getAngles", "stiffnessInterpolation", "angleInterpolationBezier"]
+    );
 }

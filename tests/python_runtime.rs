@@ -18,10 +18,10 @@ use std::process::{Command, Output};
 use common::Sandbox;
 
 use serde_json::Value;
-use stsc::emit::python::{PythonExport, PythonOptions, Runtime, write};
+use stsc::emit::python::{BoxPlan, BoxScript, Preflight, PythonExport, PythonOptions, Runtime, write};
 use stsc::number::NumberStyle;
 use stsc::robot::Robot;
-use stsc::timeline::{Curve, Handle, Interpolation, Key, Timeline};
+use stsc::timeline::{Curve, CurveUnit, Handle, Interpolation, Key, Timeline};
 
 /// A whole-body NAO V5 timeline: every joint of the robot, keys at frames
 /// 15, 40 and 70 (25 fps), inside the joint limits, with explicit Bezier
@@ -143,37 +143,63 @@ fn options(export: PythonExport, numbers: NumberStyle, runtime: Runtime) -> Pyth
         runtime,
         comments: vec!["test motion for stsc's runtime checks".into()],
         monitor: None,
+        preflight: Some(Preflight::for_robot(&Robot::nao_v5(), 5f64.to_radians(), None)),
     }
 }
 
-/// Checks the log of one run: the connection, the stiffness ramp over every
-/// driven joint (legs included) before the motion, and the motion itself.
+/// Runs `script` on a robot in the timeline's start pose.
+fn run_ready(
+    sandbox: &Sandbox,
+    python: &str,
+    script: &std::path::Path,
+    timeline: &Timeline,
+    args: &[&str],
+) -> (Output, Vec<Value>) {
+    let angles = common::start_angles(timeline, &[]);
+    sandbox.run_with(python, script, args, &[("STSC_FAKE_ANGLES", &angles)])
+}
+
+/// Checks the log of one run: the connection, the robot quieted, the
+/// preflight reading the angles of every driven joint but the hands, the
+/// stiffness ramp over every driven joint (legs included) before the
+/// motion, the motion itself, and the robot restored.
 fn check_log(entries: &[Value], timeline: &Timeline, o: &PythonOptions, ip: &str, port: u64) {
-    let calls: Vec<&str> = entries.iter().map(|e| e["call"].as_str().unwrap()).collect();
+    let calls = common::calls(entries);
     let motion_call = match o.export {
         PythonExport::Bezier => "angleInterpolationBezier",
         PythonExport::Simplified => "angleInterpolation",
     };
     let connect = match o.runtime {
-        Runtime::Naoqi => vec!["ALProxy"],
-        Runtime::Qi => vec!["connect", "service"],
+        Runtime::Naoqi => vec!["ALProxy", "ALProxy"],
+        Runtime::Qi => vec!["connect", "service", "service"],
         Runtime::None => unreachable!(),
     };
-    let want: Vec<&str> = connect.iter().copied().chain(["stiffnessInterpolation", motion_call]).collect();
-    assert_eq!(calls, want, "{entries:#?}");
+    assert_eq!(calls[..connect.len()], connect, "{entries:#?}");
+    let between = common::assert_quiet_around(entries);
+    assert_eq!(between, ["getAngles", "stiffnessInterpolation", motion_call], "{entries:#?}");
     assert!(entries.iter().all(|e| e.get("error").is_none()), "{entries:#?}");
     match o.runtime {
         Runtime::Naoqi => {
-            assert_eq!(entries[0]["module"], "ALMotion");
-            assert_eq!(entries[0]["ip"], ip);
-            assert_eq!(entries[0]["port"].as_u64(), Some(port));
+            for (entry, module) in entries.iter().zip(["ALMotion", "ALAutonomousLife"]) {
+                assert_eq!(entry["module"], module);
+                assert_eq!(entry["ip"], ip);
+                assert_eq!(entry["port"].as_u64(), Some(port));
+            }
         }
         _ => {
             assert_eq!(entries[0]["url"], format!("tcp://{ip}:{port}"));
             assert_eq!(entries[1]["name"], "ALMotion");
+            assert_eq!(entries[2]["name"], "ALAutonomousLife");
         }
     }
-    let stiffness = &entries[connect.len()];
+    let at = |call: &str| entries.iter().find(|e| e["call"] == call).unwrap();
+    let read: Vec<&str> = at("getAngles")["names"].as_array().unwrap().iter().map(|n| n.as_str().unwrap()).collect();
+    let mut want: Vec<&str> =
+        timeline.curves.iter().filter(|c| c.unit != CurveUnit::Ratio).map(|c| c.joint.as_str()).collect();
+    want.sort_unstable();
+    assert_eq!(read, want, "the preflight reads every driven joint but the hands");
+    assert_eq!(at("getAngles")["sensors"], true, "measured angles, not commands");
+    let stiffness = at("stiffnessInterpolation");
     let stiff: Vec<&str> = stiffness["names"].as_array().unwrap().iter().map(|n| n.as_str().unwrap()).collect();
     for curve in &timeline.curves {
         assert!(stiff.contains(&curve.joint.as_str()), "{} is not stiffened", curve.joint);
@@ -183,7 +209,7 @@ fn check_log(entries: &[Value], timeline: &Timeline, o: &PythonOptions, ip: &str
     }
     assert_eq!(stiffness["stiffness"].as_f64(), Some(1.0));
     assert!(stiffness["times"].as_f64().is_some_and(|t| t >= 0.5), "a gentle ramp, not a jump");
-    let motion = &entries[connect.len() + 1];
+    let motion = at(motion_call);
     match o.export {
         PythonExport::Bezier => {
             assert_lists_match(timeline, &motion["names"], &motion["times"], &motion["keys"], o.export, o.numbers)
@@ -206,11 +232,12 @@ fn every_runtime_and_export_plays_on_the_stand_ins() {
                 let o = options(export, numbers, runtime);
                 let text = write(&timeline, &o).expect("a valid timeline");
                 let script = sandbox.script(&format!("{export:?}-{numbers:?}-{runtime:?}.py"), &text);
-                let (output, entries) = sandbox.run("python3", &script, &[]);
+                let (output, entries) = run_ready(&sandbox, "python3", &script, &timeline, &[]);
                 assert!(output.status.success(), "{}: {}", script.display(), stderr(&output));
                 check_log(&entries, &timeline, &o, "127.0.0.1", 9559);
                 // --ip and --port reach the connection.
-                let (output, entries) = sandbox.run("python3", &script, &["--ip", "192.0.2.7", "--port", "9600"]);
+                let (output, entries) =
+                    run_ready(&sandbox, "python3", &script, &timeline, &["--ip", "192.0.2.7", "--port", "9600"]);
                 assert!(output.status.success(), "{}: {}", script.display(), stderr(&output));
                 check_log(&entries, &timeline, &o, "192.0.2.7", 9600);
             }
@@ -283,8 +310,13 @@ fn the_stand_ins_refuse_what_almotion_would() {
     outside.curves[0].keys[1].value = 9.0;
     let text = write(&outside, &options(PythonExport::Bezier, NumberStyle::G6, Runtime::Naoqi)).unwrap();
     let script = sandbox.script("outside.py", &text);
-    let (output, _) = sandbox.run("python3", &script, &[]);
+    let (output, entries) = run_ready(&sandbox, "python3", &script, &outside, &[]);
     assert_eq!(output.status.code(), Some(1));
+    // The robot is turned back to how it was, also when the motion fails.
+    assert_eq!(
+        common::assert_quiet_around(&entries),
+        ["getAngles", "stiffnessInterpolation", "angleInterpolationBezier"]
+    );
     assert!(stderr(&output).starts_with("the motion failed: ALMotion (stand-in): "), "{}", stderr(&output));
 }
 
@@ -303,8 +335,29 @@ fn all_variants() -> Vec<(String, String)> {
             let mut o = options(export, NumberStyle::G6, runtime);
             o.monitor = stsc::emit::python::Monitor::for_robot(&Robot::nao_v5(), (-0.02, 0.02), 3.0);
             out.push((format!("{export:?}-monitor-{runtime:?}.py"), write(&timeline, &o).unwrap()));
+            // Without the preflight, and with an approach.
+            let mut o = options(export, NumberStyle::G6, runtime);
+            o.preflight = None;
+            out.push((format!("{export:?}-no-preflight-{runtime:?}.py"), write(&timeline, &o).unwrap()));
+            let mut o = options(export, NumberStyle::G6, runtime);
+            o.preflight.as_mut().unwrap().approach_s = Some(2.5);
+            out.push((format!("{export:?}-approach-{runtime:?}.py"), write(&timeline, &o).unwrap()));
         }
     }
+    // A Choregraphe box's script (NAOqi 2.x runs boxes under Python 2.7).
+    let notes = ["check: stands".to_string()];
+    let plans: Vec<BoxPlan<'_>> = [10.0, 10.5]
+        .iter()
+        .map(|&h| BoxPlan {
+            chair_height_cm: h,
+            timeline: &timeline,
+            notes: &notes,
+            check_failed: Some("a \"quoted\" reason"),
+        })
+        .collect();
+    let preflight = Preflight::for_robot(&Robot::nao_v5(), 5f64.to_radians(), None);
+    let script = BoxScript { comments: &[], plans: &plans, numbers: NumberStyle::G6, preflight: &preflight };
+    out.push(("box.py".to_string(), stsc::emit::python::box_script(&script).unwrap()));
     out
 }
 
@@ -383,7 +436,7 @@ fn naoqi_scripts_run_under_python_2_7_when_available() {
         for runtime in [Runtime::Naoqi, Runtime::Qi] {
             let o = options(export, NumberStyle::G6, runtime);
             let script = sandbox.script(&format!("py2-{export:?}-{runtime:?}.py"), &write(&timeline, &o).unwrap());
-            let (output, entries) = sandbox.run(&python, &script, &[]);
+            let (output, entries) = run_ready(&sandbox, &python, &script, &timeline, &[]);
             assert!(output.status.success(), "{}", stderr(&output));
             check_log(&entries, &timeline, &o, "127.0.0.1", 9559);
         }

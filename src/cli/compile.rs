@@ -1,15 +1,21 @@
-//! `stsc compile`.
+//! `stsc compile`: one chair height, one motion in any format; or a range
+//! of heights (`--chair 9..14 --step 0.5`), one plan per height, in the
+//! Choregraphe boxes of [`crate::emit::chair_box`].
 
 use clap::{Args, ValueEnum};
+use rayon::prelude::*;
 
 use super::output::{OutputArgs, OutputConfig};
 use super::plan::{PlanArgs, chair_m};
-use crate::compile::{CompileRequest, compile};
-use crate::emit::{OutputFormat, Written, write_timeline};
+use crate::compile::{CompileRequest, Compiled, compile};
+use crate::emit::chair_box::{ChairBox, ChairPlan};
+use crate::emit::{OutputFormat, Written, cbl, chair_box, plan_notes, project, write_timeline};
 use crate::error::Error;
 use crate::io::{ensure_not_an_input, write_written};
+use crate::number::format_g;
 use crate::stability::{StabilityReport, Verdict};
 use crate::stages::phase_plan::{Motion, PhaseSet};
+use crate::sweep::{heights, parse_range_cm};
 
 pub const EXAMPLES: &str = "\
 Examples:
@@ -21,15 +27,46 @@ Examples:
   stsc compile --chair 11 -o stand.xar                 a Choregraphe behaviour
   stsc compile --chair 11 -o stand/                    a Choregraphe project folder
   stsc compile --chair 11 --pose-from sit.xar:last -o stand.py
+  stsc compile --chair 9..14 --step 0.5 -o StandUp.cbl one box for every chair height
+  stsc compile --chair 11 --approach 3 -o stand.py     move to the start pose first
 
 Defaults marked \"from the model\" come from the robot description's
 [planner] section (robots/nao-v5.toml, robots/paper.toml).";
 
+/// `--chair`: one height or a range, centimetres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum ChairArg {
+    Height(f64),
+    Range(f64, f64),
+}
+
+fn parse_chair(text: &str) -> Result<ChairArg, String> {
+    if text.contains("..") {
+        let (from, to) = parse_range_cm("--chair", text).map_err(|e| e.to_string())?;
+        Ok(ChairArg::Range(from, to))
+    } else {
+        text.trim()
+            .parse()
+            .map(ChairArg::Height)
+            .map_err(|_| "expected a seat height in centimetres like `11`, or a range like `9..14`".to_string())
+    }
+}
+
+/// The default `--step` of a chair range, centimetres.
+pub const DEFAULT_STEP_CM: f64 = 0.5;
+
 #[derive(Debug, Args)]
 pub struct CompileArgs {
-    /// Seat height above the floor, centimetres.
-    #[arg(long, value_name = "CM", allow_negative_numbers = true)]
-    chair: f64,
+    /// Seat height above the floor, centimetres; or a range `FROM..TO`
+    /// (with `--step`): one plan per height, in a Choregraphe box that plays
+    /// the nearest (`.cbl`, `.xar` or a project folder).
+    #[arg(long, value_name = "CM", allow_negative_numbers = true, value_parser = parse_chair)]
+    chair: ChairArg,
+
+    /// With a `--chair` range: the step between heights, centimetres
+    /// [default: 0.5].
+    #[arg(long, value_name = "CM")]
+    step: Option<f64>,
 
     #[command(flatten)]
     output: OutputArgs,
@@ -38,7 +75,8 @@ pub struct CompileArgs {
     plan: PlanArgs,
 
     /// Refuse to write the motion unless the check's verdict is at least
-    /// this good (exit status 3) [default: warn only].
+    /// this good (exit status 3) [default: warn only]; with a range, every
+    /// height's.
     #[arg(long, value_enum, value_name = "VERDICT")]
     require: Option<RequireArg>,
 
@@ -83,7 +121,10 @@ pub(crate) fn require(required: Option<Verdict>, report: &StabilityReport, conse
 
 /// A compile, validated and ready to run.
 pub struct CompileConfig {
+    /// The request for the first (or only) height.
     pub request: CompileRequest,
+    /// With a `--chair` range: every height, m, and the text the user gave.
+    pub range: Option<(Vec<f64>, String)>,
     pub require: Option<Verdict>,
     pub output: OutputConfig,
     pub quiet: bool,
@@ -92,29 +133,76 @@ pub struct CompileConfig {
 impl CompileArgs {
     /// Checks every value and loads every file the compile needs.
     pub fn into_config(self) -> Result<CompileConfig, Error> {
-        let chair = chair_m("--chair", self.chair)?;
+        let range = match (self.chair, self.step) {
+            (ChairArg::Height(cm), None) => {
+                chair_m("--chair", cm)?;
+                None
+            }
+            (ChairArg::Height(_), Some(_)) => {
+                return Err(Error::Usage("`--step` needs a range of chair heights, like `--chair 9..14`".into()));
+            }
+            (ChairArg::Range(from, to), step) => {
+                let step = step.unwrap_or(DEFAULT_STEP_CM);
+                let heights = heights(from, to, step)?;
+                if heights.len() > MAX_PLANS {
+                    return Err(Error::Usage(format!(
+                        "`--chair {}..{} --step {}` asks for {} plans; a box holds at most {MAX_PLANS}: use a larger `--step`",
+                        format_g(from, 6),
+                        format_g(to, 6),
+                        format_g(step, 6),
+                        heights.len()
+                    )));
+                }
+                Some((heights, format!("{}..{}", format_g(from, 6), format_g(to, 6))))
+            }
+        };
+        let first = match (&range, self.chair) {
+            (Some((heights, _)), _) => heights[0],
+            (None, ChairArg::Height(cm)) => chair_m("--chair", cm)?,
+            (None, ChairArg::Range(..)) => unreachable!("a range always has heights"),
+        };
         let inputs = self.plan.input_files();
-        let request = self.plan.into_request(chair)?;
-        let box_name = match request.motion {
-            Motion::Stand => "Stand up",
-            Motion::Sit => "Sit down",
+        let request = self.plan.into_request(first)?;
+        let box_name = match (&range, request.motion) {
+            (Some(_), motion) => ChairBox::default_name(motion),
+            (None, Motion::Stand) => "Stand up",
+            (None, Motion::Sit) => "Sit down",
         };
         let output = self.output.into_config(&request.robot, request.check.regions_m, box_name)?;
+        if let Some((_, text)) = &range {
+            if !matches!(output.format, OutputFormat::Cbl | OutputFormat::Xar | OutputFormat::Project) {
+                return Err(Error::Usage(format!(
+                    "`--chair {text}` compiles one plan per height, and only a Choregraphe box holds them all: write a \
+                     `.cbl`, a `.xar` or a project folder (`-o Stand/`), not `{}`; or compile one height",
+                    output.format.name()
+                )));
+            }
+        }
         let inputs: Vec<&std::path::Path> = inputs.iter().map(|p| p.as_path()).collect();
         ensure_not_an_input(&output.dest, &inputs)?;
-        Ok(CompileConfig { request, require: self.require.map(RequireArg::verdict), output, quiet: self.quiet })
+        Ok(CompileConfig { request, range, require: self.require.map(RequireArg::verdict), output, quiet: self.quiet })
     }
 }
+
+/// Most plans one box holds (a 0.25 cm step over 10 cm is 41).
+pub const MAX_PLANS: usize = 200;
 
 /// Runs `stsc compile`.
 pub fn run(args: CompileArgs) -> Result<(), Error> {
     let mut config = args.into_config()?;
+    if config.range.is_some() {
+        return run_range(config);
+    }
     let compiled = compile(&config.request)?;
     let request = &config.request;
     config.output.emit.python.comments = vec![
         format!("Generated by stsc {}: {}", env!("CARGO_PKG_VERSION"), describe(request)),
         format!("Model `{}`, {} fps, {:.2} s.", request.model.name, request.fps, compiled.timeline.duration_s()),
     ];
+    config.output.emit.python.comments.extend(plan_notes(&compiled));
+    if let Some(preflight) = &mut config.output.emit.python.preflight {
+        preflight.hint = start_hint(request.motion).into();
+    }
     if !config.quiet {
         super::print_warnings(compiled.warnings.iter().map(|w| w.message.as_str()));
         if compiled.check.verdict <= compiled.expected {
@@ -130,12 +218,9 @@ pub fn run(args: CompileArgs) -> Result<(), Error> {
     write_written(&out.dest, &written, out.force)?;
     if !config.quiet {
         let keys: usize = compiled.timeline.curves.iter().map(|c| c.keys.len()).sum();
-        let target = match config.output.dest.path() {
-            Some(p) => format!("`{}`", p.display()),
-            None => "standard output".into(),
-        };
         eprintln!(
-            "stsc: wrote {target}: {}, {} joints, {} keys, {:.2} s",
+            "stsc: wrote {}: {}, {} joints, {} keys, {:.2} s",
+            target(&config),
             describe(request),
             compiled.timeline.curves.len(),
             keys,
@@ -145,6 +230,136 @@ pub fn run(args: CompileArgs) -> Result<(), Error> {
     Ok(())
 }
 
+fn target(config: &CompileConfig) -> String {
+    match config.output.dest.path() {
+        Some(p) => format!("`{}`", p.display()),
+        None => "standard output".into(),
+    }
+}
+
+/// What a refusal of the preflight asks the user to do.
+fn start_hint(motion: Motion) -> &'static str {
+    match motion {
+        Motion::Stand => "seat NAO as the plan assumes",
+        Motion::Sit => "stand NAO in front of the chair as the plan assumes",
+    }
+}
+
+/// `--chair FROM..TO`: every height's plan, for each box the output holds
+/// (a `.cbl` both boxes, stand and sit; a `.xar` or project the box of
+/// `--motion`).
+fn run_range(config: CompileConfig) -> Result<(), Error> {
+    let (heights, text) = config.range.clone().expect("a range");
+    let out = &config.output;
+    let motions = match out.format {
+        OutputFormat::Cbl => vec![Motion::Stand, Motion::Sit],
+        _ => vec![config.request.motion],
+    };
+    let jobs: Vec<(Motion, f64)> = motions.iter().flat_map(|&m| heights.iter().map(move |&h| (m, h))).collect();
+    let compiled: Vec<Result<Compiled, Error>> = jobs
+        .par_iter()
+        .map(|&(motion, h)| {
+            let mut request = config.request.clone();
+            request.motion = motion;
+            request.chair_height_m = h;
+            compile(&request).map_err(|e| at_height(e, h))
+        })
+        .collect();
+    let compiled = compiled.into_iter().collect::<Result<Vec<_>, _>>()?;
+
+    let (preflight, mode) = &out.box_preflight;
+    let mut boxes = Vec::new();
+    for (i, &motion) in motions.iter().enumerate() {
+        let plans: Vec<&Compiled> = compiled[i * heights.len()..(i + 1) * heights.len()].iter().collect();
+        let mut request = config.request.clone();
+        request.motion = motion;
+        let name = if motion == config.request.motion {
+            out.emit.xar.box_name.clone()
+        } else {
+            ChairBox::default_name(motion).to_string()
+        };
+        let mut preflight = preflight.clone();
+        preflight.hint = start_hint(motion).into();
+        let chair_box = ChairBox {
+            motion,
+            name,
+            plans: plans
+                .iter()
+                .zip(&heights)
+                .map(|(c, &h)| ChairPlan {
+                    chair_height_m: h,
+                    timeline: c.timeline.clone(),
+                    notes: plan_notes(c),
+                    check_failed: (c.check.verdict > c.expected)
+                        .then(|| format!("{}: {}", c.check.verdict.name(), c.check.reason)),
+                })
+                .collect(),
+            preflight,
+            mode: *mode,
+            numbers: out.emit.python.numbers,
+            comments: vec![format!(
+                "Generated by stsc {}: {} chairs {text} cm every {} cm; model `{}`, {} fps.",
+                env!("CARGO_PKG_VERSION"),
+                describe_range(&request),
+                format_g(step_of(&heights), 6),
+                request.model.name,
+                request.fps
+            )],
+        };
+        if !config.quiet {
+            report_range(&chair_box, &plans);
+        }
+        boxes.push(chair_box);
+    }
+    if let Some(required) = config.require {
+        // Each plan as good as `--require` asks, or as good as its motion
+        // can be (sitting down ends `seated`).
+        let refused: Vec<String> = jobs
+            .iter()
+            .zip(&compiled)
+            .filter(|(_, c)| c.check.verdict > required.max(c.expected))
+            .map(|(&(motion, h), c)| {
+                let name = boxes.iter().find(|b| b.motion == motion).map_or("", |b| b.name.as_str());
+                format!("{name} {} cm (`{}`)", format_g(h * 100.0, 6), c.check.verdict.name())
+            })
+            .collect();
+        if !refused.is_empty() {
+            return Err(Error::CheckFailed(format!(
+                "`--require {}`: {} of {} plans fail the check: {}; nothing written",
+                required.name(),
+                refused.len(),
+                jobs.len(),
+                refused.join(", ")
+            )));
+        }
+    }
+    let written = match out.format {
+        OutputFormat::Cbl => {
+            let mut members = Vec::new();
+            for b in &boxes {
+                members.push((project::sanitize_name(&b.name)?, chair_box::write_box_xar(b, &out.emit.xar)?));
+            }
+            Written::File(cbl::write_library(&out.emit.name, &members)?)
+        }
+        OutputFormat::Xar => Written::File(chair_box::write_xar(&boxes[0], &out.emit.xar)?.into_bytes()),
+        OutputFormat::Project => {
+            Written::Folder(project::write_behavior(&out.emit.name, chair_box::write_xar(&boxes[0], &out.emit.xar)?)?)
+        }
+        other => unreachable!("into_config refuses `{}` with a range", other.name()),
+    };
+    write_written(&out.dest, &written, out.force)?;
+    if !config.quiet {
+        let names: Vec<String> = boxes.iter().map(|b| format!("`{}`", b.name)).collect();
+        eprintln!(
+            "stsc: wrote {}: {} with {} plans each, chairs {text} cm every {} cm",
+            target(&config),
+            names.join(" and "),
+            heights.len(),
+            format_g(step_of(&heights), 6)
+        );
+    }
+    Ok(())
+}
 pub(crate) fn describe(request: &CompileRequest) -> String {
     let what = match (request.motion, request.phases) {
         (Motion::Stand, PhaseSet::All) => "stand up from",
@@ -153,4 +368,76 @@ pub(crate) fn describe(request: &CompileRequest) -> String {
         (Motion::Sit, PhaseSet::Transfer) => "halfway down to",
     };
     format!("{what} a chair {} cm high", crate::number::format_g(request.chair_height_m * 100.0, 6))
+}
+
+/// `stand up from` or `sit down on` (what a range's box does).
+fn describe_range(request: &CompileRequest) -> &'static str {
+    match (request.motion, request.phases) {
+        (Motion::Stand, PhaseSet::All) => "stand up from",
+        (Motion::Stand, PhaseSet::Transfer) => "halfway up from",
+        (Motion::Sit, PhaseSet::All) => "sit down on",
+        (Motion::Sit, PhaseSet::Transfer) => "halfway down to",
+    }
+}
+
+/// The step between the first two heights, cm (0 for one height).
+fn step_of(heights_m: &[f64]) -> f64 {
+    match heights_m {
+        [a, b, ..] => crate::number::round_significant((b - a) * 100.0, 9),
+        _ => 0.0,
+    }
+}
+
+/// An error compiling the chair `h` m high, saying which.
+fn at_height(err: Error, h: f64) -> Error {
+    let prefix = format!("the {} cm chair: ", format_g(h * 100.0, 6));
+    match err {
+        Error::Usage(m) => Error::Usage(prefix + &m),
+        Error::Invalid { location, message } => Error::Invalid { location, message: prefix + &message },
+        Error::CheckFailed(m) => Error::CheckFailed(prefix + &m),
+        other => other,
+    }
+}
+
+/// What the planner and the check said about a range's plans: each kind
+/// of planner warning once, with the heights it came up at; one line per
+/// plan that failed its check; one summary line per box.
+fn report_range(chair_box: &ChairBox, plans: &[&Compiled]) {
+    let mut codes: Vec<(&str, &str, Vec<String>)> = Vec::new();
+    for (p, c) in chair_box.plans.iter().zip(plans) {
+        let height = format_g(p.chair_height_m * 100.0, 6);
+        for w in c.warnings.iter().filter(|w| w.code != "check-failed") {
+            match codes.iter_mut().find(|(code, _, _)| *code == w.code) {
+                Some((_, _, heights)) => heights.push(height.clone()),
+                None => codes.push((w.code, &w.message, vec![height.clone()])),
+            }
+        }
+    }
+    for (_, message, heights) in &codes {
+        let also = match &heights[1..] {
+            [] => String::new(),
+            more => format!(" (also at {} cm)", more.join(", ")),
+        };
+        eprintln!("warning: {} {} cm: {message}{also}", chair_box.name, heights[0]);
+    }
+    let failed = plans.iter().filter(|c| c.check.verdict > c.expected).count();
+    for (p, c) in chair_box.plans.iter().zip(plans) {
+        if c.check.verdict > c.expected {
+            eprintln!(
+                "warning: {} {} cm: the check says `{}`: {}",
+                chair_box.name,
+                format_g(p.chair_height_m * 100.0, 6),
+                c.check.verdict.name(),
+                c.check.reason
+            );
+        }
+    }
+    let expected = plans.first().map_or("", |c| c.expected.name());
+    eprintln!(
+        "check: {}: {} of {} plans `{expected}`{}",
+        chair_box.name,
+        plans.len() - failed,
+        plans.len(),
+        chair_box.failed_heights().map(|f| format!("; failed: {f}")).unwrap_or_default()
+    );
 }

@@ -5,7 +5,9 @@ use std::path::Path;
 
 use clap::{Args, ValueEnum};
 
-use crate::emit::{EmitOptions, OutputFormat, python, xar::XarOptions};
+use crate::emit::chair_box::{self, PreflightMode};
+use crate::emit::xar::{Choregraphe, XarOptions};
+use crate::emit::{EmitOptions, OutputFormat, python};
 use crate::error::Error;
 use crate::io::Destination;
 use crate::number::NumberStyle;
@@ -57,6 +59,29 @@ pub struct OutputArgs {
     #[arg(long, value_name = "NAME")]
     pub name: Option<String>,
 
+    /// Before moving, generated scripts and boxes compare the robot's joint
+    /// angles with the motion's first key and refuse to move (exit status 4)
+    /// when one is farther away than this, degrees (hands excepted).
+    #[arg(long, value_name = "DEG", default_value_t = python::DEFAULT_PREFLIGHT_TOLERANCE_DEG)]
+    pub preflight_tolerance: f64,
+
+    /// Instead of refusing, first move the robot to the motion's first key
+    /// with `angleInterpolation`, over at least S seconds and never faster
+    /// than 10 % of each joint's maximum speed [default: refuse].
+    #[arg(long, value_name = "S")]
+    pub approach: Option<f64>,
+
+    /// Leave the preflight out: scripts start from whatever pose the robot
+    /// is in (boxes: the `Preflight` parameter's default becomes `off`).
+    #[arg(long, conflicts_with = "approach")]
+    pub no_preflight: bool,
+
+    /// Choregraphe version of `.xar` and project outputs: `2.1` (the
+    /// aldebaran-robotics.com namespace, which 2.1 to 2.8 open) or `2.8`
+    /// (the ald.softbankrobotics.com namespace Choregraphe 2.8 writes).
+    #[arg(long, value_enum, value_name = "VERSION", default_value_t = ChoregrapheArg::V2_1)]
+    pub choregraphe: ChoregrapheArg,
+
     /// Sampling period of Webots `.motion` outputs, milliseconds.
     #[arg(long, value_name = "MS", default_value_t = 40)]
     pub webots_step: u32,
@@ -74,6 +99,14 @@ pub enum RuntimeArg {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ChoregrapheArg {
+    #[value(name = "2.1")]
+    V2_1,
+    #[value(name = "2.8")]
+    V2_8,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum NumberStyleArg {
     G6,
     Fixed5,
@@ -86,6 +119,9 @@ pub struct OutputConfig {
     pub format: OutputFormat,
     pub emit: EmitOptions,
     pub force: bool,
+    /// The chair boxes' preflight (safe speeds, the tolerance and approach
+    /// parameters' defaults) and their `Preflight` parameter's default.
+    pub box_preflight: (python::Preflight, PreflightMode),
 }
 
 impl OutputArgs {
@@ -132,6 +168,23 @@ impl OutputArgs {
         if self.monitor && !matches!(format, OutputFormat::Python | OutputFormat::PySimplified) {
             return Err(Error::Usage("`--monitor` is part of the generated Python; it needs a `.py` output".into()));
         }
+        let (lowest, highest) = chair_box::TOLERANCE_RANGE_DEG;
+        if !self.preflight_tolerance.is_finite() || !(lowest..=highest).contains(&self.preflight_tolerance) {
+            return Err(Error::Usage(format!(
+                "`--preflight-tolerance` must be between {lowest} and {highest} degrees, got `{}`",
+                self.preflight_tolerance
+            )));
+        }
+        let (shortest, longest) = chair_box::APPROACH_RANGE_S;
+        if let Some(s) = self.approach.filter(|s| !s.is_finite() || !(shortest..=longest).contains(s)) {
+            return Err(Error::Usage(format!("`--approach` must be between {shortest} and {longest} s, got `{s}`")));
+        }
+        let preflight = python::Preflight::for_robot(robot, self.preflight_tolerance.to_radians(), self.approach);
+        let mode = match (self.no_preflight, self.approach) {
+            (true, _) => PreflightMode::Off,
+            (false, Some(_)) => PreflightMode::Approach,
+            (false, None) => PreflightMode::Check,
+        };
         let monitor = if self.monitor {
             Some(python::Monitor::for_robot(robot, regions_m, self.monitor_hold).ok_or_else(|| {
                 Error::Usage(format!(
@@ -155,6 +208,7 @@ impl OutputArgs {
             },
             comments: Vec::new(),
             monitor,
+            preflight: (!self.no_preflight).then(|| preflight.clone()),
         };
         let name = match (self.name, dest.path()) {
             (Some(n), _) => n,
@@ -164,10 +218,16 @@ impl OutputArgs {
                 .map_or("stsc".into(), |s| s.to_string_lossy().into_owned()),
             (None, None) => "stsc".into(),
         };
-        let xar =
-            XarOptions { box_name: self.box_name.unwrap_or_else(|| box_name.to_string()), ..XarOptions::default() };
+        let xar = XarOptions {
+            box_name: self.box_name.unwrap_or_else(|| box_name.to_string()),
+            choregraphe: match self.choregraphe {
+                ChoregrapheArg::V2_1 => Choregraphe::V2_1,
+                ChoregrapheArg::V2_8 => Choregraphe::V2_8,
+            },
+            ..XarOptions::default()
+        };
         let emit = EmitOptions { python, xar, name, webots_step_s: f64::from(self.webots_step) / 1000.0 };
-        Ok(OutputConfig { dest, format, emit, force: self.force })
+        Ok(OutputConfig { dest, format, emit, force: self.force, box_preflight: (preflight, mode) })
     }
 }
 

@@ -8,9 +8,10 @@
 //! * `control.tar.gz`: a ustar tar holding one empty file, `content`;
 //! * `data.tar.gz`: a ustar tar holding, in this order, `.metadata`
 //!   (`Type: ChoregrapheBoxLibrary`, `Version: 3.0`, `title: <library>`),
-//!   `<box folder>/box.xar` ([`super::xar::write_box`]: a `ChoregrapheBox`
-//!   root holding one `Box name="root"`, the Timeline box) and `xalinfo`
-//!   (the library's box list);
+//!   one `<box folder>/box.xar` per box (a `ChoregrapheBox` root holding
+//!   one `Box name="root"`: the Timeline box of [`super::xar::write_box`],
+//!   or the chair boxes of [`super::chair_box::write_box_xar`]) and
+//!   `xalinfo` (the library's box list, in the same order);
 //! * tar entries with mode `0666`, uid/gid 0, mtime 0, empty user and group
 //!   names, and the classic field layout of the samples (`000666 \0`,
 //!   checksum `%06o\0 `); gzip streams with mtime 0 and OS 3 (Unix), no
@@ -34,26 +35,44 @@ pub const DEBIAN_BINARY: &[u8] = b"2.0\r\n";
 /// Writes a box library named `library` holding one box (named by
 /// `options.box_name`) with `timeline`.
 pub fn write(timeline: &Timeline, library: &str, options: &XarOptions) -> Result<Vec<u8>, XarError> {
-    let title = sanitize_name(library)?;
     let folder = sanitize_name(&options.box_name)?;
-    let box_path = format!("{folder}/box.xar");
-    if box_path.len() > 99 {
-        return Err(XarError::BadText {
-            what: "box name",
-            text: options.box_name.clone(),
-            reason: "it is too long for a tar entry name (at most 91 bytes)",
-        });
-    }
     let box_xar = xar::write_box(timeline, options)?;
+    write_library(library, &[(folder, box_xar)])
+}
+
+/// Writes a box library named `library` holding `boxes`, each a folder
+/// name (already sanitised, [`sanitize_name`]) and the text of its
+/// `box.xar`, listed in this order.
+pub fn write_library(library: &str, boxes: &[(String, String)]) -> Result<Vec<u8>, XarError> {
+    let title = sanitize_name(library)?;
+    let mut entries: Vec<(String, &[u8])> = Vec::with_capacity(boxes.len());
+    for (i, (folder, box_xar)) in boxes.iter().enumerate() {
+        let box_path = format!("{folder}/box.xar");
+        if box_path.len() > 99 {
+            return Err(XarError::BadText {
+                what: "box name",
+                text: folder.clone(),
+                reason: "it is too long for a tar entry name (at most 91 bytes)",
+            });
+        }
+        if boxes[..i].iter().any(|(f, _)| f == folder) {
+            return Err(XarError::BadText {
+                what: "box name",
+                text: folder.clone(),
+                reason: "two boxes of the library have it",
+            });
+        }
+        entries.push((box_path, box_xar.as_bytes()));
+    }
     let metadata = format!("Type: ChoregrapheBoxLibrary\nVersion: 3.0\ntitle: {title}\n");
-    let xalinfo = xalinfo(&folder)?;
+    let folders: Vec<&str> = boxes.iter().map(|(f, _)| f.as_str()).collect();
+    let xalinfo = xalinfo(&folders)?;
 
     let control = gzip(&tar(&[("content", b"")])?)?;
-    let data = gzip(&tar(&[
-        (".metadata", metadata.as_bytes()),
-        (&box_path, box_xar.as_bytes()),
-        ("xalinfo", xalinfo.as_bytes()),
-    ])?)?;
+    let mut files: Vec<(&str, &[u8])> = vec![(".metadata", metadata.as_bytes())];
+    files.extend(entries.iter().map(|(path, bytes)| (path.as_str(), *bytes)));
+    files.push(("xalinfo", xalinfo.as_bytes()));
+    let data = gzip(&tar(&files)?)?;
 
     let members: [(&str, &[u8]); 3] =
         [("control.tar.gz", &control), ("data.tar.gz", &data), ("debian-binary", DEBIAN_BINARY)];
@@ -75,11 +94,13 @@ fn build(what: &'static str, err: &std::io::Error) -> XarError {
 }
 
 /// The library's box list: one `Node` per box folder.
-fn xalinfo(folder: &str) -> Result<String, XarError> {
+fn xalinfo(folders: &[&str]) -> Result<String, XarError> {
     let mut x = Xml::new(4);
     x.declaration()?;
     x.start("Folder", &[])?;
-    x.empty("Node", &[("name", folder)])?;
+    for folder in folders {
+        x.empty("Node", &[("name", folder)])?;
+    }
     x.end("Folder")?;
     x.finish()
 }

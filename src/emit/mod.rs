@@ -6,10 +6,15 @@
 //! putting them on disk atomically is [`crate::io`]'s job.
 
 pub mod cbl;
+pub mod chair_box;
 pub mod project;
 pub mod xar;
 
 use serde::Serialize;
+
+use crate::compile::Compiled;
+use crate::number::{format_fixed, format_g, format_mm};
+use crate::stages::phase_plan::Motion;
 
 pub mod json;
 pub mod python;
@@ -126,4 +131,103 @@ pub fn write_timeline(
 pub struct OutputFile {
     pub path: String,
     pub bytes: Vec<u8>,
+}
+
+/// The header comment lines every writer puts at the top of the scripts and
+/// boxes it writes for a compiled plan: what stsc's check said about it
+/// (verdict and reason, the CoP margin while the hips are off the seat, the
+/// seat-off or seat-on time) and the placement the plan assumes (chair
+/// height, where the feet are, the arms). Data in, lines out: one line per
+/// fact, no comment markers; a new fact about a plan gets its line here.
+pub fn plan_notes(compiled: &Compiled) -> Vec<String> {
+    let check = &compiled.check;
+    let mut notes = vec![format!("check: {} ({})", check.verdict.name(), check.reason)];
+    let mut balance = match (check.min_margin_unseated_m, check.min_margin_unseated_s) {
+        (Some(m), Some(at)) => format!(
+            "balance: off the seat the CoP stays at least {} mm inside the support polygon (at {} s; the check asks for {} mm)",
+            format_mm(m),
+            format_fixed(at, 2),
+            format_mm(check.margin_m)
+        ),
+        _ => "balance: the hips never leave the seat".to_string(),
+    };
+    match (check.seat_off_s, check.seat_on_s) {
+        (Some(off), _) => balance += &format!("; seat-off at {} s", format_fixed(off, 2)),
+        (None, Some(on)) => balance += &format!("; seat-on at {} s", format_fixed(on, 2)),
+        (None, None) => {}
+    }
+    notes.push(balance);
+    let prepared = &compiled.prepared_pose;
+    let cm = |m: f64| format_fixed(m * 100.0, 1);
+    let chair = format!("chair {} cm high", format_g(compiled.seated_pose.chair_height_m * 100.0, 6));
+    let feet = match (compiled.phase_plan.motion, prepared.tucked) {
+        (Motion::Stand, true) => format!(
+            "NAO seated with its ankle axes {} cm in front of its hip axes (the motion pulls them back to {} cm)",
+            cm(prepared.ankle_ahead_of_hip_before_m),
+            cm(prepared.ankle_ahead_of_hip_m)
+        ),
+        (Motion::Stand, false) => {
+            format!("NAO seated with its ankle axes {} cm in front of its hip axes", cm(prepared.ankle_ahead_of_hip_m))
+        }
+        (Motion::Sit, _) => format!(
+            "NAO standing with its ankle axes {} cm in front of where its hip axes come down on the seat",
+            cm(prepared.ankle_ahead_of_hip_m)
+        ),
+    };
+    let arms = match &prepared.arms_posture {
+        Some(posture) => format!("arms to `{posture}` before the CoM transfer"),
+        None => "arms held where they are".to_string(),
+    };
+    notes.push(format!("placement: {chair}, {feet}; {arms}"));
+    notes
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::compile::{CompileRequest, compile};
+    use crate::robot::Robot;
+
+    fn compiled(chair_m: f64, motion: Motion) -> Compiled {
+        let mut request = CompileRequest::new(Robot::nao_v5(), chair_m);
+        request.motion = motion;
+        compile(&request).unwrap()
+    }
+
+    #[test]
+    fn notes_say_what_the_check_found_and_where_nao_must_be() {
+        let c = compiled(0.11, Motion::Stand);
+        let notes = plan_notes(&c);
+        assert_eq!(notes.len(), 3, "{notes:#?}");
+        assert_eq!(notes[0], format!("check: stands ({})", c.check.reason));
+        let margin = format_mm(c.check.min_margin_unseated_m.unwrap());
+        assert!(notes[1].contains(&format!("at least {margin} mm inside")), "{}", notes[1]);
+        assert!(notes[1].ends_with(&format!("seat-off at {} s", format_fixed(c.check.seat_off_s.unwrap(), 2))));
+        assert!(notes[1].contains("the check asks for 10.0 mm"), "{}", notes[1]);
+        let before = format_fixed(c.prepared_pose.ankle_ahead_of_hip_before_m * 100.0, 1);
+        let after = format_fixed(c.prepared_pose.ankle_ahead_of_hip_m * 100.0, 1);
+        assert!(
+            notes[2].starts_with("placement: chair 11 cm high, NAO seated with its ankle axes ")
+                && notes[2].contains(&format!(
+                    "{before} cm in front of its hip axes (the motion pulls them back to {after} cm)"
+                ))
+                && notes[2].ends_with("arms to `arms-forward` before the CoM transfer"),
+            "{}",
+            notes[2]
+        );
+    }
+
+    #[test]
+    fn notes_follow_the_motion_and_the_plan() {
+        let sit = plan_notes(&compiled(0.10, Motion::Sit));
+        assert!(sit[0].starts_with("check: seated ("), "{}", sit[0]);
+        assert!(sit[1].contains("seat-on at"), "{}", sit[1]);
+        assert!(sit[2].contains("NAO standing with its ankle axes"), "{}", sit[2]);
+        // The paper's plan holds the arms and fails the check: the notes say so.
+        let mut request = CompileRequest::new(Robot::paper(), 0.11);
+        request.robot = Robot::nao_v5();
+        let paper = plan_notes(&compile(&request).unwrap());
+        assert!(paper[0].starts_with("check: infeasible ("), "{}", paper[0]);
+        assert!(paper[2].ends_with("arms held where they are"), "{}", paper[2]);
+    }
 }

@@ -24,8 +24,13 @@ pub const MAX_NAME_CHARS: usize = 100;
 
 /// Writes the project folder's files (paths relative to the folder).
 pub fn write(timeline: &Timeline, name: &str, options: &XarOptions) -> Result<Vec<OutputFile>, XarError> {
+    write_behavior(name, xar::write(timeline, options)?)
+}
+
+/// The project folder's files around an already written `behavior.xar`
+/// (the chair box's, for example).
+pub fn write_behavior(name: &str, behavior: String) -> Result<Vec<OutputFile>, XarError> {
     let name = sanitize_name(name)?;
-    let behavior = xar::write(timeline, options)?;
     Ok(vec![
         OutputFile { path: format!("{name}.pml"), bytes: pml(&name)?.into_bytes() },
         OutputFile { path: "manifest.xml".to_string(), bytes: manifest(&name)?.into_bytes() },

@@ -25,9 +25,24 @@
 //!
 //! The footer depends on [`Runtime`]: a NAOqi SDK (`ALProxy`) script, a qi
 //! SDK (`qi.Session`) script, or no code at all. Both scripts parse `--ip`
-//! (default `127.0.0.1`, the robot itself) and `--port` (default 9559),
-//! ramp the stiffness of every joint the motion drives to 1 over 1 s, then
-//! play the motion; they are valid Python 2.7 and Python 3.
+//! (default `127.0.0.1`, the robot itself) and `--port` (default 9559), and
+//! before moving anything they
+//!
+//! 1. turn off what would move the robot behind the motion's back
+//!    (ALMotion's breathing and idle posture, Autonomous Life's
+//!    `BackgroundMovement` and `BasicAwareness`; a robot without
+//!    ALAutonomousLife is fine), turned back on when the script ends,
+//!    whatever happened;
+//! 2. with a [`Preflight`], compare the angles ALMotion measures with the
+//!    motion's first key and refuse to move (exit status 4, one line naming
+//!    the joint) when a joint is too far off, or, with an approach time,
+//!    move there slowly first; with the [`Monitor`], also require both feet
+//!    to carry load;
+//! 3. ramp the stiffness of every joint the motion drives to 1 over 1 s,
+//!    then play the motion.
+//!
+//! They are valid Python 2.7 and Python 3; [`box_script`] writes the same
+//! safety code into a Choregraphe box.
 //!
 //! [`write()`] refuses timelines ALMotion would reject or play wrongly
 //! (formats.md §3.4) with a [`PythonError`]; the same timeline always gives
@@ -38,7 +53,7 @@ use minijinja::value::Serde;
 use minijinja::{Environment, UndefinedBehavior, context};
 use serde::Serialize;
 
-use crate::number::{NumberStyle, f32_round};
+use crate::number::{NumberStyle, f32_round, format_g};
 use crate::timeline::{Curve, CurveUnit, Handle, Key, Timeline};
 
 const HEADER: &str = include_str!("../../templates/python/header.py.j2");
@@ -47,6 +62,9 @@ const FOOTER_NAOQI: &str = include_str!("../../templates/python/footer-naoqi.py.
 const FOOTER_QI: &str = include_str!("../../templates/python/footer-qi.py.j2");
 const FOOTER_NONE: &str = include_str!("../../templates/python/footer-none.py.j2");
 const MONITOR: &str = include_str!("../../templates/python/monitor.py.j2");
+const SAFETY: &str = include_str!("../../templates/python/safety.py.j2");
+const ARGUMENTS: &str = include_str!("../../templates/python/arguments.py.j2");
+const BOX: &str = include_str!("../../templates/python/box.py.j2");
 
 /// Slack on time comparisons, seconds: a first key may sit this far before
 /// one frame, and handles may reach this far past their segment.
@@ -118,12 +136,18 @@ pub struct Monitor {
     pub period_s: f64,
     /// How long to balance after the motion, s (the script's `--hold`).
     pub hold_s: f64,
+    /// ALMemory keys of the left and right feet's total weight, kg.
+    pub feet_keys: [String; 2],
+    /// Before the motion each foot must carry at least this, kg: half the
+    /// mass of the links below its knee, which a foot resting on the floor
+    /// carries whatever the rest of the robot leans on.
+    pub foot_loaded_kg: f64,
 }
 
 impl Monitor {
     /// The monitor for `robot`'s foot pressure sensors (frames `LFsrFL` ..
     /// `RFsrRR`), with Table 1's `regions_m`; `None` if the description has
-    /// no such frames.
+    /// no such frames or no `LKneePitch` and `RKneePitch`.
     pub fn for_robot(robot: &crate::robot::Robot, regions_m: (f64, f64), hold_s: f64) -> Option<Monitor> {
         let mut sensors = Vec::new();
         for (side, foot) in [("L", "LFoot"), ("R", "RFoot")] {
@@ -132,6 +156,16 @@ impl Monitor {
                 sensors.push((format!("Device/SubDeviceList/{foot}/FSR/{long}/Sensor/Value"), frame.origin_m.x));
             }
         }
+        let below_knee = |knee: &str| -> Option<f64> {
+            let mut links = vec![robot.joint(knee)?.child];
+            let mut mass_kg = 0.0;
+            while let Some(link) = links.pop() {
+                mass_kg += robot.links[link].mass_kg;
+                links.extend(robot.joints.iter().filter(|j| j.parent == link).map(|j| j.child));
+            }
+            Some(mass_kg)
+        };
+        let foot_loaded_kg = 0.5 * below_knee("LKneePitch")?.min(below_knee("RKneePitch")?);
         let rear = sensors.iter().map(|s| s.1).fold(f64::INFINITY, f64::min);
         let front = sensors.iter().map(|s| s.1).fold(f64::NEG_INFINITY, f64::max);
         Some(Monitor {
@@ -145,7 +179,54 @@ impl Monitor {
             max_total_rad: 0.05,
             period_s: 0.05,
             hold_s,
+            feet_keys: ["LFoot", "RFoot"]
+                .map(|foot| format!("Device/SubDeviceList/{foot}/FSR/TotalWeight/Sensor/Value")),
+            foot_loaded_kg,
         })
+    }
+}
+
+/// Share of each joint's maximum speed (`velocity_rad_s` in the robot
+/// description) that a script's approach to the start pose may use: a knee
+/// of NAO V5 moves at most 0.64 rad/s (37 deg/s), so a robot 90 degrees
+/// away from the start pose takes 2.5 s to get there.
+pub const APPROACH_SPEED_FRACTION: f64 = 0.1;
+
+/// The preflight tolerance scripts use unless told otherwise, degrees.
+pub const DEFAULT_PREFLIGHT_TOLERANCE_DEG: f64 = 5.0;
+
+/// The check a script makes before moving (`--preflight-tolerance`,
+/// `--approach`; `--no-preflight` leaves it out): the angle ALMotion
+/// measures for every driven joint but the hands must be within
+/// `tolerance_rad` of the motion's first key, else the script refuses to
+/// move, or with `approach_s` first moves the robot there with
+/// `angleInterpolation`, over at least `approach_s` and no joint faster
+/// than its safe speed. The hands are skipped: their opening changes
+/// neither the balance nor where the robot sits.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Preflight {
+    /// Largest distance between a measured angle and the first key, rad.
+    pub tolerance_rad: f64,
+    /// Instead of refusing, approach the start pose over at least this, s.
+    pub approach_s: Option<f64>,
+    /// Fastest each joint approaches the start pose, rad/s (joint, speed).
+    pub safe_speeds_rad_s: Vec<(String, f64)>,
+    /// What a refusal asks the user to do, e.g. `seat NAO as the plan
+    /// assumes` (printable ASCII without quotes or backslashes).
+    pub hint: String,
+}
+
+impl Preflight {
+    /// The preflight for `robot`: safe speeds of [`APPROACH_SPEED_FRACTION`]
+    /// of each joint's `velocity_rad_s`.
+    pub fn for_robot(robot: &crate::robot::Robot, tolerance_rad: f64, approach_s: Option<f64>) -> Preflight {
+        let safe_speeds_rad_s = robot
+            .joints
+            .iter()
+            .filter(|j| j.unit != CurveUnit::Ratio)
+            .map(|j| (j.name.clone(), APPROACH_SPEED_FRACTION * j.velocity_rad_s))
+            .collect();
+        Preflight { tolerance_rad, approach_s, safe_speeds_rad_s, hint: "put NAO in the motion's start pose".into() }
     }
 }
 
@@ -166,6 +247,9 @@ pub struct PythonOptions {
     pub comments: Vec<String>,
     /// The runtime monitor, for the `naoqi` and `qi` runtimes.
     pub monitor: Option<Monitor>,
+    /// The check before moving, for the `naoqi` and `qi` runtimes (`None`:
+    /// the scripts start from whatever pose the robot is in).
+    pub preflight: Option<Preflight>,
 }
 
 impl Default for PythonOptions {
@@ -178,6 +262,7 @@ impl Default for PythonOptions {
             runtime: Runtime::Naoqi,
             comments: Vec::new(),
             monitor: None,
+            preflight: None,
         }
     }
 }
@@ -225,6 +310,14 @@ pub enum PythonError {
          expected |dt_left| + dt_right at most the segment's duration, so that ALMotion's time axis stays monotonic"
     )]
     HandlesOverlap { joint: String, index: usize, next: usize, sum_s: f64, d_s: f64 },
+    #[error(
+        "joint `{0}` has no safe approach speed; expected a joint of the robot description the preflight was made for"
+    )]
+    NoSafeSpeed(String),
+    #[error(
+        "the preflight hint {0:?} cannot be written to Python; expected printable ASCII without quotes or backslashes"
+    )]
+    BadHint(String),
     #[error("internal error while rendering the Python template: {0}")]
     Template(String),
 }
@@ -259,7 +352,8 @@ struct Block<'a> {
 /// formats.md §3.4 (see [`PythonError`]).
 pub fn write(timeline: &Timeline, options: &PythonOptions) -> Result<String, PythonError> {
     let curves = validate(timeline, options.export)?;
-    let blocks = curves.iter().map(|c| format_block(c, options)).collect::<Result<Vec<_>, _>>()?;
+    let blocks =
+        curves.iter().map(|c| format_block(c, options.numbers, options.export)).collect::<Result<Vec<_>, _>>()?;
     let comments: Vec<String> = options.comments.iter().flat_map(|c| comment_lines(c)).collect();
 
     let env = environment()?;
@@ -273,19 +367,24 @@ pub fn write(timeline: &Timeline, options: &PythonOptions) -> Result<String, Pyt
     let footer = match options.runtime {
         Runtime::Naoqi => "footer-naoqi",
         Runtime::Qi => "footer-qi",
-        Runtime::None => "footer-none",
+        Runtime::None => {
+            out.push_str(&env.get_template("footer-none")?.render(context! { simplified => simplified })?);
+            return Ok(out);
+        }
     };
-    let monitor = options.monitor.as_ref().filter(|_| options.runtime != Runtime::None);
+    let joints: Vec<&str> = curves.iter().map(|c| c.joint.as_str()).collect();
+    let preflight = options.preflight.as_ref();
+    out.push_str(&render_safety(&env, preflight, &joints)?);
+    let monitor = options.monitor.as_ref();
     if let Some(m) = monitor {
-        let f = |x: f64| crate::number::format_g(x, 6);
+        let f = |x: f64| format_g(x, 6);
         #[derive(Serialize)]
         struct Sensor<'a> {
             key: &'a str,
         }
         let sensors: Vec<Sensor<'_>> = m.sensors.iter().map(|(key, _)| Sensor { key }).collect();
-        if let Some((key, _)) =
-            m.sensors.iter().find(|(k, _)| !k.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'/'))
-        {
+        let plain = |k: &str| k.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'/');
+        if let Some(key) = m.sensors.iter().map(|(k, _)| k).chain(&m.feet_keys).find(|k| !plain(k)) {
             return Err(PythonError::Template(format!("monitor sensor key {key:?} is not a plain ALMemory key")));
         }
         out.push_str(&env.get_template("monitor")?.render(context! {
@@ -300,14 +399,160 @@ pub fn write(timeline: &Timeline, options: &PythonOptions) -> Result<String, Pyt
             max_step => f(m.max_step_rad),
             max_total => f(m.max_total_rad),
             period => f(m.period_s),
+            feet_keys => m.feet_keys.to_vec(),
+            foot_loaded => f(m.foot_loaded_kg),
         })?);
     }
+    let approach = preflight.and_then(|p| p.approach_s).map(|s| format_g(s, 6));
+    let arguments = env.get_template("arguments")?.render(context! {
+        monitor => monitor.is_some(),
+        hold => monitor.map(|m| format_g(m.hold_s, 6)),
+        preflight => preflight.is_some(),
+        tolerance_deg => preflight.map(|p| format_g(p.tolerance_rad.to_degrees(), 6)),
+        approach => approach.clone().unwrap_or_else(|| "None".into()),
+        approach_default => approach.map_or_else(|| "refuse".to_string(), |s| format!("{s} s")),
+        speed_percent => format_g(APPROACH_SPEED_FRACTION * 100.0, 6),
+        hint => preflight.map(|p| p.hint.as_str()),
+    })?;
     out.push_str(&env.get_template(footer)?.render(context! {
         simplified => simplified,
         monitor => monitor.is_some(),
-        hold => monitor.map(|m| crate::number::format_g(m.hold_s, 6)),
+        arguments => arguments,
     })?);
     Ok(out)
+}
+
+/// The code every runtime script and box runs before moving: quiet the
+/// robot, and with `preflight` the check of the start pose, with the safe
+/// speeds of `joints` (hands excepted).
+fn render_safety(env: &Environment<'_>, preflight: Option<&Preflight>, joints: &[&str]) -> Result<String, PythonError> {
+    #[derive(Serialize)]
+    struct Speed<'a> {
+        name: &'a str,
+        speed: String,
+    }
+    let mut speeds = Vec::new();
+    if let Some(p) = preflight {
+        if !p.hint.bytes().all(|b| (b' '..=b'~').contains(&b) && b != b'"' && b != b'\\') {
+            return Err(PythonError::BadHint(p.hint.clone()));
+        }
+        for joint in joints.iter().filter(|j| !matches!(**j, "LHand" | "RHand")) {
+            let (_, speed) = p
+                .safe_speeds_rad_s
+                .iter()
+                .find(|(name, _)| name == joint)
+                .ok_or_else(|| PythonError::NoSafeSpeed(joint.to_string()))?;
+            if !(speed.is_finite() && *speed > 0.0) {
+                return Err(PythonError::NoSafeSpeed(joint.to_string()));
+            }
+            speeds.push(Speed { name: joint, speed: format_g(*speed, 6) });
+        }
+    }
+    Ok(env.get_template("safety")?.render(context! {
+        preflight => preflight.is_some(),
+        speeds => Serde(&speeds),
+        speed_percent => format_g(APPROACH_SPEED_FRACTION * 100.0, 6),
+    })?)
+}
+
+/// One chair's plan in a Choregraphe box script ([`box_script`]).
+#[derive(Debug, Clone)]
+pub struct BoxPlan<'a> {
+    /// Seat height the plan was compiled for, cm.
+    pub chair_height_cm: f64,
+    pub timeline: &'a Timeline,
+    /// What stsc said about the plan ([`super::plan_notes`]), one line each.
+    pub notes: &'a [String],
+    /// Why the plan failed its check, if it did: the box plays it with a
+    /// warning in the robot's log.
+    pub check_failed: Option<&'a str>,
+}
+
+/// The script of a Choregraphe box that plays the plan for the nearest
+/// chair ([`super::chair_box`] writes the box around it).
+#[derive(Debug, Clone)]
+pub struct BoxScript<'a> {
+    /// Comment lines at the top of the script (no `#`).
+    pub comments: &'a [String],
+    /// The plans, in increasing chair height.
+    pub plans: &'a [BoxPlan<'a>],
+    /// How the plans' numbers are printed.
+    pub numbers: NumberStyle,
+    /// Safe speeds and the refusal's hint (the tolerance and the approach
+    /// time are box parameters).
+    pub preflight: &'a Preflight,
+}
+
+/// Writes a box script (Python 2.7 and 3, NAOqi 2.x's box conventions:
+/// `class MyClass(GeneratedClass)`, `onLoad`, `onUnload`,
+/// `onInput_onStart`, `onInput_onStop`, parameters read with
+/// `getParameter`, outputs `success()` and `failure(message)`). On start it
+/// reads the chair height parameter and picks the plan for the nearest
+/// chair (the lower one on a tie); a height outside the plans' range goes
+/// to `failure` with a message and nothing moves. Otherwise it quiets the
+/// robot and runs the preflight (the `Preflight` parameter: `check`
+/// refuses a robot out of its start pose, `approach` moves it there first,
+/// `off` skips it) as the runtime scripts do, then plays the plan with
+/// `ALMotion.angleInterpolationBezier`.
+pub fn box_script(b: &BoxScript<'_>) -> Result<String, PythonError> {
+    use super::chair_box::{APPROACH_PARAMETER, HEIGHT_PARAMETER, PREFLIGHT_PARAMETER, TOLERANCE_PARAMETER};
+    #[derive(Serialize)]
+    struct Plan<'a> {
+        height: String,
+        notes: Vec<String>,
+        blocks: Vec<Block<'a>>,
+        failed: Option<String>,
+    }
+    if b.plans.is_empty() {
+        return Err(PythonError::Template("a box needs at least one plan".into()));
+    }
+    let env = environment()?;
+    let mut plans = Vec::with_capacity(b.plans.len());
+    let mut joints: Vec<&str> = Vec::new();
+    for (i, plan) in b.plans.iter().enumerate() {
+        if !plan.chair_height_cm.is_finite() || (i > 0 && plan.chair_height_cm <= b.plans[i - 1].chair_height_cm) {
+            return Err(PythonError::Template("the box's plans must have increasing, finite chair heights".into()));
+        }
+        let curves = validate(plan.timeline, PythonExport::Bezier)?;
+        joints.extend(curves.iter().map(|c| c.joint.as_str()));
+        let blocks =
+            curves.iter().map(|c| format_block(c, b.numbers, PythonExport::Bezier)).collect::<Result<Vec<_>, _>>()?;
+        let notes = plan.notes.iter().flat_map(|n| comment_lines(n)).collect();
+        // The failure text goes into a Python string literal.
+        let failed = plan.check_failed.map(python_string);
+        plans.push(Plan { height: format_g(plan.chair_height_cm, 6), notes, blocks, failed });
+    }
+    joints.sort_unstable();
+    joints.dedup();
+    let mut out = env.get_template("box")?.render(context! {
+        comments => b.comments.iter().flat_map(|c| comment_lines(c)).collect::<Vec<_>>(),
+        plans => Serde(&plans),
+        safety => render_safety(&env, Some(b.preflight), &joints)?,
+        hint => b.preflight.hint.as_str(),
+        height_parameter => HEIGHT_PARAMETER,
+        preflight_parameter => PREFLIGHT_PARAMETER,
+        tolerance_parameter => TOLERANCE_PARAMETER,
+        approach_parameter => APPROACH_PARAMETER,
+    })?;
+    if !out.ends_with('\n') {
+        out.push('\n');
+    }
+    Ok(out)
+}
+
+/// `text` as a double-quoted Python string literal of printable ASCII.
+fn python_string(text: &str) -> String {
+    let mut out = String::from("\"");
+    for c in text.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            c if c == ' ' || c.is_ascii_graphic() => out.push(c),
+            _ => out.push('?'),
+        }
+    }
+    out.push('"');
+    out
 }
 
 fn environment() -> Result<Environment<'static>, PythonError> {
@@ -320,6 +565,9 @@ fn environment() -> Result<Environment<'static>, PythonError> {
     env.add_template("footer-qi", FOOTER_QI)?;
     env.add_template("footer-none", FOOTER_NONE)?;
     env.add_template("monitor", MONITOR)?;
+    env.add_template("safety", SAFETY)?;
+    env.add_template("arguments", ARGUMENTS)?;
+    env.add_template("box", BOX)?;
     Ok(env)
 }
 
@@ -427,8 +675,7 @@ fn check_handles(curve: &Curve) -> Result<(), PythonError> {
     Ok(())
 }
 
-fn format_block<'a>(curve: &'a Curve, options: &PythonOptions) -> Result<Block<'a>, PythonError> {
-    let style = options.numbers;
+fn format_block(curve: &Curve, style: NumberStyle, export: PythonExport) -> Result<Block<'_>, PythonError> {
     let mut times = Vec::with_capacity(curve.keys.len());
     let mut previous: Option<f64> = None;
     for (index, key) in curve.keys.iter().enumerate() {
@@ -442,7 +689,7 @@ fn format_block<'a>(curve: &'a Curve, options: &PythonOptions) -> Result<Block<'
         previous = Some(printed);
         times.push(text);
     }
-    let keys: Vec<String> = match options.export {
+    let keys: Vec<String> = match export {
         PythonExport::Bezier => curve.keys.iter().map(|k| bezier_key(k, style)).collect(),
         PythonExport::Simplified => curve.keys.iter().map(|k| style.format(f32_round(k.value))).collect(),
     };
@@ -509,7 +756,7 @@ mod tests {
     }
 
     fn options(export: PythonExport, numbers: NumberStyle, runtime: Runtime) -> PythonOptions {
-        PythonOptions { export, numbers, runtime, comments: Vec::new(), monitor: None }
+        PythonOptions { export, numbers, runtime, comments: Vec::new(), monitor: None, preflight: None }
     }
 
     fn none_g6() -> PythonOptions {

@@ -45,8 +45,33 @@ use crate::timeline::{CurveUnit, Handle, Interpolation, Timeline};
 pub const START_FRAME: u32 = 1;
 /// Largest key frame written (about 11 hours at 25 fps).
 pub const MAX_FRAME: i64 = 1_000_000;
-/// The namespace written on the root element.
+/// The namespace written on the root element by default.
 pub const NAMESPACE: &str = crate::read::xar::NAMESPACE_ALDEBARAN;
+
+/// Which Choregraphe the behaviour files are for: the root element's
+/// namespace (`--choregraphe`). Both read the generation-C profile; only
+/// the namespace differs. A box library's `box.xar` has a
+/// `ChoregrapheBox` root without a namespace in every version, so the
+/// choice does not change `.cbl` files.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Choregraphe {
+    /// Choregraphe 2.1 to 2.5 (and what 2.8 also opens): the
+    /// aldebaran-robotics.com namespace.
+    #[default]
+    V2_1,
+    /// Choregraphe 2.8: the ald.softbankrobotics.com namespace.
+    V2_8,
+}
+
+impl Choregraphe {
+    /// The namespace of `ChoregrapheProject` roots.
+    pub fn namespace(self) -> &'static str {
+        match self {
+            Choregraphe::V2_1 => NAMESPACE,
+            Choregraphe::V2_8 => crate::read::xar::NAMESPACE_SOFTBANK,
+        }
+    }
+}
 
 /// What the writer puts around the motion.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -63,6 +88,8 @@ pub struct XarOptions {
     pub x: i32,
     /// See [`XarOptions::x`].
     pub y: i32,
+    /// The Choregraphe version whose namespace the root element carries.
+    pub choregraphe: Choregraphe,
 }
 
 impl Default for XarOptions {
@@ -73,6 +100,7 @@ impl Default for XarOptions {
             model: "Nao".to_string(),
             x: 300,
             y: 180,
+            choregraphe: Choregraphe::default(),
         }
     }
 }
@@ -128,9 +156,23 @@ impl From<XarError> for crate::error::Error {
 /// documentation for the profile).
 pub fn write(timeline: &Timeline, options: &XarOptions) -> Result<String, XarError> {
     let motion = prepare(timeline, options)?;
+    behavior(options, |x| {
+        let (bx, by) = (options.x.to_string(), options.y.to_string());
+        x.timeline_box(&motion, &options.box_name, "1", &options.tooltip, &bx, &by)?;
+        x.link("1", "2", "0", "2")?;
+        x.link("0", "4", "1", "4")
+    })
+}
+
+/// A `behavior.xar` whose root box's flow diagram `diagram` fills (boxes
+/// and links).
+pub(crate) fn behavior<E: From<XarError>>(
+    options: &XarOptions,
+    diagram: impl FnOnce(&mut Xml) -> Result<(), E>,
+) -> Result<String, E> {
     let mut x = Xml::new(4);
     x.declaration()?;
-    x.start("ChoregrapheProject", &[("xmlns", NAMESPACE), ("xar_version", "3")])?;
+    x.start("ChoregrapheProject", &[("xmlns", options.choregraphe.namespace()), ("xar_version", "3")])?;
     x.start(
         "Box",
         &[
@@ -143,23 +185,21 @@ pub fn write(timeline: &Timeline, options: &XarOptions) -> Result<String, XarErr
         ],
     )?;
     x.text_element("bitmap", "media/images/box/root.png")?;
-    x.empty_script()?;
-    x.standard_ios()?;
+    x.script("")?;
+    x.standard_inputs()?;
+    x.output("onStopped", "1", "Sent when the motion has finished or was stopped.", "4")?;
     x.start("Timeline", &[("enable", "0")])?;
     x.start("BehaviorLayer", &[("name", "behavior_layer1")])?;
     x.start("BehaviorKeyframe", &[("name", "keyframe1"), ("index", "1")])?;
     x.start("Diagram", &[])?;
-    let (bx, by) = (options.x.to_string(), options.y.to_string());
-    x.timeline_box(&motion, &options.box_name, "1", &options.tooltip, &bx, &by)?;
-    x.empty("Link", &[("inputowner", "1"), ("indexofinput", "2"), ("outputowner", "0"), ("indexofoutput", "2")])?;
-    x.empty("Link", &[("inputowner", "0"), ("indexofinput", "4"), ("outputowner", "1"), ("indexofoutput", "4")])?;
+    diagram(&mut x)?;
     x.end("Diagram")?;
     x.end("BehaviorKeyframe")?;
     x.end("BehaviorLayer")?;
     x.end("Timeline")?;
     x.end("Box")?;
     x.end("ChoregrapheProject")?;
-    x.finish()
+    Ok(x.finish()?)
 }
 
 /// Writes `timeline` as the `box.xar` of a box library: a
@@ -409,35 +449,77 @@ impl Xml {
         self.end(name)
     }
 
-    /// An empty Python script box script, laid out as generations A-C
-    /// write it (`</content>` at column 1).
-    fn empty_script(&mut self) -> Result<(), XarError> {
+    /// A Python box script, laid out as generations A-C write it (the
+    /// CDATA on its own indented line, `</content>` at column 1).
+    pub(crate) fn script(&mut self, text: &str) -> Result<(), XarError> {
+        if text.contains("]]>") {
+            return Err(XarError::Build { what: "box script", reason: "it contains `]]>`".into() });
+        }
         self.start("script", &[("language", "4")])?;
         self.start("content", &[])?;
         self.w.write_indent().map_err(build_err)?;
-        self.w.write_event(Event::CData(BytesCData::new(""))).map_err(build_err)?;
+        self.w.write_event(Event::CData(BytesCData::new(text))).map_err(build_err)?;
         self.w.get_mut().write_all(b"\n").map_err(build_err)?;
         self.end("content")?;
         self.end("script")
     }
 
-    /// The four standard inputs and outputs (formats.md §4.2).
-    fn standard_ios(&mut self) -> Result<(), XarError> {
-        let io = |name, nature, inner, tooltip, id| {
-            [
+    /// `<Link>` from output `output` of box `output_owner` to input `input`
+    /// of box `input_owner` (owner 0: the enclosing box, formats.md §4.4).
+    pub(crate) fn link(
+        &mut self,
+        input_owner: &str,
+        input: &str,
+        output_owner: &str,
+        output: &str,
+    ) -> Result<(), XarError> {
+        self.empty(
+            "Link",
+            &[
+                ("inputowner", input_owner),
+                ("indexofinput", input),
+                ("outputowner", output_owner),
+                ("indexofoutput", output),
+            ],
+        )
+    }
+
+    /// An `Input` or `Output` (`element`) of IO type `kind`, `nature` and
+    /// `inner` flag (formats.md §4.2).
+    fn io(
+        &mut self,
+        element: &str,
+        name: &str,
+        kind_nature_inner: [&str; 3],
+        tooltip: &str,
+        id: &str,
+    ) -> Result<(), XarError> {
+        let [kind, nature, inner] = kind_nature_inner;
+        self.empty(
+            element,
+            &[
                 ("name", name),
-                ("type", "1"),
+                ("type", kind),
                 ("type_size", "1"),
                 ("nature", nature),
                 ("inner", inner),
                 ("tooltip", tooltip),
                 ("id", id),
-            ]
-        };
-        self.empty("Input", &io("onLoad", "0", "1", "Sent when the diagram is loaded.", "1"))?;
-        self.empty("Input", &io("onStart", "2", "0", "Starts the motion.", "2"))?;
-        self.empty("Input", &io("onStop", "3", "0", "Stops the motion.", "3"))?;
-        self.empty("Output", &io("onStopped", "1", "0", "Sent when the motion has finished or was stopped.", "4"))
+            ],
+        )
+    }
+
+    /// The three standard inputs, ids 1 to 3 (formats.md §4.2).
+    pub(crate) fn standard_inputs(&mut self) -> Result<(), XarError> {
+        self.io("Input", "onLoad", ["1", "0", "1"], "Sent when the diagram is loaded.", "1")?;
+        self.io("Input", "onStart", ["1", "2", "0"], "Starts the motion.", "2")?;
+        self.io("Input", "onStop", ["1", "3", "0"], "Stops the motion.", "3")
+    }
+
+    /// An output of IO type `kind` (1 bang, 3 string) and nature 1
+    /// (stopped: the box has finished when it fires).
+    pub(crate) fn output(&mut self, name: &str, kind: &str, tooltip: &str, id: &str) -> Result<(), XarError> {
+        self.io("Output", name, [kind, "1", "0"], tooltip, id)
     }
 
     /// The standard "Timeline" box holding `motion`.
@@ -455,8 +537,9 @@ impl Xml {
             &[("name", name), ("id", id), ("localization", "8"), ("tooltip", tooltip), ("x", x), ("y", y)],
         )?;
         self.text_element("bitmap", "media/images/box/movement/move.png")?;
-        self.empty_script()?;
-        self.standard_ios()?;
+        self.script("")?;
+        self.standard_inputs()?;
+        self.output("onStopped", "1", "Sent when the motion has finished or was stopped.", "4")?;
         let (fps, start, size) = (motion.fps.to_string(), START_FRAME.to_string(), motion.size.to_string());
         self.start(
             "Timeline",

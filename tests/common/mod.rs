@@ -6,6 +6,7 @@ use std::process::{Command, Output};
 
 use serde_json::Value;
 use stsc::robot::Robot;
+use stsc::timeline::{CurveUnit, Timeline};
 
 /// The repository root.
 pub fn root() -> PathBuf {
@@ -105,4 +106,66 @@ pub fn splice(text: &str, at: f64, cut: usize, insert: &str) -> String {
         j += 1;
     }
     format!("{}{insert}{}", &text[..i], &text[j..])
+}
+
+/// The first key of every joint `timeline` drives but the hands, as the
+/// JSON object of radians the stand-ins' `$STSC_FAKE_ANGLES` takes, with
+/// `offsets` (joint, rad) added: the pose a robot ready for the motion is
+/// in, or one that is not.
+pub fn start_angles(timeline: &Timeline, offsets: &[(&str, f64)]) -> String {
+    let mut map = serde_json::Map::new();
+    for curve in timeline.curves.iter().filter(|c| c.unit != CurveUnit::Ratio && !c.keys.is_empty()) {
+        let offset: f64 = offsets.iter().filter(|(j, _)| *j == curve.joint).map(|(_, o)| o).sum();
+        map.insert(curve.joint.clone(), serde_json::json!(curve.keys[0].value + offset));
+    }
+    Value::Object(map).to_string()
+}
+
+/// The calls of a stand-in log, in order.
+pub fn calls(log: &[Value]) -> Vec<&str> {
+    log.iter().map(|e| e["call"].as_str().expect("every entry names its call")).collect()
+}
+
+/// The calls that quiet the robot before a motion (breathing, idle posture,
+/// and both autonomous abilities, all on), in the order the scripts make
+/// them; and those that turn them back on afterwards.
+pub const QUIET: [&str; 8] = [
+    "getBreathEnabled",
+    "setBreathEnabled",
+    "getIdlePostureEnabled",
+    "setIdlePostureEnabled",
+    "getAutonomousAbilityEnabled",
+    "setAutonomousAbilityEnabled",
+    "getAutonomousAbilityEnabled",
+    "setAutonomousAbilityEnabled",
+];
+pub const RESTORE: [&str; 4] =
+    ["setAutonomousAbilityEnabled", "setAutonomousAbilityEnabled", "setIdlePostureEnabled", "setBreathEnabled"];
+
+/// Checks that the log quiets the robot (every switch off, in [`QUIET`]'s
+/// order) before any call that moves it or sets its stiffness, and turns
+/// everything back on (in [`RESTORE`]'s order) after the last such call;
+/// returns the calls between.
+pub fn assert_quiet_around(log: &[Value]) -> Vec<&str> {
+    let names = calls(log);
+    let first = names.iter().position(|c| *c == "getBreathEnabled").expect("the script reads the breathing switch");
+    assert_eq!(names[first..first + QUIET.len()], QUIET, "{names:?}");
+    for e in &log[first..first + QUIET.len()] {
+        if e["call"].as_str().unwrap().starts_with("set") {
+            assert_eq!(e["enabled"], false, "{e}");
+        }
+    }
+    let moving = |c: &str| c.starts_with("angleInterpolation") || c == "stiffnessInterpolation" || c == "changeAngles";
+    assert!(!names[..first].iter().any(|c| moving(c)), "moved before quieting the robot: {names:?}");
+    let last = names.iter().rposition(|c| *c == "setBreathEnabled").expect("the breathing is turned back on");
+    let restore = last + 1 - RESTORE.len();
+    assert!(restore >= first + QUIET.len(), "{names:?}");
+    assert_eq!(names[restore..=last], RESTORE, "{names:?}");
+    assert!(!names[last..].iter().any(|c| moving(c)), "moved after restoring the robot: {names:?}");
+    let abilities: Vec<&str> = log[restore..restore + 2].iter().map(|e| e["ability"].as_str().unwrap()).collect();
+    assert_eq!(abilities, ["BasicAwareness", "BackgroundMovement"], "last off, first on");
+    for e in &log[restore..=last] {
+        assert_eq!(e["enabled"], true, "{e}");
+    }
+    names[first + QUIET.len()..restore].to_vec()
 }

@@ -6,6 +6,16 @@ file named by $STSC_FAKE_NAOQI_LOG. Joint names and limits come from the
 JSON object {"JointName": [lower, upper], ...} in $STSC_FAKE_NAOQI_LIMITS.
 A refused call raises RuntimeError, as NAOqi's proxies do.
 
+The robot's state comes from the environment too: the joint angles
+getAngles measures ($STSC_FAKE_ANGLES, a JSON object of radians; motions
+move them), whether breathing and the idle posture are on
+($STSC_FAKE_BREATH, $STSC_FAKE_IDLE: "1" or "0", default "1"), what
+ALAutonomousLife there is ($STSC_FAKE_LIFE: a JSON object of the
+autonomous abilities' states, default both BackgroundMovement and
+BasicAwareness on; "absent" for a NAOqi without the module, "old" for one
+without autonomous abilities) and the feet's total weights
+($STSC_FAKE_FOOT_WEIGHTS, a JSON list [left, right] in kg).
+
 Runs under Python 2.7 and Python 3. Test code only: it moves no robot.
 """
 
@@ -20,9 +30,18 @@ LIMITS_ENV = "STSC_FAKE_NAOQI_LIMITS"
 # motion reports itself running before it finishes.
 FSR_ENV = "STSC_FAKE_FSR"
 POLLS_ENV = "STSC_FAKE_MOTION_POLLS"
+ANGLES_ENV = "STSC_FAKE_ANGLES"
+BREATH_ENV = "STSC_FAKE_BREATH"
+IDLE_ENV = "STSC_FAKE_IDLE"
+LIFE_ENV = "STSC_FAKE_LIFE"
+FEET_ENV = "STSC_FAKE_FOOT_WEIGHTS"
 
 FSR_KEYS = ["Device/SubDeviceList/%s/FSR/%s/Sensor/Value" % (foot, place)
             for foot in ("LFoot", "RFoot") for place in ("FrontLeft", "FrontRight", "RearLeft", "RearRight")]
+FEET_KEYS = ["Device/SubDeviceList/%s/FSR/TotalWeight/Sensor/Value" % foot for foot in ("LFoot", "RFoot")]
+# Chains ALMotion's breathing and idle posture take.
+BODY_PARTS = ("Body", "Legs", "Arms", "LArm", "RArm", "Head")
+ABILITIES = ("AutonomousBlinking", "BackgroundMovement", "BasicAwareness", "ListeningMovement", "SpeakingMovement")
 
 try:
     _INTEGERS = (int, long)  # noqa: F821 (Python 2)
@@ -35,8 +54,19 @@ except NameError:
 _EPS = 1e-5
 
 # The robot's state: the last stiffness commanded per joint (0 at start:
-# a robot sitting relaxed on its chair).
+# a robot sitting relaxed on its chair), the measured angles, and the
+# breathing and idle posture switches.
 _stiffness = {}
+_angles = {}
+_switches = {}
+
+
+def _state():
+    if not _switches:
+        _angles.update(json.loads(os.environ.get(ANGLES_ENV, "{}")))
+        _switches["breath"] = os.environ.get(BREATH_ENV, "1") == "1"
+        _switches["idle"] = os.environ.get(IDLE_ENV, "1") == "1"
+    return _switches
 
 _CHAINS = {
     "Head": ["HeadYaw", "HeadPitch"],
@@ -195,6 +225,9 @@ class FakeMotion(object):
                     if right - keys[i + 1][1][1] > d + _EPS * max(1.0, d):
                         refuse(entry, "%s: handles of keys %d and %d overlap in a %r s segment" % (name, i, i + 1, d))
         _check_stiff(names, entry)
+        _state()
+        for name, keys in zip(names, controlPoints):
+            _angles[name] = keys[-1][0]
         log(entry)
 
     def angleInterpolation(self, names, angleLists, timeLists, isAbsolute, _async=False):
@@ -221,7 +254,51 @@ class FakeMotion(object):
                 elif not _is_number(angle):
                     refuse(entry, "%s: angle %d is %r" % (name, i, angle))
         _check_stiff(joints, entry)
+        _state()
+        for name, angles in zip(joints, angleLists):
+            _angles[name] = angles[-1] if isAbsolute else _angles.get(name, 0.0) + sum(angles)
         log(entry)
+
+    def getAngles(self, names, useSensors):
+        entry = {"call": "getAngles", "names": names, "sensors": useSensors}
+        joints = _joint_names(names, entry, allow_chains=True)
+        if not isinstance(useSensors, bool):
+            refuse(entry, "useSensors must be a bool, got %r" % (useSensors,))
+        _state()
+        missing = [j for j in joints if j not in _angles]
+        if missing:
+            refuse(entry, "no angle for %s: set $%s" % (", ".join(missing), ANGLES_ENV))
+        entry["angles"] = [_angles[j] for j in joints]
+        log(entry)
+        return list(entry["angles"])
+
+    def _switch(self, call, which, chain, enabled=None):
+        entry = {"call": call, "chain": chain}
+        if chain not in BODY_PARTS:
+            refuse(entry, "chain %r; expected one of %s" % (chain, ", ".join(BODY_PARTS)))
+        if chain != "Body":
+            refuse(entry, "the stand-in only models the whole body's %s" % which)
+        state = _state()
+        if enabled is None:
+            entry["enabled"] = state[which]
+        else:
+            if not isinstance(enabled, bool):
+                refuse(entry, "enabled must be a bool, got %r" % (enabled,))
+            entry["enabled"] = state[which] = enabled
+        log(entry)
+        return entry["enabled"]
+
+    def getBreathEnabled(self, pChain):
+        return self._switch("getBreathEnabled", "breath", pChain)
+
+    def setBreathEnabled(self, pChain, pIsEnabled):
+        self._switch("setBreathEnabled", "breath", pChain, pIsEnabled)
+
+    def getIdlePostureEnabled(self, pChain):
+        return self._switch("getIdlePostureEnabled", "idle", pChain)
+
+    def setIdlePostureEnabled(self, pChain, pIsEnabled):
+        self._switch("setIdlePostureEnabled", "idle", pChain, pIsEnabled)
 
     # Non-blocking calls and what the monitor of generated scripts uses.
 
@@ -310,11 +387,17 @@ class FakeMemory(object):
 
     def getListData(self, keys):
         entry = {"call": "getListData", "keys": keys}
-        if list(keys) != FSR_KEYS:
-            refuse(entry, "the stand-in only knows the eight FSR keys, in order; got %r" % (keys,))
-        script = json.loads(os.environ.get(FSR_ENV, "[[0, 0, 0, 0, 0, 0, 0, 0]]"))
-        values = script[min(self._calls, len(script) - 1)]
-        self._calls += 1
+        if list(keys) == FEET_KEYS:
+            if FEET_ENV not in os.environ:
+                refuse(entry, "no foot weights: set $%s" % FEET_ENV)
+            values = json.loads(os.environ[FEET_ENV])
+        elif list(keys) == FSR_KEYS:
+            script = json.loads(os.environ.get(FSR_ENV, "[[0, 0, 0, 0, 0, 0, 0, 0]]"))
+            values = script[min(self._calls, len(script) - 1)]
+            self._calls += 1
+        else:
+            refuse(entry, "the stand-in only knows the eight FSR keys and the two total weights, in order; got %r"
+                   % (keys,))
         entry["values"] = values
         log(entry)
         return list(values)
@@ -322,3 +405,44 @@ class FakeMemory(object):
     def __getattr__(self, method):
         entry = {"call": method}
         refuse(entry, "the stand-in does not implement ALMemory.%s" % method)
+
+
+def life_present():
+    """False when $STSC_FAKE_LIFE says the robot has no ALAutonomousLife."""
+    return os.environ.get(LIFE_ENV) != "absent"
+
+
+class FakeLife(object):
+    """ALAutonomousLife's autonomous abilities."""
+
+    def __init__(self):
+        setting = os.environ.get(LIFE_ENV, "")
+        self._old = setting == "old"
+        self._abilities = {"BackgroundMovement": True, "BasicAwareness": True}
+        if setting not in ("", "old", "absent"):
+            self._abilities = json.loads(setting)
+
+    def _ability(self, call, name, enabled=None):
+        entry = {"call": call, "ability": name}
+        if self._old:
+            refuse(entry, "this NAOqi has no autonomous abilities")
+        if name not in ABILITIES:
+            refuse(entry, "unknown autonomous ability %r" % (name,))
+        if enabled is None:
+            entry["enabled"] = self._abilities.get(name, False)
+        else:
+            if not isinstance(enabled, bool):
+                refuse(entry, "enabled must be a bool, got %r" % (enabled,))
+            entry["enabled"] = self._abilities[name] = enabled
+        log(entry)
+        return entry["enabled"]
+
+    def getAutonomousAbilityEnabled(self, autonomousAbility):
+        return self._ability("getAutonomousAbilityEnabled", autonomousAbility)
+
+    def setAutonomousAbilityEnabled(self, autonomousAbility, enabled):
+        self._ability("setAutonomousAbilityEnabled", autonomousAbility, enabled)
+
+    def __getattr__(self, method):
+        entry = {"call": method}
+        refuse(entry, "the stand-in does not implement ALAutonomousLife.%s" % method)

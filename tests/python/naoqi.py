@@ -1,12 +1,14 @@
 """Stand-in for the NAOqi Python SDK's `naoqi` module (see _fake_almotion)."""
 
-from _fake_almotion import FakeMemory, FakeMotion, _INTEGERS, _STRINGS, log, refuse
+from _fake_almotion import FakeLife, FakeMemory, FakeMotion, _INTEGERS, _STRINGS, life_present, log, refuse
+
+MODULES = {"ALMotion": FakeMotion, "ALMemory": FakeMemory, "ALAutonomousLife": FakeLife}
 
 
 def ALProxy(module, ip=None, port=None):
-    """A proxy to `module`; ALMotion and ALMemory exist here."""
+    """A proxy to `module`; ALMotion, ALMemory and ALAutonomousLife exist here."""
     entry = {"call": "ALProxy", "module": module, "ip": ip, "port": port}
-    if module not in ("ALMotion", "ALMemory"):
+    if module not in MODULES or (module == "ALAutonomousLife" and not life_present()):
         refuse(entry, "no module %r in the stand-in" % (module,))
     if (ip is None) != (port is None):
         refuse(entry, "give both the address and the port, or neither")
@@ -15,4 +17,4 @@ def ALProxy(module, ip=None, port=None):
     if port is not None and (not isinstance(port, _INTEGERS) or isinstance(port, bool) or not 0 < port < 65536):
         refuse(entry, "port %r is not a TCP port" % (port,))
     log(entry)
-    return FakeMotion() if module == "ALMotion" else FakeMemory()
+    return MODULES[module]()

@@ -2,7 +2,7 @@
 
 import re
 
-from _fake_almotion import FakeMemory, FakeMotion, _STRINGS, log, refuse
+from _fake_almotion import FakeLife, FakeMemory, FakeMotion, _STRINGS, life_present, log, refuse
 
 
 class Session(object):
@@ -23,7 +23,8 @@ class Session(object):
         entry = {"call": "service", "name": name}
         if self._url is None:
             refuse(entry, "the session is not connected")
-        if name not in ("ALMotion", "ALMemory"):
+        services = {"ALMotion": FakeMotion, "ALMemory": FakeMemory, "ALAutonomousLife": FakeLife}
+        if name not in services or (name == "ALAutonomousLife" and not life_present()):
             refuse(entry, "no service %r in the stand-in" % (name,))
         log(entry)
-        return FakeMotion() if name == "ALMotion" else FakeMemory()
+        return services[name]()
