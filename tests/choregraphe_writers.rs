@@ -22,7 +22,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::io::Read;
 
 use proptest::prelude::*;
-use stsc::emit::{cbl, project, xar as xar_out};
+use stsc::emit::{cbl, chair_box, project, xar as xar_out};
 use stsc::read::{InputFormat, archive, project as project_in, xar as xar_in};
 use stsc::timeline::{Curve, CurveUnit, Handle, Interpolation, Key, Timeline};
 
@@ -476,6 +476,195 @@ fn written_cbl_has_the_byte_layout_of_the_real_library() {
         x.root_element().tag_name().name(),
         roxmltree::Document::parse(&their_x).unwrap().root_element().tag_name().name()
     );
+}
+
+/// A stand and a sit box with the plans for 10 and 11 cm chairs.
+fn chair_boxes() -> Vec<chair_box::ChairBox> {
+    use stsc::emit::python::Preflight;
+    use stsc::stages::phase_plan::Motion;
+    let robot = stsc::robot::Robot::nao_v5();
+    [Motion::Stand, Motion::Sit]
+        .into_iter()
+        .map(|motion| {
+            let plans = [0.10, 0.11]
+                .into_iter()
+                .map(|h| {
+                    let mut request = stsc::CompileRequest::new(robot.clone(), h);
+                    request.motion = motion;
+                    let c = stsc::compile(&request).unwrap();
+                    chair_box::ChairPlan {
+                        chair_height_m: h,
+                        notes: stsc::emit::plan_notes(&c),
+                        check_failed: None,
+                        timeline: c.timeline,
+                    }
+                })
+                .collect();
+            chair_box::ChairBox {
+                motion,
+                name: chair_box::ChairBox::default_name(motion).into(),
+                plans,
+                preflight: Preflight::for_robot(&robot, 5f64.to_radians(), None),
+                mode: chair_box::PreflightMode::Check,
+                numbers: stsc::number::NumberStyle::G6,
+                comments: vec!["test boxes".into()],
+            }
+        })
+        .collect()
+}
+
+/// The corpus's boxes with parameters: the 2.8 project's "Stand Up" and
+/// "Goto Posture", the 2.0 archive's "Wait" and LED boxes, the box
+/// library's "Move Along".
+#[test]
+fn written_chair_box_has_the_structure_of_real_boxes_with_parameters() {
+    let Some(r) = references("written_chair_box_has_the_structure_of_real_boxes_with_parameters") else { return };
+    let dir = common::corpus("chair box").unwrap();
+    let library = std::fs::read(dir.join("other/Tailor993_Pepper_waltz__boxlibraries-chachacha.cbl")).unwrap();
+    let unpacked = archive::unpack(&library, "chachacha.cbl", &Default::default()).unwrap();
+    let their_boxes: Vec<String> = unpacked
+        .data
+        .iter()
+        .filter(|f| f.path.ends_with("/box.xar"))
+        .map(|f| String::from_utf8(f.bytes.clone()).unwrap())
+        .collect();
+    let mut real_texts = vec![r.jishnu.clone(), r.arm_dance.clone(), r.qicore.clone(), r.listening.clone()];
+    real_texts.extend(their_boxes.iter().cloned());
+    let real: Vec<roxmltree::Document> = real_texts.iter().map(|t| roxmltree::Document::parse(t).unwrap()).collect();
+    let real_refs: Vec<&roxmltree::Document> = real.iter().collect();
+    let with_parameters: Vec<roxmltree::Node> = real
+        .iter()
+        .flat_map(|d| d.descendants())
+        .filter(|n| n.has_tag_name("Box") && n.children().any(|c| c.has_tag_name("Parameter")))
+        .collect();
+    assert!(with_parameters.len() >= 5, "the corpus has boxes with parameters");
+
+    let boxes = chair_boxes();
+    let options = options();
+    let box_xar = chair_box::write_box_xar(&boxes[0], &options).unwrap();
+    let behaviour = chair_box::write_xar(&boxes[0], &options).unwrap();
+    let (ours, ours_behaviour) =
+        (roxmltree::Document::parse(&box_xar).unwrap(), roxmltree::Document::parse(&behaviour).unwrap());
+
+    // Every element and ordered attribute list we write occurs in a real file.
+    let seen = attribute_lists(&real_refs);
+    for (element, lists) in attribute_lists(&[&ours, &ours_behaviour]) {
+        let known = seen.get(&element).unwrap_or_else(|| panic!("<{element}> occurs in no real file"));
+        for list in lists {
+            assert!(known.contains(&list), "<{element} {list:?}>: real files have {known:?}");
+        }
+    }
+    // Laid out as the 2.8 project's "Goto Posture" script box: bitmap,
+    // script, inputs, outputs, parameters, resources; no Timeline.
+    let mine = ours.root_element().first_element_child().unwrap();
+    let goto = with_parameters.iter().find(|n| n.attribute("name") == Some("Goto Posture")).unwrap();
+    assert_eq!(child_pattern(mine), child_pattern(*goto));
+    // The standard inputs, and outputs named, numbered and of the nature of
+    // Goto Posture's success and failure; failure carries a string (IO type
+    // 3, as real string outputs).
+    let (my_ios, their_ios) = (ios(mine), ios(*goto));
+    assert_eq!(my_ios[..3], their_ios[..3], "onLoad, onStart, onStop");
+    let without_type = |io: &[(String, String)]| io.iter().filter(|(k, _)| k != "type").cloned().collect::<Vec<_>>();
+    for (m, t) in my_ios[3..].iter().zip(&their_ios[3..5]) {
+        assert_eq!(without_type(m), without_type(t));
+    }
+    assert_eq!(my_ios[4].iter().find(|(k, _)| k == "type").unwrap().1, "3");
+    assert!(
+        real.iter().flat_map(|d| d.descendants()).any(|n| n.has_tag_name("Output") && n.attribute("type") == Some("3"))
+    );
+    // Parameter ids follow the IO ids, as in every real box.
+    let ids = |b: roxmltree::Node, tag: &str| -> Vec<u32> {
+        b.children().filter(|n| n.has_tag_name(tag)).map(|n| n.attribute("id").unwrap().parse().unwrap()).collect()
+    };
+    for b in with_parameters.iter().copied().chain([mine]) {
+        let io_max = ids(b, "Input").into_iter().chain(ids(b, "Output")).max().unwrap();
+        let params = ids(b, "Parameter");
+        assert_eq!(
+            params,
+            (io_max + 1..io_max + 1 + params.len() as u32).collect::<Vec<_>>(),
+            "{:?}",
+            b.attribute("name")
+        );
+    }
+    // Doubles carry min <= value <= max and default, as the real ones.
+    for p in with_parameters.iter().chain([&mine]).flat_map(|b| b.children()).filter(|n| n.has_tag_name("Parameter")) {
+        if p.attribute("content_type") == Some("2") {
+            let f = |a: &str| p.attribute(a).unwrap().parse::<f64>().unwrap();
+            assert!(f("min") <= f("value") && f("value") <= f("max"), "{:?}", p.attribute("name"));
+            assert!(f("min") <= f("default_value") && f("default_value") <= f("max"));
+        }
+    }
+    let height = mine.children().find(|n| n.attribute("name") == Some("Chair height (cm)")).unwrap();
+    assert_eq!(
+        ["content_type", "min", "max", "default_value"].map(|a| height.attribute(a).unwrap()),
+        ["2", "10", "11", "10"],
+        "a double over the plans' range, default nearest its middle (the lower on a tie)"
+    );
+    // The motors it moves are locked, as Stand Up and Goto Posture lock them.
+    let resources = |b: roxmltree::Node| -> BTreeSet<Vec<String>> {
+        b.children()
+            .filter(|n| n.has_tag_name("Resource"))
+            .map(|n| n.attributes().map(|a| a.value().to_string()).collect())
+            .collect()
+    };
+    assert!(resources(mine).is_subset(&resources(*goto)) && !resources(mine).is_empty());
+
+    // The script follows the real boxes' conventions: a MyClass of
+    // GeneratedClass, autoBind off, the methods Goto Posture defines, every
+    // parameter read with getParameter and every output fired by name.
+    let script = |b: roxmltree::Node| -> String {
+        b.children()
+            .find(|n| n.has_tag_name("script"))
+            .and_then(|s| s.descendants().find(|n| n.is_text() && n.text().unwrap().contains("class ")))
+            .map(|n| n.text().unwrap().to_string())
+            .unwrap_or_default()
+    };
+    let methods = |text: &str| -> BTreeSet<String> {
+        text.lines()
+            .filter_map(|l| l.strip_prefix("    def "))
+            .map(|l| l.split('(').next().unwrap().to_string())
+            .collect()
+    };
+    let (my_script, their_script) = (script(mine), script(*goto));
+    assert!(methods(&their_script).is_subset(&methods(&my_script)), "{:?}", methods(&their_script));
+    for convention in ["class MyClass(GeneratedClass):", "GeneratedClass.__init__(self, False)"] {
+        assert!(their_script.contains(convention) && my_script.contains(convention), "{convention}");
+    }
+    for p in mine.children().filter(|n| n.has_tag_name("Parameter")) {
+        assert!(my_script.contains(&format!("self.getParameter(\"{}\")", p.attribute("name").unwrap())));
+    }
+    for o in mine.children().filter(|n| n.has_tag_name("Output")) {
+        assert!(my_script.contains(&format!("self.{}(", o.attribute("name").unwrap())));
+    }
+    let end = box_xar.find("]]>").unwrap();
+    assert!(!box_xar[..end].ends_with(char::is_whitespace), "the CDATA closes right after the code, as in real boxes");
+
+    // A library of both boxes, laid out like the real two-box library.
+    let members: Vec<(String, String)> = boxes
+        .iter()
+        .map(|b| (project::sanitize_name(&b.name).unwrap(), chair_box::write_box_xar(b, &options).unwrap()))
+        .collect();
+    let ours = cbl::write_library("stsc", &members).unwrap();
+    let (mine, theirs) = (ar_members(&ours), ar_members(&library));
+    let layout = |m: &[Member]| m.iter().map(|x| (x.0.clone(), x.1, x.2, x.3, x.4)).collect::<Vec<_>>();
+    assert_eq!(layout(&mine), layout(&theirs));
+    let kinds = |e: &[Entry]| {
+        e.iter()
+            .filter(|x| !x.0.ends_with(".pmt"))
+            .map(|x| if x.0.ends_with("/box.xar") { "<box>/box.xar".to_string() } else { x.0.clone() })
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(kinds(&tar_entries(&mine[1].5)), kinds(&tar_entries(&theirs[1].5)), ".metadata, two boxes, xalinfo");
+    // stsc's own reader sees two boxes whose motion is in their scripts.
+    let read = archive::read_cbl(&ours, "ours.cbl").unwrap();
+    assert!(read.items.is_empty());
+    for b in &boxes {
+        assert!(
+            read.warnings.iter().any(|w| w.contains(&format!("box `{}` has no motion keys", b.name))),
+            "{:?}",
+            read.warnings
+        );
+    }
 }
 
 // -------------------------------------------------------------- round trips

@@ -110,3 +110,38 @@ fn every_writer_round_trips_compiled_motions() {
         }
     }
 }
+
+/// `--choregraphe 2.8`: the ald.softbankrobotics.com namespace on `.xar`
+/// and project roots, read back to the same timeline as the default's; a
+/// `.cbl`'s `box.xar` has no namespace in any version, so its bytes stay.
+#[test]
+fn choregraphe_2_8_files_round_trip_like_the_default() {
+    use stsc::emit::xar::Choregraphe;
+    use stsc::read::xar::{NAMESPACE_ALDEBARAN, NAMESPACE_SOFTBANK};
+    let tl = compiled(11.0, Motion::Stand);
+    let default = options();
+    let mut v28 = options();
+    v28.xar.choregraphe = Choregraphe::V2_8;
+    let text = |o: &EmitOptions| String::from_utf8(bytes(write_timeline(&tl, OutputFormat::Xar, o).unwrap())).unwrap();
+    let (old, new) = (text(&default), text(&v28));
+    let root = |t: &str| t.lines().nth(1).unwrap().to_string();
+    assert_eq!(root(&old), format!("<ChoregrapheProject xmlns=\"{NAMESPACE_ALDEBARAN}\" xar_version=\"3\">"));
+    assert_eq!(root(&new), format!("<ChoregrapheProject xmlns=\"{NAMESPACE_SOFTBANK}\" xar_version=\"3\">"));
+    assert_eq!(old.replacen(NAMESPACE_ALDEBARAN, NAMESPACE_SOFTBANK, 1), new, "only the namespace differs");
+    let (a, b) = (read::xar::read(&old, "old.xar").unwrap(), read::xar::read(&new, "new.xar").unwrap());
+    compare(&b, &tl, true);
+    assert_eq!(a.items, b.items);
+    assert!(b.generation.as_deref().is_some_and(|g| g.contains("ald.softbankrobotics.com")), "{:?}", b.generation);
+    // A project folder, on disk.
+    let dir = tempfile::tempdir().unwrap();
+    let Written::Folder(files) = write_timeline(&tl, OutputFormat::Project, &v28).unwrap() else { panic!("a folder") };
+    stsc::io::write_folder_atomic(&dir.path().join("stand"), &files, false).unwrap();
+    compare(&read::read_file(&dir.path().join("stand")).unwrap(), &tl, true);
+    let behavior = std::fs::read_to_string(dir.path().join("stand/behavior_1/behavior.xar")).unwrap();
+    assert_eq!(behavior, new);
+    // The box library is the same in both.
+    assert_eq!(
+        bytes(write_timeline(&tl, OutputFormat::Cbl, &default).unwrap()),
+        bytes(write_timeline(&tl, OutputFormat::Cbl, &v28).unwrap())
+    );
+}

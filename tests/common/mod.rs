@@ -52,6 +52,11 @@ impl Sandbox {
         Sandbox { dir, limits }
     }
 
+    /// The JSON file of NAO V5's joint limits the stand-ins check against.
+    pub fn limits(&self) -> &Path {
+        &self.limits
+    }
+
     pub fn script(&self, name: &str, text: &str) -> PathBuf {
         let path = self.dir.path().join(name);
         std::fs::write(&path, text).expect("write script");
@@ -145,7 +150,7 @@ pub const RESTORE: [&str; 4] =
 /// Checks that the log quiets the robot (every switch off, in [`QUIET`]'s
 /// order) before any call that moves it or sets its stiffness, and turns
 /// everything back on (in [`RESTORE`]'s order) after the last such call;
-/// returns the calls between.
+/// returns the calls between (log lines of boxes left out).
 pub fn assert_quiet_around(log: &[Value]) -> Vec<&str> {
     let names = calls(log);
     let first = names.iter().position(|c| *c == "getBreathEnabled").expect("the script reads the breathing switch");
@@ -167,5 +172,5 @@ pub fn assert_quiet_around(log: &[Value]) -> Vec<&str> {
     for e in &log[restore..=last] {
         assert_eq!(e["enabled"], true, "{e}");
     }
-    names[first + QUIET.len()..restore].to_vec()
+    names[first + QUIET.len()..restore].iter().copied().filter(|c| !c.starts_with("logger.")).collect()
 }

@@ -22,6 +22,7 @@ Runs under Python 2.7 and Python 3. Test code only: it moves no robot.
 import json
 import math
 import os
+import threading
 
 LOG_ENV = "STSC_FAKE_NAOQI_LOG"
 LIMITS_ENV = "STSC_FAKE_NAOQI_LIMITS"
@@ -78,19 +79,25 @@ _CHAINS = {
 _CHAINS["Body"] = sum((_CHAINS[c] for c in ["Head", "LArm", "LLeg", "RLeg", "RArm"]), [])
 
 
+# Services behind a real qi session run calls on several threads.
+_log_lock = threading.Lock()
+
+
 def log(entry):
     """Appends one entry to the JSON log."""
     path = os.environ.get(LOG_ENV)
     if not path:
         return
-    try:
-        with open(path) as f:
-            entries = json.load(f)
-    except (IOError, OSError, ValueError):
-        entries = []
-    entries.append(entry)
-    with open(path, "w") as f:
-        json.dump(entries, f)
+    with _log_lock:
+        try:
+            with open(path) as f:
+                entries = json.load(f)
+        except (IOError, OSError, ValueError):
+            entries = []
+        entries.append(entry)
+        with open(path + ".tmp", "w") as f:
+            json.dump(entries, f)
+        os.rename(path + ".tmp", path)
 
 
 def refuse(entry, message):
