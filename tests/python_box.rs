@@ -149,6 +149,8 @@ const HEIGHTS: [f64; 11] = [9.0, 9.5, 10.0, 10.5, 11.0, 11.5, 12.0, 12.5, 13.0, 
 fn the_readme_command_writes_both_boxes_with_every_plan() {
     let dir = tempfile::tempdir().unwrap();
     let (boxes, stderr) = library(dir.path(), &["--chair", "9..14", "--step", "0.5"]);
+    let readme = std::fs::read_to_string(common::root().join("README.md")).unwrap();
+    assert!(readme.contains("\nstsc compile --chair 9..14 --step 0.5 -o StandUp.cbl\n"), "the README's command");
     let names: Vec<&str> = boxes.iter().map(|b| b.name.as_str()).collect();
     assert_eq!(names, ["Stand up from chair", "Sit down on chair"]);
     assert!(stderr.contains("check: Stand up from chair: 11 of 11 plans `stands`"), "{stderr}");
@@ -274,6 +276,10 @@ fn the_box_plays_the_nearest_plan_and_refuses_chairs_outside_its_range() {
             message,
             format!("the chair is {height:.1} cm high; this box has plans for 9 to 14 cm only: nothing moved")
         );
+        if height == 20.0 {
+            let readme = std::fs::read_to_string(common::root().join("README.md")).unwrap();
+            assert!(readme.replace('\n', " ").contains(message), "the README quotes the message");
+        }
         assert!(!log.iter().any(|e| e["call"] == "service" && e["name"] == "ALMotion"), "{log:#?}");
     }
 }

@@ -298,3 +298,34 @@ fn compile_options_set_the_scripts_defaults() {
         assert!(err.contains(needle), "{args:?}: {err}");
     }
 }
+
+/// The README quotes `stsc compile --chair 11 -o stand.py`'s script and a
+/// refusal of its preflight: both must be current.
+#[test]
+fn the_readme_quotes_the_current_script_and_refusal() {
+    let readme = std::fs::read_to_string(common::root().join("README.md")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("stand.py");
+    Command::cargo_bin("stsc").unwrap().args(["compile", "--chair", "11", "-q", "-o"]).arg(&path).assert().success();
+    let script = std::fs::read_to_string(&path).unwrap();
+    let excerpt = readme
+        .split("`stand.py` is a Choregraphe \"bezier export\"")
+        .nth(1)
+        .and_then(|rest| rest.split("```python\n").nth(1))
+        .and_then(|rest| rest.split("\n```").next())
+        .expect("the README quotes stand.py");
+    let quoted: Vec<&str> = excerpt.lines().filter(|l| !l.is_empty() && !l.contains("...")).collect();
+    assert!(quoted.len() > 30, "{quoted:?}");
+    for line in quoted {
+        assert!(script.lines().any(|l| l == line), "README line not in the script: {line}");
+    }
+    // The refusal the README shows: the knee at 35.2 degrees.
+    let shown =
+        readme.lines().find(|l| l.starts_with("preflight: LKneePitch is at ")).expect("the README shows a refusal");
+    let timeline = stand_up();
+    let knee = first_key(&timeline, "LKneePitch");
+    let angles = common::start_angles(&timeline, &[("LKneePitch", 35.2f64.to_radians() - knee)]);
+    let (output, _) = run(&script, &angles, &[], &[]);
+    assert_eq!(output.status.code(), Some(4));
+    assert_eq!(stderr(&output).trim_end(), shown);
+}
