@@ -58,8 +58,7 @@ use crate::timeline::{Curve, CurveUnit, Handle, Key, Timeline};
 
 const HEADER: &str = include_str!("../../templates/python/header.py.j2");
 const BLOCKS: &str = include_str!("../../templates/python/blocks.py.j2");
-const FOOTER_NAOQI: &str = include_str!("../../templates/python/footer-naoqi.py.j2");
-const FOOTER_QI: &str = include_str!("../../templates/python/footer-qi.py.j2");
+const FOOTER_RUN: &str = include_str!("../../templates/python/footer-run.py.j2");
 const FOOTER_NONE: &str = include_str!("../../templates/python/footer-none.py.j2");
 const MONITOR: &str = include_str!("../../templates/python/monitor.py.j2");
 const SAFETY: &str = include_str!("../../templates/python/safety.py.j2");
@@ -364,14 +363,10 @@ pub fn write(timeline: &Timeline, options: &PythonOptions) -> Result<String, Pyt
         comments => comments,
     })?;
     out.push_str(&env.get_template("blocks")?.render(context! { blocks => Serde(&blocks) })?);
-    let footer = match options.runtime {
-        Runtime::Naoqi => "footer-naoqi",
-        Runtime::Qi => "footer-qi",
-        Runtime::None => {
-            out.push_str(&env.get_template("footer-none")?.render(context! { simplified => simplified })?);
-            return Ok(out);
-        }
-    };
+    if options.runtime == Runtime::None {
+        out.push_str(&env.get_template("footer-none")?.render(context! { simplified => simplified })?);
+        return Ok(out);
+    }
     let joints: Vec<&str> = curves.iter().map(|c| c.joint.as_str()).collect();
     let preflight = options.preflight.as_ref();
     out.push_str(&render_safety(&env, preflight, &joints)?);
@@ -414,8 +409,15 @@ pub fn write(timeline: &Timeline, options: &PythonOptions) -> Result<String, Pyt
         speed_percent => format_g(APPROACH_SPEED_FRACTION * 100.0, 6),
         hint => preflight.map(|p| p.hint.as_str()),
     })?;
-    out.push_str(&env.get_template(footer)?.render(context! {
-        simplified => simplified,
+    // The motion call without its closing parenthesis (the qi runtime adds
+    // `_async=True` to it).
+    let call = match options.export {
+        PythonExport::Bezier => "angleInterpolationBezier(names, times, keys",
+        PythonExport::Simplified => "angleInterpolation(names, keys, times, True",
+    };
+    out.push_str(&env.get_template("footer-run")?.render(context! {
+        qi => options.runtime == Runtime::Qi,
+        call => call,
         monitor => monitor.is_some(),
         arguments => arguments,
     })?);
@@ -561,8 +563,7 @@ fn environment() -> Result<Environment<'static>, PythonError> {
     env.set_undefined_behavior(UndefinedBehavior::Strict);
     env.add_template("header", HEADER)?;
     env.add_template("blocks", BLOCKS)?;
-    env.add_template("footer-naoqi", FOOTER_NAOQI)?;
-    env.add_template("footer-qi", FOOTER_QI)?;
+    env.add_template("footer-run", FOOTER_RUN)?;
     env.add_template("footer-none", FOOTER_NONE)?;
     env.add_template("monitor", MONITOR)?;
     env.add_template("safety", SAFETY)?;
