@@ -335,3 +335,54 @@ pub fn write_box_xar(chair_box: &ChairBox, options: &XarOptions) -> Result<Strin
     x.end("ChoregrapheBox")?;
     Ok(x.finish()?)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::Robot;
+
+    fn chair_box(heights_cm: &[f64], failed: &[f64]) -> ChairBox {
+        let timeline = Timeline { fps: 25, start_frame: 1, curves: Vec::new() };
+        ChairBox {
+            motion: Motion::Stand,
+            name: ChairBox::default_name(Motion::Stand).into(),
+            plans: heights_cm
+                .iter()
+                .map(|&h| ChairPlan {
+                    chair_height_m: h / 100.0,
+                    timeline: timeline.clone(),
+                    notes: Vec::new(),
+                    check_failed: failed.contains(&h).then(|| "infeasible: the knee limit".to_string()),
+                })
+                .collect(),
+            preflight: Preflight::for_robot(&Robot::nao_v5(), 0.1, None),
+            mode: PreflightMode::Check,
+            numbers: NumberStyle::G6,
+            comments: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn the_default_height_is_the_plan_nearest_the_middle_the_lower_on_a_tie() {
+        assert_eq!(chair_box(&[9.0, 9.5, 10.0, 10.5, 11.0], &[]).default_height_cm(), 10.0);
+        assert_eq!(chair_box(&[9.0, 9.5, 10.0, 10.5], &[]).default_height_cm(), 9.5);
+        assert_eq!(chair_box(&[9.0, 10.0, 12.0], &[]).default_height_cm(), 10.0);
+        assert_eq!(chair_box(&[11.0], &[]).default_height_cm(), 11.0);
+    }
+
+    #[test]
+    fn failed_plans_are_listed_with_their_verdict() {
+        assert_eq!(chair_box(&[8.0, 8.5, 9.0], &[]).failed_heights(), None);
+        let b = chair_box(&[8.0, 8.5, 9.0], &[8.0, 8.5]);
+        assert_eq!(b.failed_heights().as_deref(), Some("8 cm (infeasible), 8.5 cm (infeasible)"));
+        assert!(b.tooltip().ends_with("Plans that failed stsc's check: 8 cm (infeasible), 8.5 cm (infeasible)."));
+        assert_eq!(b.range_text(), "3 heights from 8 to 9 cm");
+        assert_eq!(chair_box(&[11.0], &[]).range_text(), "one height, 11 cm");
+    }
+
+    #[test]
+    fn a_box_without_plans_is_refused() {
+        let err = write_box_xar(&chair_box(&[], &[]), &XarOptions::default()).unwrap_err().to_string();
+        assert!(err.contains("it holds no plan"), "{err}");
+    }
+}

@@ -310,7 +310,8 @@ pub enum PythonError {
     )]
     HandlesOverlap { joint: String, index: usize, next: usize, sum_s: f64, d_s: f64 },
     #[error(
-        "joint `{0}` has no safe approach speed; expected a joint of the robot description the preflight was made for"
+        "joint `{0}` has no safe approach speed for the preflight: the robot description has no such joint; \
+         expected a description that has it (`--robot`), or `--no-preflight`"
     )]
     NoSafeSpeed(String),
     #[error(
@@ -928,6 +929,44 @@ mod tests {
         c.keys[1].left.interpolation = Interpolation::BezierAuto;
         let text = write(&timeline(vec![c]), &none_g6()).unwrap();
         assert!(text.contains("[[0.1, [0, -0.133333, 0], [1, 0.133333, 0]], [0.2, [3, -0.133333, 0], [2, 0, 0]]]"));
+    }
+
+    #[test]
+    fn the_preflight_needs_a_safe_speed_for_every_driven_joint_and_a_plain_hint() {
+        let t = timeline(vec![curve("HeadYaw", &[(0.4, 0.1)]), curve("RHand", &[(0.4, 0.5)])]);
+        let mut o = options(PythonExport::Bezier, NumberStyle::G6, Runtime::Naoqi);
+        let nao = crate::robot::Robot::nao_v5();
+        o.preflight = Some(Preflight::for_robot(&nao, 0.1, None));
+        let text = write(&t, &o).unwrap();
+        // The hands have no speed: they are not compared or approached.
+        assert!(text.contains("SAFE_SPEED_RAD_S = {\n    \"HeadYaw\": 0.826797,\n}"), "{text}");
+        let unknown = timeline(vec![curve("Tail", &[(0.4, 0.1)])]);
+        let err = write(&unknown, &o).unwrap_err();
+        assert!(matches!(&err, PythonError::NoSafeSpeed(j) if j == "Tail"), "{err}");
+        assert!(err.to_string().contains("`--no-preflight`"));
+        o.preflight.as_mut().unwrap().hint = "say \"hi\"".into();
+        assert!(matches!(write(&t, &o), Err(PythonError::BadHint(_))));
+        // Without a preflight, no angle is read and no unknown joint matters.
+        o.preflight = None;
+        let text = write(&unknown, &o).unwrap();
+        assert!(!text.contains("getAngles") && !text.contains("SAFE_SPEED_RAD_S") && text.contains("quiet_robot"));
+    }
+
+    #[test]
+    fn box_scripts_need_increasing_heights() {
+        let t = timeline(vec![curve("HeadYaw", &[(0.4, 0.1)])]);
+        let preflight = Preflight::for_robot(&crate::robot::Robot::nao_v5(), 0.1, None);
+        let plan = |h: f64| BoxPlan { chair_height_cm: h, timeline: &t, notes: &[], check_failed: None };
+        let script = |plans: &[BoxPlan<'_>]| {
+            box_script(&BoxScript { comments: &[], plans, numbers: NumberStyle::G6, preflight: &preflight })
+        };
+        assert!(script(&[plan(10.0), plan(10.5)]).is_ok());
+        for bad in [vec![plan(10.5), plan(10.0)], vec![plan(10.0), plan(10.0)], vec![plan(f64::NAN)], vec![]] {
+            assert!(matches!(script(&bad), Err(PythonError::Template(_))));
+        }
+        let failed = BoxPlan { check_failed: Some("a \"b\" \\ c\u{e9}"), ..plan(10.0) };
+        let text = script(&[failed]).unwrap();
+        assert!(text.contains("PLANS.append((10, names, times, keys, \"a \\\"b\\\" \\\\ c?\"))"), "{text}");
     }
 
     #[test]
