@@ -250,8 +250,9 @@ impl Chair {
     /// above the seat at sample `k` with the front edge at `front_x_m`. The
     /// chair stands where the hips first rest on it, `hip_behind_edge_m`
     /// behind its front edge: at the start if the first pose sits within a
-    /// centimetre of the seat, else at the first sample within 2 mm of it (a
-    /// sit-down motion), else under the first pose.
+    /// centimetre of the seat, else at the end if the last one does (a
+    /// sit-down motion ends where its plan put the seat), else at the first
+    /// sample within 2 mm of it, else under the first pose.
     pub fn front_edge_x_m(
         &self,
         samples: usize,
@@ -262,7 +263,29 @@ impl Chair {
         if samples == 0 || gap_m(0, under(0)) <= 0.01 {
             return under(0);
         }
+        let last = samples - 1;
+        if gap_m(last, under(last)) <= 0.01 {
+            return under(last);
+        }
         (1..samples).find(|&k| gap_m(k, under(k)) <= 0.002).map_or(under(0), under)
+    }
+}
+
+/// How high above its seated height (level thighs on the seat) a hip axis
+/// may be and still count as sitting, m: a standing robot's hips are 5 cm
+/// or more above it, a seated one's within 2 cm even with sloping thighs.
+pub const HIP_RAISED_M: f64 = 0.03;
+
+/// The gap [`Chair::front_edge_x_m`] takes for one sample: the shells' gap
+/// to the seat (`shell_gap_m`; `None` without seat shells), unless the hip
+/// axis is [`HIP_RAISED_M`] above its seated height (`hip_above_seated_m`),
+/// when the robot is standing whatever its legs cross (a seat placed under
+/// a standing robot's hips cuts through its thighs).
+pub fn sitting_gap_m(shell_gap_m: Option<f64>, hip_above_seated_m: f64) -> f64 {
+    match shell_gap_m {
+        Some(g) if hip_above_seated_m <= HIP_RAISED_M => g,
+        Some(g) => g.max(hip_above_seated_m),
+        None => hip_above_seated_m,
     }
 }
 

@@ -5,8 +5,10 @@
 //! Free are the values the robot description's `[planner.search]` lists and
 //! the command line leaves open: where NAO sits on the seat (its hip axes
 //! behind the front edge) and where the CoM is brought before the hips leave
-//! the seat. Every combination is compiled and checked kinematically, then
-//! checked again in a *worst case*: the chair's front edge
+//! the seat. The search runs in two rounds: every seat setback with the
+//! first seat-off target listed, then the other targets at the best setback
+//! of the first round. Each candidate is compiled and checked kinematically,
+//! then checked again in a *worst case*: the chair's front edge
 //! [`WorstCase::edge_m`] further from the hips than planned (the robot
 //! seated that much further back, or the chair measured that much off), a
 //! stool's board [`WorstCase::board_thickness_m`] thick, the body's shells
@@ -16,10 +18,11 @@
 //! smaller of its worst-case chair clearance and CoP margin. The candidate
 //! chosen is the best-scoring one among those whose nominal check gives the
 //! verdict the request asks for (if none does, the best-scoring of all, and
-//! the compile warns); a tie within half a millimetre goes to the larger
-//! seat setback (a safer seat), then to the seat-off CoM nearer the middle
-//! of the feet.
+//! the compile warns); a tie within half a millimetre goes to the larger of
+//! the other worst-case margin, then to the larger seat setback (a safer
+//! seat), then to the seat-off CoM nearer the middle of the feet.
 
+use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::chair::ChairStyle;
@@ -68,6 +71,8 @@ pub struct Candidate {
     pub cop_margin_worst_m: Option<f64>,
     /// The smaller of the two worst-case margins, m.
     pub score_m: f64,
+    /// The larger of the two, m: what decides between equal scores.
+    pub other_m: f64,
 }
 
 /// What the search tried and chose.
@@ -89,6 +94,13 @@ impl SearchReport {
 /// The candidates a request leaves open: every combination of its search
 /// space's values, the request's own value where a list is empty.
 pub fn candidates(request: &CompileRequest) -> Vec<(f64, f64)> {
+    let (edges, targets) = axes(request);
+    edges.iter().flat_map(|&e| targets.iter().map(move |&t| (e, t))).collect()
+}
+
+/// The values each free parameter may take: the search space's list, or
+/// the request's own value where the list is empty.
+fn axes(request: &CompileRequest) -> (Vec<f64>, Vec<f64>) {
     let space = &request.search;
     let edges = if space.hip_behind_edge_m.is_empty() {
         vec![request.chair.hip_behind_edge_m]
@@ -100,7 +112,36 @@ pub fn candidates(request: &CompileRequest) -> Vec<(f64, f64)> {
     } else {
         space.seat_off_com_x_m.clone()
     };
-    edges.iter().flat_map(|&e| targets.iter().map(move |&t| (e, t))).collect()
+    (edges, targets)
+}
+
+/// Compiles and scores `values` in parallel, in their order.
+fn run(
+    request: &CompileRequest,
+    worst_robot: &Robot,
+    pipeline: &(impl Fn(&CompileRequest) -> Result<Compiled, Error> + Sync),
+    values: Vec<(f64, f64)>,
+) -> Result<Vec<(Compiled, Candidate)>, Error> {
+    values
+        .par_iter()
+        .map(|&values| {
+            let concrete = fixed(request, values);
+            let compiled = pipeline(&concrete)?;
+            let candidate = score(&concrete, &compiled, worst_robot, values);
+            Ok((compiled, candidate))
+        })
+        .collect()
+}
+
+/// The index of the best of `tried` (the first of equals).
+fn choose(tried: &[(Compiled, Candidate)]) -> usize {
+    let mut chosen = 0;
+    for (i, (compiled, candidate)) in tried.iter().enumerate().skip(1) {
+        if beats(candidate, &tried[chosen].1, compiled.expected) {
+            chosen = i;
+        }
+    }
+    chosen
 }
 
 /// The request with one candidate's values filled in and nothing left open.
@@ -116,25 +157,20 @@ pub fn fixed(request: &CompileRequest, (edge_m, seat_off_m): (f64, f64)) -> Comp
 /// compilation with the report of the search.
 pub fn search(
     request: &CompileRequest,
-    pipeline: impl Fn(&CompileRequest) -> Result<Compiled, Error>,
+    pipeline: impl Fn(&CompileRequest) -> Result<Compiled, Error> + Sync,
 ) -> Result<(Compiled, SearchReport), Error> {
     let worst_robot = enlarged_shells(&request.robot, WORST_CASE.shell_scale);
-    let mut best: Option<(Compiled, usize)> = None;
-    let mut scored = Vec::new();
-    for values in candidates(request) {
-        let concrete = fixed(request, values);
-        let compiled = pipeline(&concrete)?;
-        let candidate = score(&concrete, &compiled, &worst_robot, values);
-        let better = match &best {
-            None => true,
-            Some((_, i)) => beats(&candidate, &scored[*i], compiled.expected),
-        };
-        scored.push(candidate);
-        if better {
-            best = Some((compiled, scored.len() - 1));
-        }
-    }
-    let (compiled, chosen) = best.expect("at least one candidate");
+    let (edges, targets) = axes(request);
+    // Two rounds, each compiled and scored in parallel and then chosen from
+    // in the order listed (the choice does not depend on scheduling): every
+    // seat setback with the first seat-off target, then the other targets at
+    // the best setback.
+    let mut tried = run(request, &worst_robot, &pipeline, edges.iter().map(|&e| (e, targets[0])).collect())?;
+    let best_edge = tried[choose(&tried)].1.hip_behind_edge_m;
+    tried.extend(run(request, &worst_robot, &pipeline, targets[1..].iter().map(|&t| (best_edge, t)).collect())?);
+    let chosen = choose(&tried);
+    let scored: Vec<Candidate> = tried.iter().map(|(_, c)| c.clone()).collect();
+    let compiled = tried.into_iter().nth(chosen).expect("at least one candidate").0;
     Ok((compiled, SearchReport { worst_case: WORST_CASE, candidates: scored, chosen }))
 }
 
@@ -152,7 +188,9 @@ fn score(request: &CompileRequest, compiled: &Compiled, worst_robot: &Robot, val
     let clearance_worst_m = body_clearance(&worst);
     let cop_margin_m = nominal.min_margin_unseated_m;
     let cop_margin_worst_m = cop_margin_m.map(|m| m - WORST_CASE.com_shift_m);
-    let score_m = [clearance_worst_m, cop_margin_worst_m].into_iter().flatten().fold(f64::INFINITY, f64::min);
+    let margins = [clearance_worst_m, cop_margin_worst_m].into_iter().flatten();
+    let score_m = margins.clone().fold(f64::INFINITY, f64::min);
+    let other_m = margins.fold(f64::NEG_INFINITY, f64::max);
     Candidate {
         hip_behind_edge_m: values.0,
         seat_off_com_x_m: values.1,
@@ -163,6 +201,7 @@ fn score(request: &CompileRequest, compiled: &Compiled, worst_robot: &Robot, val
         cop_margin_m,
         cop_margin_worst_m,
         score_m,
+        other_m,
     }
 }
 
@@ -180,6 +219,9 @@ fn beats(a: &Candidate, b: &Candidate, expected: Verdict) -> bool {
     const TIE_M: f64 = 0.0005;
     if (a.score_m - b.score_m).abs() > TIE_M {
         return a.score_m > b.score_m;
+    }
+    if (a.other_m - b.other_m).abs() > TIE_M {
+        return a.other_m > b.other_m;
     }
     if (a.hip_behind_edge_m - b.hip_behind_edge_m).abs() > 1e-9 {
         return a.hip_behind_edge_m > b.hip_behind_edge_m;

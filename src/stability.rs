@@ -370,7 +370,12 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
         c.front_edge_x_m(
             bodies.len(),
             |k| bodies[k].hip.x,
-            |k, front| crate::clearance::seat_gap(robot, shells_at(k), &c.seat(front)).unwrap_or(bodies[k].hip.z - s),
+            |k, front| {
+                crate::chair::sitting_gap_m(
+                    crate::clearance::seat_gap(robot, shells_at(k), &c.seat(front)),
+                    bodies[k].hip.z - s,
+                )
+            },
         )
     });
     let seat = seat_states(robot, &bodies, &placed, placed_chair.zip(front_edge_x), seat_hip, options.seat_tolerance_m);
@@ -583,7 +588,16 @@ fn clearances(
     if n == 0 {
         return out;
     }
-    for (s, shells) in samples.iter_mut().zip(placed.chunks_exact(n)) {
+    // Whether the hips rest on the seat at or after each sample: the parts
+    // NAO sits on coming down onto the seat to sit there (a seat-on) are the
+    // motion's aim, not a contact.
+    let mut sits_later = vec![false; samples.len()];
+    let mut later = false;
+    for (k, s) in samples.iter().enumerate().rev() {
+        later |= s.seated;
+        sits_later[k] = later;
+    }
+    for ((s, shells), sits_later) in samples.iter_mut().zip(placed.chunks_exact(n)).zip(sits_later) {
         if s.seated {
             lifted.fill(false);
         }
@@ -599,7 +613,7 @@ fn clearances(
                 }
             }
             let Some(parts) = parts else { continue };
-            if shell.role == ShellRole::Seat && s.seated {
+            if shell.role == ShellRole::Seat && sits_later {
                 continue;
             }
             // A thigh still leaving the seat is judged once it is clear.

@@ -41,6 +41,12 @@ pub struct SweepResult {
     pub worst_region: Option<Region>,
     /// The CoP's smallest distance to the polygon edge off the seat, m.
     pub min_margin_m: Option<f64>,
+    /// The hip axes' distance behind the seat's front edge the plan assumes
+    /// (chosen by the search unless given), m.
+    pub hip_behind_edge_m: f64,
+    /// The robot's closest approach to the chair after seat-off (shell,
+    /// chair part, time).
+    pub min_chair_clearance: Option<crate::stability::Closest>,
     pub verdict: Verdict,
     pub reason: String,
     /// The physics simulation's verdict (`stsc sweep --simulate`).
@@ -130,6 +136,8 @@ pub fn sweep_with(
                 seat_off_s: c.check.seat_off_s,
                 worst_region: c.check.worst_region_unseated,
                 min_margin_m: c.check.min_margin_unseated_m,
+                hip_behind_edge_m: c.chair.hip_behind_edge_m,
+                min_chair_clearance: c.check.min_chair_clearance_unseated.clone(),
                 verdict: c.check.verdict,
                 reason: c.check.reason,
             });
@@ -147,7 +155,7 @@ pub enum TableFormat {
     Json,
 }
 
-const HEADERS: [&str; 12] = [
+const HEADERS: [&str; 15] = [
     "chair (cm)",
     "seated knee (deg)",
     "seated hip (deg)",
@@ -158,6 +166,9 @@ const HEADERS: [&str; 12] = [
     "seat-off (s)",
     "worst CoP region",
     "min margin (mm)",
+    "hips behind edge (cm)",
+    "chair clearance (mm)",
+    "closest shell",
     "verdict",
     "simulated",
 ];
@@ -184,6 +195,9 @@ fn cells(row: &SweepRow) -> Vec<String> {
             r.seat_off_s.map_or("-".into(), |t| format_fixed(t, 2)),
             r.worst_region.map_or("-".into(), |g| g.name().to_string()),
             r.min_margin_m.map_or("-".into(), |m| format_fixed(m * 1000.0, 1)),
+            format_fixed(r.hip_behind_edge_m * 100.0, 1),
+            r.min_chair_clearance.as_ref().map_or("-".into(), |c| format_fixed(c.distance_m * 1000.0, 1)),
+            r.min_chair_clearance.as_ref().map_or("-".into(), |c| format!("{} / {}", c.shell, c.part)),
             r.verdict.name().to_string(),
             r.simulated.as_ref().map_or("-".into(), |s| s.verdict.name().to_string()),
         ],

@@ -608,8 +608,10 @@ fn chair_front_x(robot: &Robot, curves: &[(usize, &Curve)], pose0: &Pose, durati
         samples.len(),
         |k| samples[k].0.0,
         |k, front| {
-            crate::clearance::seat_gap(robot, &samples[k].1, &chair.seat(front))
-                .unwrap_or(samples[k].0.1 - seated_hip_z)
+            crate::chair::sitting_gap_m(
+                crate::clearance::seat_gap(robot, &samples[k].1, &chair.seat(front)),
+                samples[k].0.1 - seated_hip_z,
+            )
         },
     )
 }
