@@ -238,7 +238,9 @@ impl Chair {
     pub fn from_toml(text: &str, origin: &str) -> Result<(Chair, bool), Error> {
         let file: ChairFile = toml::from_str(text).map_err(|e| Error::toml(origin, text, &e))?;
         let chair = file.chair();
-        chair.validate().map_err(|message| Error::Invalid { location: Some(Location::file(origin)), message })?;
+        chair
+            .validate()
+            .map_err(|message| Error::Invalid { location: Some(field_location(text, origin, &message)), message })?;
         Ok((chair, file.hip_behind_edge_cm.is_some()))
     }
 }
@@ -287,6 +289,28 @@ pub fn sitting_gap_m(shell_gap_m: Option<f64>, hip_above_seated_m: f64) -> f64 {
         Some(g) => g.max(hip_above_seated_m),
         None => hip_above_seated_m,
     }
+}
+
+/// Where the field a validation message names (its first backticked name,
+/// `backrest.thickness_cm` as `thickness_cm` under `[backrest]`) is set in
+/// the chair file; the whole file if it is not found there.
+fn field_location(text: &str, origin: &str, message: &str) -> Location {
+    let name = message.split('`').nth(1).unwrap_or_default();
+    let (table, key) = name.rsplit_once('.').unwrap_or(("", name));
+    let mut current = "";
+    for (i, line) in text.lines().enumerate() {
+        let trimmed = line.trim_start();
+        if let Some(header) = trimmed.strip_prefix('[') {
+            current = header.split(']').next().unwrap_or_default().trim();
+            continue;
+        }
+        let Some(rest) = trimmed.strip_prefix(key) else { continue };
+        if current == table && !key.is_empty() && rest.trim_start().starts_with('=') {
+            let column = line.chars().count() - trimmed.chars().count() + 1;
+            return Location::at(origin, i + 1, column);
+        }
+    }
+    Location::file(origin)
 }
 
 /// The chair file: the command line's fields, centimetres.

@@ -138,9 +138,13 @@ fn lists(sandbox: &Sandbox, timelines: &[Timeline]) -> Vec<Value> {
 }
 
 fn compiled(chair_cm: f64, motion: Motion) -> Timeline {
+    compiled_plan(chair_cm, motion).timeline
+}
+
+fn compiled_plan(chair_cm: f64, motion: Motion) -> stsc::Compiled {
     let mut request = CompileRequest::new(Robot::nao_v5(), chair_cm / 100.0);
     request.motion = motion;
-    compile(&request).unwrap().timeline
+    compile(&request).unwrap()
 }
 
 const HEIGHTS: [f64; 11] = [9.0, 9.5, 10.0, 10.5, 11.0, 11.5, 12.0, 12.5, 13.0, 13.5, 14.0];
@@ -154,7 +158,12 @@ fn the_readme_command_writes_both_boxes_with_every_plan() {
     let names: Vec<&str> = boxes.iter().map(|b| b.name.as_str()).collect();
     assert_eq!(names, ["Stand up from chair", "Sit down on chair"]);
     assert!(stderr.contains("check: Stand up from chair: 11 of 11 plans `stands`"), "{stderr}");
-    assert!(stderr.contains("check: Sit down on chair: 11 of 11 plans `seated`"), "{stderr}");
+    // Sitting down on a 9 cm stool keeps only 7.3 mm of the 10 mm CoP margin:
+    // the box keeps the plan and names it.
+    assert!(
+        stderr.contains("check: Sit down on chair: 10 of 11 plans `seated`; failed: 9 cm (infeasible)"),
+        "{stderr}"
+    );
     let sandbox = Sandbox::new();
     for (b, motion) in boxes.iter().zip([Motion::Stand, Motion::Sit]) {
         // The chair height parameter: a double over the range, defaulting
@@ -172,19 +181,28 @@ fn the_readme_command_writes_both_boxes_with_every_plan() {
             ]
         );
         assert_eq!(b.outputs, [("success".to_string(), 1), ("failure".to_string(), 3)]);
-        assert!(b.tooltip.contains("11 heights from 9 to 14 cm") && !b.tooltip.contains("failed"), "{}", b.tooltip);
-        // Every plan, in order, exactly what compile writes for its height.
+        let compiled: Vec<stsc::Compiled> = HEIGHTS.iter().map(|&h| compiled_plan(h, motion)).collect();
+        let failed = |c: &stsc::Compiled| c.check.verdict > c.expected;
+        assert!(b.tooltip.contains("11 heights from 9 to 14 cm"), "{}", b.tooltip);
+        assert_eq!(b.tooltip.contains("failed"), compiled.iter().any(failed), "{}", b.tooltip);
+        // Every plan, in order, exactly what compile writes for its height,
+        // a failed check named.
         let plans = plans(&sandbox, &b.script);
         assert_eq!(plans.len(), HEIGHTS.len());
-        let timelines: Vec<Timeline> = HEIGHTS.iter().map(|&h| compiled(h, motion)).collect();
-        for ((plan, h), want) in plans.iter().zip(HEIGHTS).zip(lists(&sandbox, &timelines)) {
+        let timelines: Vec<Timeline> = compiled.iter().map(|c| c.timeline.clone()).collect();
+        for (((plan, h), want), c) in plans.iter().zip(HEIGHTS).zip(lists(&sandbox, &timelines)).zip(&compiled) {
             assert_eq!(plan[0].as_f64(), Some(h));
-            assert_eq!(plan[4], Value::Null, "{h} cm passed its check");
+            if failed(c) {
+                let named = plan[4].as_str().unwrap_or_default();
+                assert!(named.starts_with(&format!("{}: ", c.check.verdict.name())), "{h} cm: {named}");
+            } else {
+                assert_eq!(plan[4], Value::Null, "{h} cm passed its check");
+            }
             assert_eq!(plan.as_array().unwrap()[1..4], want.as_array().unwrap()[..], "{} {h} cm", b.name);
         }
         // The plans' notes are the header lines stsc writes into scripts.
         assert!(b.script.contains("# check: stands (") == (motion == Motion::Stand));
-        assert!(b.script.contains("# placement: chair 9 cm high, NAO "), "{}", &b.script[..600]);
+        assert!(b.script.contains("# placement: stool 9 cm high, its front edge "), "{}", &b.script[..600]);
     }
 }
 
@@ -348,47 +366,56 @@ fn on_stop_stops_the_motion_and_reports_it() {
 #[test]
 fn plans_that_fail_their_check_are_kept_and_named() {
     let dir = tempfile::tempdir().unwrap();
-    // NAO V5 stands from 8.75 cm: 8 and 8.5 cm fail.
-    let (boxes, stderr) = library(dir.path(), &["--chair", "8..9", "--step", "0.5"]);
+    // On a box chair NAO V5 stands from 9.5 cm: 8.5 and 9 cm fail.
+    let (boxes, stderr) = library(dir.path(), &["--chair", "8.5..9.5", "--step", "0.5", "--chair-style", "box"]);
     let b = &boxes[0];
-    assert!(stderr.contains("warning: Stand up from chair 8 cm: the check says `infeasible`"), "{stderr}");
+    assert!(stderr.contains("warning: Stand up from chair 8.5 cm: the check says `infeasible`"), "{stderr}");
     assert!(
         stderr.contains(
-            "check: Stand up from chair: 1 of 3 plans `stands`; failed: 8 cm (infeasible), 8.5 cm (infeasible)"
+            "check: Stand up from chair: 1 of 3 plans `stands`; failed: 8.5 cm (infeasible), 9 cm (infeasible)"
         )
     );
     assert!(
-        b.tooltip.contains("Plans that failed stsc's check: 8 cm (infeasible), 8.5 cm (infeasible)."),
+        b.tooltip.contains("Plans that failed stsc's check: 8.5 cm (infeasible), 9 cm (infeasible)."),
         "{}",
         b.tooltip
     );
-    assert!(b.script.contains("# Plans that failed stsc's check: 8 cm (infeasible), 8.5 cm (infeasible)."));
+    assert!(b.script.contains("# Plans that failed stsc's check: 8.5 cm (infeasible), 9 cm (infeasible)."));
     let sandbox = Sandbox::new();
     let all = plans(&sandbox, &b.script);
     assert!(all[0][4].as_str().unwrap().starts_with("infeasible: "), "{}", all[0][4]);
     assert_eq!(all[2][4], Value::Null);
     // Played with a warning in the robot's log.
-    let angles = start(8.5, &[]);
-    let (_, log) = run_box(b, &[("Chair height (cm)", json!(8.4))], &[("STSC_FAKE_ANGLES", &angles)], false);
+    let angles = start(9.0, &[]);
+    let (_, log) = run_box(b, &[("Chair height (cm)", json!(8.9))], &[("STSC_FAKE_ANGLES", &angles)], false);
     assert_eq!(outputs(&log), [("success".to_string(), Value::Null)]);
     assert!(log.iter().any(|e| {
         e["call"] == "logger.warning"
-            && e["message"]
-                .as_str()
-                .unwrap()
-                .starts_with("the plan for a 8.5 cm chair failed stsc's check: infeasible: ")
+            && e["message"].as_str().unwrap().starts_with("the plan for a 9 cm chair failed stsc's check: infeasible: ")
     }));
     // --require: nothing written, every failing plan named.
     let out = stsc()
         .current_dir(dir.path())
-        .args(["compile", "--chair", "8..9", "--step", "0.5", "--require", "stands", "-o", "Low.cbl"])
+        .args([
+            "compile",
+            "--chair",
+            "8.5..9.5",
+            "--step",
+            "0.5",
+            "--chair-style",
+            "box",
+            "--require",
+            "stands",
+            "-o",
+            "Low.cbl",
+        ])
         .assert()
         .code(3);
     let err = String::from_utf8_lossy(&out.get_output().stderr).to_string();
     assert!(
         err.contains(
-            "error: `--require stands`: 4 of 6 plans fail the check: Stand up from chair 8 cm (`infeasible`), \
-                      Stand up from chair 8.5 cm (`infeasible`), Sit down on chair 8 cm"
+            "error: `--require stands`: 5 of 6 plans fail the check: Stand up from chair 8.5 cm (`infeasible`), \
+                      Stand up from chair 9 cm (`infeasible`), Sit down on chair 8.5 cm"
         ),
         "{err}"
     );

@@ -48,6 +48,15 @@ fn docs_show_the_tables_stsc_computes() {
             "docs/sweep.md does not show the current `{name}` table; regenerate it with `stsc sweep`"
         );
     }
+    // The box chair's table.
+    let mut template = stsc::CompileRequest::new(Robot::nao_v5(), 0.11);
+    template.chair.style = stsc::chair::ChairStyle::Box;
+    let rows = sweep(&template, &heights(8.0, 14.0, 0.5).unwrap(), &|| {});
+    let md = render(&rows, TableFormat::Markdown);
+    assert!(
+        doc.contains(&md),
+        "docs/sweep.md does not show the current box-chair table; regenerate it with `stsc sweep`"
+    );
     // The README quotes rows of the default table.
     let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
     let (_, md) = table(Robot::nao_v5());
@@ -80,14 +89,15 @@ fn cli_sweep_writes_csv_without_a_progress_bar_off_a_terminal() {
 fn sweep_simulate_adds_the_physics_verdict() {
     let out = Command::cargo_bin("stsc")
         .unwrap()
-        .args(["sweep", "--chair", "8..11", "--step", "3", "--simulate", "--format", "csv"])
+        .args(["sweep", "--chair", "8..11", "--step", "3", "--chair-style", "box", "--simulate", "--format", "csv"])
         .assert()
         .success();
     let stdout = String::from_utf8(out.get_output().stdout.clone()).unwrap();
     let lines: Vec<&str> = stdout.lines().collect();
     assert!(lines[0].ends_with(",verdict,simulated"), "{}", lines[0]);
     assert_eq!(lines.len(), 3);
-    // 8 cm: infeasible and the simulated robot falls back; 11 cm: both stand.
+    // A box chair 8 cm high: the feet cannot go under the seat, the plan is
+    // infeasible and the simulated robot falls back; 11 cm: both stand.
     assert!(lines[1].starts_with("8.00,") && lines[1].ends_with(",infeasible,fell"), "{}", lines[1]);
     assert!(lines[2].starts_with("11.00,") && lines[2].ends_with(",stands,stood"), "{}", lines[2]);
 }

@@ -43,9 +43,9 @@ pub struct SimulateArgs {
     )]
     file: Option<PathBuf>,
 
-    /// Seat height above the floor, centimetres.
-    #[arg(long, value_name = "CM", allow_negative_numbers = true)]
-    chair: f64,
+    /// Seat height above the floor, centimetres [default: the chair file's].
+    #[arg(long, value_name = "CM", allow_negative_numbers = true, required_unless_present = "chair_file")]
+    chair: Option<f64>,
 
     #[command(flatten)]
     plan: PlanArgs,
@@ -120,13 +120,13 @@ struct SimulateConfig {
 
 impl SimulateArgs {
     fn into_config(self) -> Result<SimulateConfig, Error> {
-        if !self.chair.is_finite() || self.chair <= 0.0 || self.chair > 100.0 {
+        if let Some(cm) = self.chair.filter(|cm| !cm.is_finite() || *cm <= 0.0 || *cm > 100.0) {
             return Err(Error::Usage(format!(
-                "`--chair` must be a positive height in centimetres (at most 100), got `{}`",
-                self.chair
+                "`--chair` must be a positive height in centimetres (at most 100), got `{cm}`"
             )));
         }
-        let chair = self.plan.chair(Some(self.chair / 100.0))?;
+        let chair_m = self.chair.map(|cm| cm / 100.0);
+        let chair = self.plan.chair(chair_m)?;
         for (flag, v, lo, hi) in [
             ("--stiffness", self.stiffness, 0.0, 1.0),
             ("--settle", self.settle, 0.0, 60.0),
@@ -147,11 +147,11 @@ impl SimulateArgs {
         };
         let (source, robot) = match self.file {
             Some(path) => {
-                let (robot, check) = self.plan.check_setup(Some(self.chair / 100.0))?;
+                let (robot, check) = self.plan.check_setup(chair_m)?;
                 (Source::File(path, Box::new(check)), robot)
             }
             None => {
-                let request = self.plan.into_request(Some(self.chair / 100.0))?;
+                let request = self.plan.into_request(chair_m)?;
                 let robot = request.robot.clone();
                 (Source::Compiled(Box::new(request)), robot)
             }

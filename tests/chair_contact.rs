@@ -1,0 +1,63 @@
+//! A motion that presses the shins into the chair after seat-off: the
+//! kinematic check fails it with the chair-clearance rule and the physics
+//! simulation says the robot was `supported` by the chair. The motion is the
+//! default 11 cm plan, which assumes the hips 1 cm behind the stool's front
+//! edge, played with NAO seated 6 cm behind it: standing up, its calves end
+//! against the board.
+
+use assert_cmd::Command;
+use serde_json::Value;
+
+fn stsc() -> Command {
+    Command::cargo_bin("stsc").expect("the stsc binary is built")
+}
+
+fn json(out: &assert_cmd::assert::Assert) -> Value {
+    serde_json::from_slice(&out.get_output().stdout).expect("a JSON report")
+}
+
+#[test]
+fn shins_against_the_board_fail_the_check_and_lean_on_the_chair_in_simulation() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("stand.py");
+    stsc().args(["compile", "--chair", "11", "--hip-behind-edge", "1", "-q", "-o"]).arg(&plan).assert().success();
+    let chair = |cm: f64| {
+        let path = dir.path().join(format!("chair-{cm}.toml"));
+        std::fs::write(&path, format!("style = \"stool\"\nseat_height_cm = 11\nhip_behind_edge_cm = {cm}\n")).unwrap();
+        path
+    };
+    let (planned, too_far_back) = (chair(1.0), chair(6.0));
+
+    // Seated as planned: the check passes with the clearance kept.
+    let ok = json(&stsc().arg("check").arg(&plan).arg("--chair-file").arg(&planned).arg("--json").assert().success());
+    assert_eq!(ok["verdict"], "stands", "{:#}", ok["violations"]);
+    assert!(ok["min_chair_clearance_unseated"]["distance_m"].as_f64().unwrap() >= 0.015);
+
+    // Seated 5 cm further back: the calves end within the clearance of the
+    // board, and the rule says so.
+    let bad =
+        json(&stsc().arg("check").arg(&plan).arg("--chair-file").arg(&too_far_back).arg("--json").assert().success());
+    assert_eq!(bad["verdict"], "infeasible");
+    let rules: Vec<&str> = bad["violations"].as_array().unwrap().iter().map(|v| v["rule"].as_str().unwrap()).collect();
+    assert!(rules.contains(&"chair-clearance"), "{rules:?}");
+    let closest = &bad["min_chair_clearance_unseated"];
+    assert!(closest["distance_m"].as_f64().unwrap() < 0.015, "{closest:#}");
+    assert!(closest["shell"].as_str().unwrap().contains("Tibia"), "{closest:#}");
+    assert_eq!(closest["part"], "seat board");
+
+    // The physics model rises, but with a calf pushing on the chair.
+    let sim = json(
+        &stsc()
+            .arg("simulate")
+            .arg(&plan)
+            .arg("--chair-file")
+            .arg(&too_far_back)
+            .arg("--json")
+            .arg("-q")
+            .assert()
+            .success(),
+    );
+    let sim = &sim["simulation"];
+    assert_eq!(sim["verdict"], "supported", "{:#}", sim["reason"]);
+    assert!(sim["reason"].as_str().unwrap().contains("Tibia (calf)` pushed on the chair"), "{:#}", sim["reason"]);
+}
