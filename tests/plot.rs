@@ -280,6 +280,41 @@ fn figures_stand_at_the_phase_boundaries_sitting_first_and_upright_last() {
 }
 
 #[test]
+fn figures_draw_the_shells_and_the_chair_where_the_check_has_them() {
+    let (robot, compiled) = stand_11cm();
+    let text = plot::svg(&data(), View::Figure);
+    let doc = parse(&text);
+    let figures = elements(panel(&doc, "figure"), "g", "figure");
+    let bar = elements(panel(&doc, "figure"), "line", "scale-bar-line")[0];
+    let px_per_m = (num(bar, "x2") - num(bar, "x1")) / 0.1;
+    let chair = compiled.check.chair.expect("a chair");
+    for f in &figures {
+        let t = num(*f, "data-time-s");
+        // One outline per shell of the robot description.
+        assert_eq!(shell_nodes(*f), robot.shells.len(), "shells at {t} s");
+        // The chair's parts: the board and four legs of the stool, as wide
+        // as the chair is deep and as high as it is.
+        let board = elements(*f, "rect", "seat")[0];
+        assert_eq!(board.attribute("data-part"), Some("seat board"));
+        assert!((num(board, "width") / px_per_m - chair.depth_m).abs() < 1e-3, "seat depth at {t} s");
+        assert!((num(board, "height") / px_per_m - chair.board_thickness_m).abs() < 1e-3, "board at {t} s");
+        assert_eq!(elements(*f, "rect", "chair-part").len(), 4, "legs at {t} s");
+        // The clearance under the figure is the check's at that sample.
+        let s =
+            compiled.check.samples.iter().min_by(|a, b| (a.time_s - t).abs().total_cmp(&(b.time_s - t).abs())).unwrap();
+        let note = elements(*f, "text", "clearance")[0].text().unwrap().trim().to_string();
+        let mm = s.chair_clearance_m.expect("a clearance") * 1000.0;
+        assert_eq!(note, format!("to the chair {mm:.1} mm"), "at {t} s");
+    }
+}
+
+/// The shells a figure draws: circles, polylines and polygons of class
+/// `shell`.
+fn shell_nodes(f: Node<'_, '_>) -> usize {
+    ["circle", "polyline", "polygon"].iter().map(|tag| elements(f, tag, "shell").len()).sum()
+}
+
+#[test]
 fn the_html_page_is_self_contained() {
     let text = plot::html(&data(), View::All);
     assert!(text.starts_with("<!DOCTYPE html>\n"));

@@ -15,8 +15,10 @@ use svg::node::element::Group;
 
 use super::axes::{self, INK, MUTED_INK, text};
 use super::{Panel, PlotData, WIDTH, centimetres, seconds, titles};
+use crate::chair::ChairPart;
+use crate::clearance::Placed;
 use crate::robot::Robot;
-use crate::robot::kinematics::Body;
+use crate::robot::kinematics::{Body, Kinematics};
 use crate::stability::{pose_at, support_polygon};
 
 /// One instant drawn, s, and what it is.
@@ -35,16 +37,7 @@ pub const MAX_FIGURES: usize = 7;
 /// usually sets the scale).
 const FIGURE_HEIGHT: f64 = 290.0;
 /// Space under the floor for the labels, px.
-const LABEL_HEIGHT: f64 = 62.0;
-/// Seat thickness, m.
-const SEAT_THICKNESS_M: f64 = 0.014;
-/// How far the seat reaches behind the hip axis, m.
-const SEAT_BEHIND_HIP_M: f64 = 0.09;
-/// How far behind the knee axis the seat's front edge is, in the seated
-/// pose, m (the thigh rests on the seat up to about there).
-const SEAT_EDGE_BEHIND_KNEE_M: f64 = 0.02;
-/// Chair leg width, m.
-const CHAIR_LEG_M: f64 = 0.01;
+const LABEL_HEIGHT: f64 = 76.0;
 /// Height of the drawn toe and heel caps above the sole, m.
 const FOOT_CAP_M: f64 = 0.025;
 
@@ -164,6 +157,9 @@ pub struct Skeleton {
     pub hip: (f64, f64),
     /// The support polygon's extent along x.
     pub support_x: (f64, f64),
+    /// The robot description's shells, placed, with whether each is on the
+    /// near (right) side.
+    pub shells: Vec<(bool, Placed)>,
 }
 
 fn xz(p: Point3<f64>) -> (f64, f64) {
@@ -175,8 +171,8 @@ fn link_point(robot: &Robot, body: &Body, name: &str) -> Option<(f64, f64)> {
     robot.link_index(name).map(|i| xz(Point3::from(body.links[i].translation.vector)))
 }
 
-/// The skeleton of `body`.
-pub fn skeleton(robot: &Robot, body: &Body) -> Skeleton {
+/// The skeleton of `body`, with the shells placed by `kin` (the same pose).
+pub fn skeleton(robot: &Robot, body: &Body, kin: &Kinematics) -> Skeleton {
     let c = &robot.chain;
     let mut legs = Vec::new();
     let mut feet = Vec::new();
@@ -215,43 +211,106 @@ pub fn skeleton(robot: &Robot, body: &Body) -> Skeleton {
     let radius = ((top.0 - head_base.0).hypot(top.1 - head_base.1) / 2.0).max(0.01);
     let poly = support_polygon(robot, body);
     let support_x = poly.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p[0]), b.max(p[0])));
-    Skeleton { legs, feet, arms, torso: [hip, neck], head: (centre, radius), com: xz(body.com_m), hip, support_x }
+    let shells = robot
+        .shells
+        .iter()
+        .zip(crate::clearance::placed_shells(robot, kin))
+        .map(|(shell, placed)| {
+            let link = &robot.links[shell.link].name;
+            (link.starts_with('R') || link.starts_with("r_"), placed)
+        })
+        .collect();
+    Skeleton {
+        legs,
+        feet,
+        arms,
+        torso: [hip, neck],
+        head: (centre, radius),
+        com: xz(body.com_m),
+        hip,
+        support_x,
+        shells,
+    }
 }
 
-/// The chair in one figure, ground frame, m: seat top height and the seat's
-/// back and front edges along x.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// A placed shell as seen from the side: its outline in (x, z), m, and for
+/// a capsule the segment and radius (drawn as a round-capped stroke).
+enum Outline {
+    Circle((f64, f64), f64),
+    Stroke([(f64, f64); 2], f64),
+    Polygon(Vec<(f64, f64)>),
+}
+
+fn outline(placed: &Placed) -> Outline {
+    match *placed {
+        Placed::Sphere { center, radius } => Outline::Circle((center.x, center.z), radius),
+        Placed::Capsule { a, b, radius } => Outline::Stroke([(a.x, a.z), (b.x, b.z)], radius),
+        Placed::Cuboid { center, axes, half } => {
+            let mut corners = Vec::with_capacity(8);
+            for sx in [-1.0, 1.0] {
+                for sy in [-1.0, 1.0] {
+                    for sz in [-1.0, 1.0] {
+                        let p = center + axes * nalgebra::Vector3::new(sx * half.x, sy * half.y, sz * half.z);
+                        corners.push((p.x, p.z));
+                    }
+                }
+            }
+            Outline::Polygon(convex_hull(corners))
+        }
+    }
+}
+
+/// The convex hull of `points`, counter-clockwise (Andrew's monotone chain).
+fn convex_hull(mut points: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    points.retain(|p| p.0.is_finite() && p.1.is_finite());
+    points.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    points.dedup();
+    if points.len() < 3 {
+        return points;
+    }
+    let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0);
+    let mut hull: Vec<(f64, f64)> = Vec::with_capacity(points.len() * 2);
+    for pass in 0..2 {
+        let start = hull.len();
+        let iter: Box<dyn Iterator<Item = &(f64, f64)>> =
+            if pass == 0 { Box::new(points.iter()) } else { Box::new(points.iter().rev()) };
+        for &p in iter {
+            while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0 {
+                hull.pop();
+            }
+            hull.push(p);
+        }
+        hull.pop();
+    }
+    hull
+}
+
+/// The chair in one figure, ground frame: its parts where the check placed
+/// it, and the robot's clearance to it then.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Chair {
+    /// Seat height, m.
     pub height_m: f64,
-    pub back_x_m: f64,
-    pub front_x_m: f64,
+    /// Board, legs, box, backrest: axis-aligned boxes, m.
+    pub parts: Vec<ChairPart>,
+    /// The closest a shell NAO does not sit on comes to it at that sample, m.
+    pub clearance_m: Option<f64>,
 }
 
-/// Where the chair is for each of `times`: under the hips at the seated
-/// sample of the check nearest in time; `None` without a chair height.
+/// Where the chair is for each of `times`: as the check placed it at the
+/// check's sample nearest in time; `None` without a chair.
 pub fn chairs(data: &PlotData<'_>, times: &[f64]) -> Vec<Option<Chair>> {
     let report = data.report;
-    let Some(height) = report.chair_height_m.filter(|h| h.is_finite()) else {
+    let (Some(chair), Some(height)) = (report.chair, report.chair_height_m.filter(|h| h.is_finite())) else {
         return vec![None; times.len()];
     };
-    let robot = data.robot;
-    let hip_and_knee_x = |t: f64| {
-        let body = Body::new(robot, &pose_at(robot, data.timeline, t));
-        (body.hip_m(robot).x, body.knee_m(robot).x)
-    };
-    let seated: Vec<f64> = report.samples.iter().filter(|s| s.seated).map(|s| s.time_s).collect();
-    // The seat's front edge relative to the hips: just behind the knees in
-    // the first seated pose (or the first pose if NAO never sits).
-    let reference = seated.first().copied().unwrap_or(0.0);
-    let (hip0, knee0) = hip_and_knee_x(reference);
-    let front_from_hip = (knee0 - hip0 - SEAT_EDGE_BEHIND_KNEE_M).max(0.03);
+    let chair = chair.with_height(height);
     times
         .iter()
         .map(|&t| {
-            let anchor =
-                seated.iter().copied().min_by(|a, b| (a - t).abs().total_cmp(&(b - t).abs())).unwrap_or(reference);
-            let (hip, _) = hip_and_knee_x(anchor);
-            Some(Chair { height_m: height, back_x_m: hip - SEAT_BEHIND_HIP_M, front_x_m: hip + front_from_hip })
+            let sample = report.samples.iter().min_by(|a, b| (a.time_s - t).abs().total_cmp(&(b.time_s - t).abs()))?;
+            let front = sample.chair_front_x_m.filter(|x| x.is_finite())?;
+            Some(Chair { height_m: height, parts: chair.parts(front), clearance_m: sample.chair_clearance_m })
         })
         .collect()
 }
@@ -261,8 +320,15 @@ pub(crate) fn panel(data: &PlotData<'_>) -> Panel {
     let robot = data.robot;
     let instants = instants(data);
     let times: Vec<f64> = instants.iter().map(|i| i.time_s).collect();
-    let skeletons: Vec<Skeleton> =
-        times.iter().map(|&t| skeleton(robot, &Body::new(robot, &pose_at(robot, data.timeline, t)))).collect();
+    let mut kin = Kinematics::new(robot);
+    let skeletons: Vec<Skeleton> = times
+        .iter()
+        .map(|&t| {
+            let pose = pose_at(robot, data.timeline, t);
+            kin.update(robot, &pose);
+            skeleton(robot, &Body::new(robot, &pose), &kin)
+        })
+        .collect();
     let chairs = chairs(data, &times);
 
     let chair_text = match data.report.chair_height_m {
@@ -279,6 +345,9 @@ pub(crate) fn panel(data: &PlotData<'_>) -> Panel {
         ),
         "Dark: right limbs (near), light: left limbs (far); red dot: whole-body CoM, dotted down to the floor; \
          green: the support polygon's extent."
+            .to_string(),
+        "Shaded: the robot's shells; under each figure, the closest any shell NAO does not sit on comes to the \
+         chair (the check's 10 ms sample nearest that instant)."
             .to_string(),
     ];
     let (head, top) = titles("Side view", &subtitle);
@@ -305,8 +374,10 @@ pub(crate) fn panel(data: &PlotData<'_>) -> Panel {
         s.torso.iter().for_each(|p| grow(p.0, p.1));
         grow(s.com.0, s.com.1);
         if let Some(c) = chair {
-            grow(c.back_x_m, c.height_m);
-            grow(c.front_x_m, c.height_m);
+            for part in &c.parts {
+                grow(part.center_m[0] - part.half_m[0], part.center_m[2] + part.half_m[2]);
+                grow(part.center_m[0] + part.half_m[0], part.center_m[2] + part.half_m[2]);
+            }
         }
     }
     if !(x0.is_finite() && x1.is_finite() && x1 > x0) {
@@ -363,22 +434,24 @@ fn draw_figure(
     // Floor.
     g = g.add(axes::rect(cell_x + 4.0, floor_y, cell_w - 8.0, 6.0, "#ececec"));
     g = g.add(axes::line(cell_x + 4.0, floor_y, cell_x + cell_w - 4.0, floor_y, "#7a7a7a", 1.5).set("class", "floor"));
-    // Chair, behind the robot.
-    if let Some(c) = chair.filter(|c| c.back_x_m.is_finite() && c.front_x_m.is_finite()) {
-        let (bx, top_y) = to_px((c.back_x_m, c.height_m));
-        let (fx, _) = to_px((c.front_x_m, c.height_m));
-        let thick = SEAT_THICKNESS_M * scale;
-        let leg = CHAIR_LEG_M * scale;
+    // Chair, behind the robot: its parts as the check placed them.
+    if let Some(c) = chair {
         let mut cg = Group::new().set("class", "chair").set("data-seat-m", crate::number::format_g(c.height_m, 6));
-        for x in [bx + 0.01 * scale, fx - 0.01 * scale - leg] {
-            cg = cg.add(axes::rect(x, top_y + thick, leg, floor_y - top_y - thick, "#d8c8b0"));
+        for part in &c.parts {
+            let (x0, z1) = to_px((part.center_m[0] - part.half_m[0], part.center_m[2] + part.half_m[2]));
+            let (x1, z0) = to_px((part.center_m[0] + part.half_m[0], part.center_m[2] - part.half_m[2]));
+            if !(x0.is_finite() && x1.is_finite() && z0.is_finite() && z1.is_finite()) {
+                continue;
+            }
+            let seat = part.name == "seat board" || part.name == "box";
+            cg = cg.add(
+                axes::rect(x0, z1, x1 - x0, z0 - z1, if seat { "#c4a882" } else { "#d8c8b0" })
+                    .set("stroke", "#8d7456")
+                    .set("stroke-width", "1")
+                    .set("class", if seat { "seat" } else { "chair-part" })
+                    .set("data-part", part.name),
+            );
         }
-        cg = cg.add(
-            axes::rect(bx, top_y, fx - bx, thick, "#c4a882")
-                .set("stroke", "#8d7456")
-                .set("stroke-width", "1")
-                .set("class", "seat"),
-        );
         g = g.add(cg);
     }
     // Support polygon on the floor.
@@ -391,20 +464,64 @@ fn draw_figure(
     // A non-finite point (a pose with NaN angles) breaks the limb.
     let limb = |mut g: Group, pts: &[(f64, f64)], colour: &str, flesh: &str, thickness_m: f64, part: String| {
         for run in axes::finite_runs(pts.iter().map(|&p| to_px(p))) {
-            g = g
-                .add(axes::polyline(&run, flesh, thickness_m * scale).set("class", "flesh"))
-                .add(axes::polyline(&run, colour, 3.0).set("class", "segment").set("data-part", part.clone()));
+            if thickness_m > 0.0 {
+                g = g.add(axes::polyline(&run, flesh, thickness_m * scale).set("class", "flesh"));
+            }
+            g = g.add(axes::polyline(&run, colour, 3.0).set("class", "segment").set("data-part", part.clone()));
         }
         g
     };
     let finite = |p: (f64, f64)| p.0.is_finite() && p.1.is_finite();
+    // The robot's shells, where it has them, are its flesh.
+    let has_shells = !s.shells.is_empty();
+    let shells = |mut g: Group, near: bool, fill: &str| {
+        for (_, placed) in s.shells.iter().filter(|(n, _)| *n == near) {
+            g = match outline(placed) {
+                Outline::Circle(c, r) => {
+                    let (x, y) = to_px(c);
+                    if !(finite((x, y)) && r.is_finite()) {
+                        continue;
+                    }
+                    g.add(axes::circle(x, y, r * scale, fill).set("fill-opacity", "0.8").set("class", "shell"))
+                }
+                Outline::Stroke(ends, r) => {
+                    let run: Vec<(f64, f64)> = ends.iter().map(|&p| to_px(p)).collect();
+                    if !(run.iter().all(|&p| finite(p)) && r.is_finite()) {
+                        continue;
+                    }
+                    g.add(
+                        axes::polyline(&run, fill, 2.0 * r * scale).set("stroke-opacity", "0.8").set("class", "shell"),
+                    )
+                }
+                Outline::Polygon(points) => {
+                    let px_pts: Vec<(f64, f64)> = points.iter().map(|&p| to_px(p)).collect();
+                    if px_pts.len() < 3 || !px_pts.iter().all(|&p| finite(p)) {
+                        continue;
+                    }
+                    g.add(
+                        svg::node::element::Polygon::new()
+                            .set("points", axes::points_attr(&px_pts))
+                            .set("fill", fill)
+                            .set("fill-opacity", "0.8")
+                            .set("class", "shell"),
+                    )
+                }
+            };
+        }
+        g
+    };
     let side_colour = |side: &str| if side == "right" { NEAR } else { FAR };
     let side_flesh = |side: &str| if side == "right" { NEAR_FLESH } else { FAR_FLESH };
+    let arm_m = if has_shells { 0.0 } else { ARM_THICKNESS_M };
     // Far side first, then the trunk, then the near side.
     for near in [false, true] {
         let wanted = if near { "right" } else { "left" };
+        if has_shells {
+            g = shells(g, near, if near { NEAR_FLESH } else { FAR_FLESH });
+        }
         for (side, pts) in s.legs.iter().filter(|(side, _)| *side == wanted) {
-            g = limb(g, pts, side_colour(side), side_flesh(side), leg_m, format!("{side}-leg"));
+            let thickness_m = if has_shells { 0.0 } else { leg_m };
+            g = limb(g, pts, side_colour(side), side_flesh(side), thickness_m, format!("{side}-leg"));
         }
         for (side, foot) in s.feet.iter().filter(|(side, f)| *side == wanted && f.iter().all(|&p| finite(p))) {
             let px_pts: Vec<(f64, f64)> = foot.iter().map(|&p| to_px(p)).collect();
@@ -421,9 +538,10 @@ fn draw_figure(
         }
         if !near {
             for (side, pts) in s.arms.iter().filter(|(side, _)| *side == "left") {
-                g = limb(g, pts, side_colour(side), side_flesh(side), ARM_THICKNESS_M, format!("{side}-arm"));
+                g = limb(g, pts, side_colour(side), side_flesh(side), arm_m, format!("{side}-arm"));
             }
-            g = limb(g, &s.torso, TRUNK, TRUNK_FLESH, TORSO_DEPTH_M, "torso".into());
+            let depth_m = if has_shells { 0.0 } else { TORSO_DEPTH_M };
+            g = limb(g, &s.torso, TRUNK, TRUNK_FLESH, depth_m, "torso".into());
             let ((cx, cz), r) = s.head;
             let (hx, hy) = to_px((cx, cz));
             g = if !(finite((hx, hy)) && r.is_finite()) {
@@ -438,7 +556,7 @@ fn draw_figure(
             };
         } else {
             for (side, pts) in s.arms.iter().filter(|(side, _)| *side == "right") {
-                g = limb(g, pts, side_colour(side), side_flesh(side), ARM_THICKNESS_M, format!("{side}-arm"));
+                g = limb(g, pts, side_colour(side), side_flesh(side), arm_m, format!("{side}-arm"));
             }
         }
     }
@@ -476,6 +594,10 @@ fn draw_figure(
     }
     let com_x = if s.com.0.is_finite() { format!("CoM x {} cm", centimetres(s.com.0)) } else { "CoM unknown".into() };
     g = g.add(text(mid, floor_y + 55.0, &com_x, 11.0, "middle", MUTED_INK));
+    if let Some(d) = chair.and_then(|c| c.clearance_m) {
+        let note = format!("to the chair {} mm", crate::number::format_fixed(d * 1000.0, 1));
+        g = g.add(text(mid, floor_y + 69.0, &note, 11.0, "middle", MUTED_INK).set("class", "clearance"));
+    }
     g
 }
 
