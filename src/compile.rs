@@ -101,6 +101,23 @@ pub fn compile(request: &CompileRequest) -> Result<Compiled, Error> {
         sample(model, &trajectories, SamplingOptions { fps: request.fps, key_every_frames: request.key_every_frames });
     let check_options = CheckOptions { chair_height_m: Some(request.chair_height_m), ..request.check.clone() };
     let check = check(&request.robot, &timeline, &check_options);
+    // The planner's torque reserve (a torque beyond the limit is the
+    // check's own failure).
+    if let Some(worst) = check.torques.iter().max_by(|a, b| a.ratio.total_cmp(&b.ratio)) {
+        let allowed = 1.0 - planner.torque_margin;
+        if worst.ratio > allowed && worst.ratio <= 1.0 {
+            warnings.push(Warning::new(
+                "torque-margin",
+                format!(
+                    "`{}` needs {} % of its torque limit at {:.2} s; plans keep within {} %",
+                    worst.joint,
+                    crate::number::format_fixed(worst.ratio * 100.0, 0),
+                    worst.peak_s,
+                    crate::number::format_fixed(allowed * 100.0, 0)
+                ),
+            ));
+        }
+    }
     let expected = expected_verdict(request.motion, request.phases);
     if check.verdict > expected {
         warnings.push(Warning::new(

@@ -1,50 +1,100 @@
 //! Stability analysis of any timeline on the whole-body robot model
-//! (section III of the paper, Table 1; algorithm.md §4 "Stability").
+//! (section III of the paper, Table 1; algorithm.md, "The check").
 //!
 //! Every `step_s` (10 ms, ALMotion's DCM rate, by default) the timeline is
 //! evaluated as ALMotion plays it, and forward kinematics of the whole body
 //! gives, in the ground frame (feet flat, x forward of the ankle axes):
 //!
 //! * the whole-body CoM and the head-arm-torso CoM;
-//! * a CoP estimate: the ZMP of the CoM motion,
-//!   `x_zmp = x - z x'' / (z'' + g)` (and the same in y), the derivatives
-//!   by central differences;
-//! * its Table 1 region, Back (< -2 cm), Middle, Front (> 2 cm), or outside
+//! * the exact multibody ZMP ([`crate::robot::dynamics`]): every link's
+//!   acceleration and rate of change of angular momentum, by central
+//!   differences over 5 ms of the poses around the sample (relative to the
+//!   hips while they rest on the seat and the feet may slide, to the feet
+//!   otherwise); the single-point-mass estimate `x - z x'' / (z'' + g)` is
+//!   kept beside it as a comparison ([`ZmpModel`]);
+//! * where the contacts carry the body ([`support`]): the floor alone once
+//!   the hips are off the seat or the seat has unloaded, the seat and the
+//!   feet while it carries weight; the CoP (centre of the normal forces),
+//!   its Table 1 region, Back (< -2 cm), Middle, Front (> 2 cm), or outside
 //!   the support polygon (the convex hull of both soles), and the signed
 //!   distance to the polygon's edge;
+//! * the torque every motor must give (inverse dynamics with those
+//!   contacts), against its effort times the stiffness;
 //! * whether the hips rest on the seat: the hip axis at most `seat_tolerance`
 //!   above the height it has when NAO sits (seat + clearance);
 //! * the paper's three distances: head-floor, hip-seat, hip-floor.
 //!
-//! While the hips are on the seat the seat carries weight and the feet's
-//! CoP is not judged. Whenever they are off it, the CoP must stay inside the
-//! support polygon with `margin_m` to spare; a CoP outside means the robot
-//! tips (backwards onto the seat, or forwards). Joint and speed limits, hips
-//! driven below the seat (the seat would lift the feet) and one foot leaving
-//! the floor are violations too. The verdict: `stands`, `halfway` (CoM over
-//! the feet, not upright), `seated`, or `infeasible` (which rule failed,
-//! when, by how much).
+//! Rules: while the seat carries weight the CoP must stay inside the
+//! support of seat and feet (the hull of both soles and the seat contacts)
+//! by `margin_m`, or NAO tips off the seat (`seated-zmp-outside`); once the
+//! feet carry everything (from the earlier of the geometric and the force
+//! seat-off) inside the feet's polygon by `margin_m` (`cop-outside-polygon`),
+//! and no foot's CoP may stay within [`ROLLING_EDGE_M`] of its sole's edge
+//! for more than [`ROLLING_TIME_S`] (`feet-rolling`); no motor beyond its
+//! torque limit (`torque-limit`). Joint and speed limits, hips driven below
+//! the seat (the seat would lift the feet) and one foot leaving the floor
+//! are violations too. The verdict: `stands`, `halfway` (CoM over the feet,
+//! not upright), `seated`, or `infeasible` (which rule failed, when, by how
+//! much).
 
+mod support;
+
+use nalgebra::{Point3, Vector3};
 use serde::Serialize;
 
+use crate::number::format_mm;
 use crate::pose::Pose;
 use crate::robot::Robot;
-use nalgebra::Point3;
+use crate::robot::dynamics::{Dynamics, MAX_DIFFERENCE_STEP_S, Snapshot};
+use crate::robot::kinematics::{Body, Frame, Kinematics, leg_links};
+use crate::timeline::{CurveSampler, Timeline};
+use support::{Feet, SeatContact};
 
-use crate::number::format_mm;
-use crate::robot::kinematics::{Body, Frame, Kinematics};
-use crate::timeline::Timeline;
+pub use crate::robot::dynamics::GRAVITY_M_S2;
 
-/// Standard gravity, m/s^2.
-pub const GRAVITY_M_S2: f64 = 9.80665;
-
-/// ALMotion's command period on NAO V5, s (nao-model.md §10): the CoM's
-/// accelerations are differentiated over it.
+/// ALMotion's command period on NAO V5, s (nao-model.md §10): the
+/// point-mass ZMP estimate differentiates the CoM over it.
 pub const ALMOTION_PERIOD_S: f64 = 0.02;
 
 /// A joint value counts as beyond its limit only past this, rad (0.06 deg:
 /// keys recorded at a limit and printed with 6 digits are at the limit).
 pub const LIMIT_TOLERANCE_RAD: f64 = 1e-3;
+
+/// A foot's CoP closer than this to its sole's edge leaves the foot about
+/// to roll over that edge, m.
+pub const ROLLING_EDGE_M: f64 = 0.005;
+
+/// How long a foot's CoP may stay within [`ROLLING_EDGE_M`] of an edge, s:
+/// two ALMotion command periods. A moment at the edge (a key's kink, a
+/// passing jolt) tips a foot by a fraction of a degree before the CoP comes
+/// back; held longer, the foot rotates about the edge.
+pub const ROLLING_TIME_S: f64 = 0.04;
+
+/// Friction coefficient between the seat and NAO's shells (lacquered wood
+/// against plastic, the simulation's value).
+pub const SEAT_FRICTION: f64 = 0.5;
+
+/// Which ZMP the CoP rules judge.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ZmpModel {
+    /// Summed over every link, with its own accelerations and its rate of
+    /// change of angular momentum (the default).
+    Multibody,
+    /// The whole body as one point mass at its CoM, `x - z x'' / (z'' + g)`
+    /// with 20 ms central differences, zero at the ends (stsc's first check;
+    /// a comparison).
+    PointMass,
+}
+
+impl ZmpModel {
+    pub fn name(self) -> &'static str {
+        match self {
+            ZmpModel::Multibody => "multibody",
+            ZmpModel::PointMass => "point-mass",
+        }
+    }
+}
 
 /// What to check and how strictly.
 #[derive(Debug, Clone, PartialEq)]
@@ -55,11 +105,18 @@ pub struct CheckOptions {
     pub chair_height_m: Option<f64>,
     /// Table 1's region boundaries, m in front of the ankles: (back, front).
     pub regions_m: (f64, f64),
-    /// How far inside the support polygon the CoP must stay when the hips
-    /// are off the seat, m.
+    /// How far inside its support the CoP must stay, m: the feet's polygon
+    /// once they carry everything, the support of seat and feet before.
     pub margin_m: f64,
     /// The hips count as resting on the seat up to this far above it, m.
     pub seat_tolerance_m: f64,
+    /// NAOqi stiffness, 0..1: every motor's torque limit is its
+    /// `effort_n_m` times this.
+    pub stiffness: f64,
+    /// Friction coefficient between the seat and NAO.
+    pub seat_friction: f64,
+    /// Which ZMP the CoP rules judge.
+    pub zmp_model: ZmpModel,
 }
 
 impl Default for CheckOptions {
@@ -70,6 +127,9 @@ impl Default for CheckOptions {
             regions_m: (-0.02, 0.02),
             margin_m: 0.01,
             seat_tolerance_m: 0.002,
+            stiffness: 1.0,
+            seat_friction: SEAT_FRICTION,
+            zmp_model: ZmpModel::Multibody,
         }
     }
 }
@@ -129,7 +189,15 @@ pub enum Rule {
     VelocityLimit,
     HipBelowSeat,
     FootOffFloor,
+    /// While the seat carries weight, the CoP leaves the support of seat and
+    /// feet (by less than the margin): NAO tips backwards or forwards off the
+    /// seat.
+    SeatedZmpOutside,
     CopOutsidePolygon,
+    /// A foot's CoP held at its sole's edge: the foot would roll over it.
+    FeetRolling,
+    /// A motor needs more torque than its effort times the stiffness.
+    TorqueLimit,
 }
 
 /// One broken rule: where it first broke and how badly it got.
@@ -142,7 +210,7 @@ pub struct Violation {
     pub first_s: f64,
     /// When it was worst, s.
     pub worst_s: f64,
-    /// The worst value (rad, rad/s or m, as the rule says).
+    /// The worst value (rad, rad/s, m or N m, as the rule says).
     pub worst_value: f64,
     /// The limit it crossed (same unit).
     pub limit: f64,
@@ -158,16 +226,34 @@ pub struct CheckSample {
     pub com_m: [f64; 3],
     /// Head-arm-torso CoM (x, z).
     pub hat_com_m: [f64; 2],
-    /// CoP estimate (ZMP of the CoM motion), (x, y) on the floor.
+    /// The CoP the rules judge, (x, y) on the floor: the centre of the
+    /// contacts' normal forces (the feet's, and the seat's while it carries
+    /// weight) for the report's ZMP model.
     pub cop_m: [f64; 2],
+    /// The exact multibody ZMP, (x, y).
+    pub zmp_m: [f64; 2],
+    /// The single-point-mass ZMP estimate, (x, y) (a comparison).
+    pub zmp_point_mass_m: [f64; 2],
     pub region: Region,
-    /// Signed distance from the CoP to the support polygon's edge, positive
-    /// inside.
+    /// Signed distance from the CoP to the feet's support polygon's edge,
+    /// positive inside.
     pub margin_m: f64,
+    /// While the seat carries weight: signed distance from the CoP to the
+    /// edge of the support of seat and feet.
+    pub seated_margin_m: Option<f64>,
     /// The support polygon's extent along x (back, front) at this sample,
     /// m from the ankles (for plots; NAO V5 with flat feet: -0.05, 0.11).
     pub support_x_m: [f64; 2],
+    /// The hips rest on the seat (geometrically).
     pub seated: bool,
+    /// The seat's share of the contacts' normal force, 0..1 (0 once the
+    /// feet carry everything).
+    pub seat_share: f64,
+    /// Once the feet carry everything: the smallest distance from a loaded
+    /// foot's CoP to its sole's edge (negative outside).
+    pub foot_edge_m: Option<f64>,
+    /// The largest motor torque as a fraction of its limit.
+    pub torque_ratio: f64,
     /// Top of the head above the floor.
     pub head_floor_m: f64,
     /// Buttocks above the seat (hip axis minus clearance minus seat); `None`
@@ -186,6 +272,25 @@ pub struct Extent {
     pub max_s: f64,
 }
 
+/// One motor's largest torque over the motion against its limit.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TorqueMargin {
+    pub joint: String,
+    /// Another joint the same motor drives (NAO's two HipYawPitch joints
+    /// are one motor: its torque is the sum of both).
+    pub coupled: Option<String>,
+    /// The torque of largest magnitude, N m (signed about the joint axis),
+    /// and when.
+    pub peak_n_m: f64,
+    pub peak_s: f64,
+    /// `effort_n_m` times the stiffness, N m.
+    pub limit_n_m: f64,
+    /// `limit - |peak|`, N m (negative beyond the limit).
+    pub margin_n_m: f64,
+    /// `|peak| / limit`.
+    pub ratio: f64,
+}
+
 /// The report of [`check`].
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StabilityReport {
@@ -199,8 +304,18 @@ pub struct StabilityReport {
     pub duration_s: f64,
     pub margin_m: f64,
     pub regions_m: (f64, f64),
-    /// When the hips leave the seat, s.
+    /// The ZMP the CoP rules judged.
+    pub zmp_model: ZmpModel,
+    /// The stiffness the torque limits were scaled by.
+    pub stiffness: f64,
+    /// When the hips leave the seat (the geometric lift-off), s.
     pub seat_off_s: Option<f64>,
+    /// When the seat stops carrying weight before that: the start of the
+    /// stretch up to the lift-off over which the feet alone could hold the
+    /// body (the ZMP over the feet with the needed normal force), s; `None`
+    /// if they cannot when the hips lift. The feet's rules apply from the
+    /// earlier of the two.
+    pub seat_off_force_s: Option<f64>,
     /// When the hips come down on the seat, s.
     pub seat_on_s: Option<f64>,
     /// The smallest polygon margin while the hips are off the seat.
@@ -208,13 +323,26 @@ pub struct StabilityReport {
     pub min_margin_unseated_s: Option<f64>,
     /// The worst Table 1 region while the hips are off the seat.
     pub worst_region_unseated: Option<Region>,
+    /// The smallest margin against the support of seat and feet while the
+    /// seat carries weight.
+    pub min_margin_seated_m: Option<f64>,
+    pub min_margin_seated_s: Option<f64>,
+    /// Where the CoP ends: below the CoM of the final pose, held still.
     pub final_region: Region,
     pub final_cop_x_m: f64,
     pub com_x_m: Extent,
     pub cop_x_m: Extent,
+    /// The exact multibody ZMP's x, and the point-mass estimate's.
+    pub zmp_x_m: Extent,
+    pub zmp_point_mass_x_m: Extent,
+    /// The largest difference between the two ZMPs' x, m, and when.
+    pub zmp_difference_m: f64,
+    pub zmp_difference_s: f64,
     pub head_floor_m: Extent,
     pub hip_floor_m: Extent,
     pub hip_seat_m: Option<Extent>,
+    /// Every motor's smallest torque margin, in joint order.
+    pub torques: Vec<TorqueMargin>,
     pub violations: Vec<Violation>,
     /// Every sample (left out of JSON unless asked for).
     #[serde(skip)]
@@ -244,35 +372,118 @@ pub fn pose_at(robot: &Robot, timeline: &Timeline, time_s: f64) -> Pose {
     pose
 }
 
+/// What pass 1 keeps of a sample's dynamics.
+#[derive(Debug, Clone, Copy)]
+struct Dyn {
+    /// The exact ZMP; `None` when the body needs no upward force.
+    zmp: Option<[f64; 2]>,
+    /// The seat and feet sharing (seated samples).
+    seated: Option<Seated>,
+}
+
+/// A seated sample's share between seat and feet.
+#[derive(Debug, Clone, Copy)]
+struct Seated {
+    load: Option<support::Load>,
+    /// Its row of motor torques in the seated table.
+    row: usize,
+    /// Its seat contact points, `seat_points[points.0..points.1]`.
+    points: (usize, usize),
+}
+
 /// Checks `timeline` on `robot`. Joints the timeline does not drive hold
 /// the description's `standinit` posture (0 if it has none).
 pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> StabilityReport {
     let rest = rest_pose(robot);
-    let mut curves: Vec<(usize, crate::timeline::CurveSampler<'_>)> = timeline
+    let mut curves: Vec<(usize, CurveSampler<'_>)> = timeline
         .curves
         .iter()
         .filter(|c| !c.muted)
-        .filter_map(|c| robot.joint_index(&c.joint).map(|i| (i, crate::timeline::CurveSampler::new(c))))
+        .filter_map(|c| robot.joint_index(&c.joint).map(|i| (i, CurveSampler::new(c))))
         .collect();
     let step = if options.step_s > 0.0 && options.step_s.is_finite() { options.step_s } else { 0.01 };
     let mut violations = unknown_joints(robot, timeline);
     let times = sample_times(timeline.duration_s(), step);
     let duration = timeline.duration_s();
+    // Differences over h <= 5 ms around each sample; at the default 10 ms
+    // step the poses at t + h are the next sample's at t - h.
+    let h = step / (2.0 * (step / (2.0 * MAX_DIFFERENCE_STEP_S)).ceil().max(1.0));
 
-    // Kinematics of every sample: what balance needs, in the ground frame.
+    let straight_hip = Body::new(robot, &Pose::zeros(robot)).hip_m(robot).z;
+    let clearance = robot.seat.hip_above_seat_m;
     let mut kin = Kinematics::new(robot);
+    kin.update(robot, &pose_at(robot, timeline, 0.0));
+    let first_hip = kin.hip(robot).z;
+    let (chair, inferred) = match options.chair_height_m {
+        Some(h) => (Some(h), false),
+        // A first pose with the hips well below standing height is seated.
+        None if first_hip < 0.75 * straight_hip => (Some(first_hip - clearance), true),
+        None => (None, false),
+    };
+    let seat_hip = chair.map(|h| h + clearance);
+    let on_seat = |hip_z: f64| seat_hip.is_some_and(|s| hip_z <= s + options.seat_tolerance_m);
+    let motors = Motors::of(robot, options.stiffness);
+
+    // Pass 1: kinematics and dynamics of every sample.
     let mut tracker = LimitTracker::default();
     let mut pose = rest.clone();
+    let mut snaps = [Snapshot::new(robot), Snapshot::new(robot), Snapshot::new(robot)];
+    // Poses 5 ms apart, one after the other.
+    let mut sequence = Kinematics::for_sequence(robot);
+    let mut after_s: Option<f64> = None;
+    let mut dynamics = Dynamics::new(robot);
+    let mut contacts = Vec::with_capacity(8);
+    let mut seat = SeatContact::default();
+    let mut seat_points: Vec<[f64; 2]> = Vec::new();
+    let mut joint_torques = vec![0.0; robot.joints.len()];
+    let mut standing_torques = Vec::with_capacity(times.len() * motors.len());
+    let mut seated_torques = Vec::new();
     let mut bodies: Vec<Kin> = Vec::with_capacity(times.len());
+    let mut dyns: Vec<Dyn> = Vec::with_capacity(times.len());
     let head = HeadPoint::of(robot);
+    let masses = MassSums::of(robot);
+    let hip_of = |s: &Snapshot| {
+        let c = &robot.chain;
+        0.5 * (s.frames()[robot.joints[c.l_hip].child].p + s.frames()[robot.joints[c.r_hip].child].p)
+    };
     for &t in &times {
+        let continues = after_s.is_some_and(|a| (a - (t - h)).abs() < 1e-9);
+        if continues {
+            snaps.swap(0, 2);
+        } else {
+            evaluate(robot, &mut curves, t - h, &mut pose, &mut sequence, &mut snaps[0]);
+        }
         for (i, sampler) in &mut curves {
             let s = sampler.sample(t);
             pose.set(*i, s.value);
             tracker.joint(&robot.joints[*i], t, s.value, s.slope_per_s);
         }
-        kin.update(robot, &pose);
-        bodies.push(Kin::of(robot, &kin, head));
+        snaps[1].compute(robot, &pose, &mut sequence);
+        evaluate(robot, &mut curves, t + h, &mut pose, &mut sequence, &mut snaps[2]);
+        after_s = Some(t + h);
+        let body = Kin::of(robot, &snaps[1], head, &masses);
+        // While the hips rest on the seat they hold still in the world and
+        // the feet may slide: accelerations are taken against the hips.
+        let hips = [hip_of(&snaps[0]), body.hip.coords, hip_of(&snaps[2])];
+        let origins = if hips.iter().all(|p| on_seat(p.z)) { hips } else { [Vector3::zeros(); 3] };
+        dynamics.compute([&snaps[0], &snaps[1], &snaps[2]], origins, h, continues);
+        let feet = Feet::new(robot, body.left_sole, body.right_sole);
+        support::standing(&dynamics.total, &feet, &mut contacts);
+        dynamics.joint_torques(robot, &snaps[1], &contacts, &mut joint_torques);
+        motors.push(&joint_torques, &mut standing_torques);
+        let mut seated = None;
+        if let (Some(height), true) = (chair, on_seat(body.hip.z)) {
+            support::seat_contact(robot, &snaps[1], height, &mut seat);
+            let load = support::seated(&dynamics.total, &feet, &seat, options.seat_friction, &mut contacts);
+            dynamics.joint_torques(robot, &snaps[1], &contacts, &mut joint_torques);
+            let row = seated_torques.len() / motors.len().max(1);
+            motors.push(&joint_torques, &mut seated_torques);
+            let start = seat_points.len();
+            seat_points.extend(seat.points.iter().map(|p| p.1));
+            seated = Some(Seated { load, row, points: (start, seat_points.len()) });
+        }
+        dyns.push(Dyn { zmp: dynamics.zmp_m(), seated });
+        bodies.push(body);
     }
     // Keys themselves, where the sampling may fall between.
     for curve in timeline.curves.iter().filter(|c| !c.muted) {
@@ -284,46 +495,77 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
     }
     violations.extend(tracker.violations);
 
-    let straight_hip = Body::new(robot, &Pose::zeros(robot)).hip_m(robot).z;
-    let clearance = robot.seat.hip_above_seat_m;
-    let first_hip = bodies.first().map_or(straight_hip, |b| b.hip.z);
-    let (chair, inferred) = match options.chair_height_m {
-        Some(h) => (Some(h), false),
-        // A first pose with the hips well below standing height is seated.
-        None if first_hip < 0.75 * straight_hip => (Some(first_hip - clearance), true),
-        None => (None, false),
+    let n = times.len();
+    let m = motors.len();
+    let point_mass = point_mass_zmp(&bodies, step);
+    let judged_zmp = |k: usize| match options.zmp_model {
+        ZmpModel::Multibody => dyns[k].zmp,
+        ZmpModel::PointMass => Some(point_mass[k]),
     };
-    let seat_hip = chair.map(|h| h + clearance);
 
-    let span = ((ALMOTION_PERIOD_S / step).round() as usize).max(1);
-    let mut samples = Vec::with_capacity(times.len());
+    // Seat-off by force: before a lift-off, the stretch over which the feet
+    // alone could hold the body (the floor pushing up, the ZMP inside their
+    // polygon by the margin the check holds standing to) is judged as
+    // standing.
+    let mut polygons = PolygonCache::default();
+    let zmp_margin: Vec<f64> = bodies
+        .iter()
+        .enumerate()
+        .map(|(k, b)| {
+            judged_zmp(k)
+                .map_or(f64::NEG_INFINITY, |z| signed_distance(polygons.feet(robot, &b.left_sole, &b.right_sole), z))
+        })
+        .collect();
+    let seated: Vec<bool> = bodies.iter().map(|b| on_seat(b.hip.z)).collect();
+    let mut unloaded = vec![false; n];
+    for j in 1..n {
+        if seated[j - 1] && !seated[j] {
+            let mut i = j;
+            while i > 0 && seated[i - 1] && zmp_margin[i - 1] >= options.margin_m {
+                unloaded[i - 1] = true;
+                i -= 1;
+            }
+        }
+    }
+    let first_lift = (1..n).find(|&j| seated[j - 1] && !seated[j]);
+    let seat_off_force_s = first_lift.and_then(|j| {
+        let start = (0..j).rev().take_while(|&i| unloaded[i]).last()?;
+        Some(times[start])
+    });
+    let standing_judged = |k: usize| !seated[k] || unloaded[k];
+
+    // Pass 2: what the contacts carry, the CoP and its margins.
+    let mut samples = Vec::with_capacity(n);
     let mut feet = FootTracker::default();
     let mut seat_depth = DepthTracker::default();
-    // The polygon only changes when the feet move against each other.
-    let mut polygon_cache: Option<(Frame, Frame, Vec<[f64; 2]>)> = None;
+    let mut falls = FallTracker::default();
+    let mut rolling = RollingTracker::default();
     for (k, (&t, body)) in times.iter().zip(&bodies).enumerate() {
         let com = body.com;
-        // Second derivatives by central differences over ALMotion's 20 ms
-        // command period (a key's kink reaches the motors spread over at
-        // least one period), zero at the ends: the robot holds before the
-        // first key and after the last.
-        let (ax, ay, az) = if k >= span && k + span < bodies.len() {
-            let (p, q) = (bodies[k - span].com, bodies[k + span].com);
-            let h2 = (span as f64 * step).powi(2);
-            ((p.x - 2.0 * com.x + q.x) / h2, (p.y - 2.0 * com.y + q.y) / h2, (p.z - 2.0 * com.z + q.z) / h2)
-        } else {
-            (0.0, 0.0, 0.0)
-        };
-        let denom = (az + GRAVITY_M_S2).max(0.1 * GRAVITY_M_S2);
-        let cop = [com.x - com.z * ax / denom, com.y - com.z * ay / denom];
-        let polygon = match &polygon_cache {
-            Some((l, r, hull)) if same_frame(l, &body.left_sole) && same_frame(r, &body.right_sole) => hull,
-            _ => {
-                let hull = hull_of_soles(robot, &body.left_sole, &body.right_sole);
-                &polygon_cache.insert((body.left_sole, body.right_sole, hull)).2
+        let d = &dyns[k];
+        let standing = standing_judged(k);
+        let support_feet = Feet::new(robot, body.left_sole, body.right_sole);
+        let zmp = judged_zmp(k);
+        let (cop, seat_share, seated_margin) = match (standing, d.seated) {
+            (false, Some(s)) => {
+                let cop = match options.zmp_model {
+                    ZmpModel::Multibody => s.load.map(|l| l.cop_m),
+                    ZmpModel::PointMass => zmp,
+                };
+                let points = &seat_points[s.points.0..s.points.1];
+                let hull = polygons.seated(robot, &body.left_sole, &body.right_sole, points);
+                let cop = cop.unwrap_or([com.x, com.y]);
+                (cop, s.load.map_or(1.0, |l| l.seat_share), Some(signed_distance(hull, cop)))
             }
+            _ => (zmp.unwrap_or([com.x, com.y]), 0.0, None),
         };
-        let margin = signed_distance(polygon, cop);
+        if standing && zmp.is_none() {
+            falls.sample(t);
+        }
+        let polygon = polygons.feet(robot, &body.left_sole, &body.right_sole);
+        let support_x = x_extent(polygon);
+        // Standing, the CoP is the judged ZMP, whose margin is known.
+        let margin = if standing && zmp.is_some() { zmp_margin[k] } else { signed_distance(polygon, cop) };
         let region = if margin < 0.0 {
             Region::Outside
         } else if cop[0] < options.regions_m.0 {
@@ -333,8 +575,23 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
         } else {
             Region::Middle
         };
+        let foot_edge = standing.then(|| {
+            let (shares, cops) = support::feet_cops(&support_feet, cop);
+            (0..2)
+                .filter(|&side| shares[side] > 0.05)
+                .map(|side| {
+                    let (d, edge) = support::sole_edge_distance(robot, &support_feet, side, cops[side]);
+                    (d, side, edge)
+                })
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+        });
+        rolling.sample(t, foot_edge.flatten(), step);
+        let row = match (standing, d.seated) {
+            (false, Some(s)) => &seated_torques[s.row * m..(s.row + 1) * m],
+            _ => &standing_torques[k * m..(k + 1) * m],
+        };
+        let torque_ratio = motors.ratios(row).fold(0.0, f64::max);
         let hip = body.hip;
-        let seated = seat_hip.is_some_and(|s| hip.z <= s + options.seat_tolerance_m);
         if let Some(s) = seat_hip {
             seat_depth.sample(t, s - hip.z);
         }
@@ -344,10 +601,16 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
             com_m: [com.x, com.y, com.z],
             hat_com_m: [body.hat.x, body.hat.z],
             cop_m: cop,
+            zmp_m: d.zmp.unwrap_or([com.x, com.y]),
+            zmp_point_mass_m: point_mass[k],
             region,
             margin_m: margin,
-            support_x_m: x_extent(polygon),
-            seated,
+            seated_margin_m: seated_margin,
+            support_x_m: support_x,
+            seated: seated[k],
+            seat_share,
+            foot_edge_m: foot_edge.flatten().map(|e| e.0),
+            torque_ratio,
             head_floor_m: body.head.z,
             hip_seat_m: chair.map(|h| hip.z - clearance - h),
             hip_floor_m: hip.z,
@@ -355,73 +618,179 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
     }
     violations.extend(seat_depth.violation(options.seat_tolerance_m));
     violations.extend(feet.violation());
+    violations.extend(falls.violation());
 
-    // The CoP while the hips are off the seat.
+    // The CoP against the support of seat and feet while the seat carries
+    // weight, against the feet's polygon once they carry everything.
+    let judged: Vec<bool> = (0..n).map(standing_judged).collect();
     let mut min_margin: Option<(f64, f64)> = None;
+    let mut min_seated: Option<(f64, f64)> = None;
     let mut worst_region = None;
-    let mut outside: Option<Violation> = None;
-    for s in samples.iter().filter(|s| !s.seated) {
-        if min_margin.is_none_or(|(m, _)| s.margin_m < m) {
-            min_margin = Some((s.margin_m, s.time_s));
+    let mut outside = WorstTracker::default();
+    let mut seated_outside = WorstTracker::default();
+    for (k, (s, &standing)) in samples.iter().zip(&judged).enumerate() {
+        // Reported: the hips off the seat. Judged: from the earlier seat-off
+        // (over the stretch before the lift-off the margin holds by the
+        // force seat-off's definition).
+        if !s.seated {
+            if min_margin.is_none_or(|(m, _)| s.margin_m < m) {
+                min_margin = Some((s.margin_m, s.time_s));
+            }
+            worst_region = worst_region.max(Some(s.region));
         }
-        worst_region = worst_region.max(Some(s.region));
-        if s.margin_m < options.margin_m {
-            let v = outside.get_or_insert_with(|| Violation {
-                rule: Rule::CopOutsidePolygon,
-                joint: None,
-                first_s: s.time_s,
-                worst_s: s.time_s,
-                worst_value: s.margin_m,
-                limit: options.margin_m,
-                message: String::new(),
-            });
-            if s.margin_m < v.worst_value {
-                v.worst_value = s.margin_m;
-                v.worst_s = s.time_s;
+        if standing {
+            // (A sample the floor cannot hold is `foot-off-floor`'s.)
+            if s.margin_m < options.margin_m && judged_zmp(k).is_some() {
+                outside.sample(s.time_s, s.margin_m);
+            }
+        } else if let Some(margin) = s.seated_margin_m {
+            if min_seated.is_none_or(|(m, _)| margin < m) {
+                min_seated = Some((margin, s.time_s));
+            }
+            if margin < options.margin_m {
+                seated_outside.sample(s.time_s, margin);
             }
         }
     }
-    if let Some(mut v) = outside {
-        let first = samples.iter().find(|s| s.time_s == v.first_s).expect("the violation's sample exists");
-        let way = if first.cop_m[0] < 0.0 { "backwards" } else { "forwards" };
-        let worst_x = format_mm(samples.iter().find(|s| s.time_s == v.worst_s).map_or(0.0, |s| s.cop_m[0]));
+    let at = |t: f64| samples.iter().find(|s| s.time_s == t).expect("the violation's sample exists");
+    if let Some((first_s, worst_s, worst)) = outside.worst() {
+        let way = if at(first_s).cop_m[0] < 0.0 { "backwards" } else { "forwards" };
+        let worst_x = format_mm(at(worst_s).cop_m[0]);
         // A motion that starts with the hips above the seat it claims to
         // sit on: say so, it explains the rest.
         let start = match (&samples[0].hip_seat_m, options.chair_height_m) {
-            (Some(gap), Some(_)) if v.first_s == 0.0 && *gap > options.seat_tolerance_m => {
+            (Some(gap), Some(_)) if first_s == 0.0 && *gap > options.seat_tolerance_m => {
                 format!(" (the first pose holds the hips {:.1} mm above the seat)", gap * 1000.0)
             }
             _ => String::new(),
         };
-        v.message = format!(
-            "with the hips off the seat from {:.2} s{start} the CoP gets {} (at {:.2} s, {worst_x} mm from the ankles): NAO would tip {way}",
-            v.first_s,
-            describe_margin(v.worst_value, options.margin_m),
-            v.worst_s,
-        );
-        violations.push(v);
+        let from = if at(first_s).seated { "with the seat unloaded" } else { "with the hips off the seat" };
+        violations.push(Violation {
+            rule: Rule::CopOutsidePolygon,
+            joint: None,
+            first_s,
+            worst_s,
+            worst_value: worst,
+            limit: options.margin_m,
+            message: format!(
+                "{from} from {first_s:.2} s{start} the CoP gets {} (at {worst_s:.2} s, {worst_x} mm from the ankles): NAO would tip {way}",
+                describe_margin(worst, options.margin_m, "the support polygon"),
+            ),
+        });
+    }
+    if let Some((first_s, worst_s, worst)) = seated_outside.worst() {
+        let s = at(worst_s);
+        let points = dyns[samples.iter().position(|x| x.time_s == worst_s).unwrap_or(0)]
+            .seated
+            .map(|d| &seat_points[d.points.0..d.points.1])
+            .unwrap_or(&[]);
+        let seat_x = points.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min);
+        let way = if s.cop_m[0] < seat_x.min(0.0) + options.margin_m {
+            "backwards off the seat"
+        } else if s.cop_m[0] > s.support_x_m[1] - options.margin_m {
+            "forwards off the seat"
+        } else {
+            "sideways off the seat"
+        };
+        violations.push(Violation {
+            rule: Rule::SeatedZmpOutside,
+            joint: None,
+            first_s,
+            worst_s,
+            worst_value: worst,
+            limit: options.margin_m,
+            message: format!(
+                "while seated, from {first_s:.2} s the CoP gets {} (at {worst_s:.2} s, {} mm from the ankles): NAO would tip {way}",
+                describe_margin(worst, options.margin_m, "the support of seat and feet"),
+                format_mm(s.cop_m[0]),
+            ),
+        });
+    }
+    violations.extend(rolling.violation());
+
+    // Motor torques with the contacts each sample was judged with.
+    let mut torque_trackers: Vec<TorqueTracker> = vec![TorqueTracker::default(); m];
+    for (k, (&t, &standing)) in times.iter().zip(&judged).enumerate() {
+        let row = match (standing, dyns[k].seated) {
+            (false, Some(s)) => &seated_torques[s.row * m..(s.row + 1) * m],
+            _ => &standing_torques[k * m..(k + 1) * m],
+        };
+        for ((tracker, motor), &tau) in torque_trackers.iter_mut().zip(&motors.list).zip(row) {
+            tracker.sample(t, tau, motor.limit_n_m);
+        }
+    }
+    let mut torques = Vec::with_capacity(m);
+    for (tracker, motor) in torque_trackers.iter().zip(&motors.list) {
+        let name = &robot.joints[motor.joint].name;
+        let (peak, peak_s) = tracker.peak;
+        torques.push(TorqueMargin {
+            joint: name.clone(),
+            coupled: motor.coupled.map(|j| robot.joints[j].name.clone()),
+            peak_n_m: peak,
+            peak_s,
+            limit_n_m: motor.limit_n_m,
+            margin_n_m: motor.limit_n_m - peak.abs(),
+            ratio: if motor.limit_n_m > 0.0 { peak.abs() / motor.limit_n_m } else { f64::INFINITY },
+        });
+        if let Some((first_s, worst_s, worst)) = tracker.over {
+            let effort = robot.joints[motor.joint].effort_n_m;
+            let stiffness = if options.stiffness < 1.0 {
+                format!(" (effort {} N m at stiffness {})", crate::number::format_fixed(effort, 2), crate::number::format_g(options.stiffness, 3))
+            } else {
+                String::new()
+            };
+            violations.push(Violation {
+                rule: Rule::TorqueLimit,
+                joint: Some(name.clone()),
+                first_s,
+                worst_s,
+                worst_value: worst,
+                limit: motor.limit_n_m,
+                message: format!(
+                    "`{name}` needs {} N m at {worst_s:.2} s (from {first_s:.2} s), beyond its {} N m{stiffness}",
+                    crate::number::format_fixed(worst.abs(), 2),
+                    crate::number::format_fixed(motor.limit_n_m, 2),
+                ),
+            });
+        }
     }
     violations.sort_by(|a, b| a.first_s.total_cmp(&b.first_s).then(a.rule.cmp(&b.rule)));
 
     let seat_off_s = samples.windows(2).find(|w| w[0].seated && !w[1].seated).map(|w| w[1].time_s);
     let seat_on_s = samples.windows(2).find(|w| !w[0].seated && w[1].seated).map(|w| w[1].time_s);
     let last = *samples.last().expect("at least one sample");
+    // Where the CoP ends: the final pose held still, its CoP right below the
+    // CoM (the last sample's ZMP still has the last key's deceleration).
+    let final_cop = [last.com_m[0], last.com_m[1]];
+    let final_margin = {
+        let b = bodies.last().expect("at least one sample");
+        signed_distance(polygons.feet(robot, &b.left_sole, &b.right_sole), final_cop)
+    };
+    let final_region = if final_margin < 0.0 {
+        Region::Outside
+    } else if final_cop[0] < options.regions_m.0 {
+        Region::Back
+    } else if final_cop[0] > options.regions_m.1 {
+        Region::Front
+    } else {
+        Region::Middle
+    };
     let upright = last.hip_floor_m >= 0.8 * straight_hip;
     let (verdict, reason) = if let Some(v) = violations.first() {
         (Verdict::Infeasible, v.message.clone())
     } else if last.seated {
-        if last.margin_m >= options.margin_m {
+        if final_margin >= options.margin_m {
             (Verdict::Halfway, "the CoM ends over the feet with the hips still on the seat".to_string())
         } else {
             (Verdict::Seated, "the motion ends with the hips on the seat".to_string())
         }
-    } else if upright && last.region == Region::Middle {
+    } else if upright && final_region == Region::Middle {
         let off = seat_off_s.map_or(String::new(), |t| format!(", seat-off at {t:.2} s"));
-        (Verdict::Stands, format!("upright with the CoP in the Middle region ({} mm){off}", format_mm(last.cop_m[0])))
+        (Verdict::Stands, format!("upright with the CoP in the Middle region ({} mm){off}", format_mm(final_cop[0])))
     } else if upright {
         (
             Verdict::Halfway,
-            format!("upright, but the CoP ends in the {} region ({} mm)", last.region.name(), format_mm(last.cop_m[0])),
+            format!("upright, but the CoP ends in the {} region ({} mm)", final_region.name(), format_mm(final_cop[0])),
         )
     } else {
         (
@@ -433,6 +802,10 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
         )
     };
     let extent = |f: &dyn Fn(&CheckSample) -> f64| extent_of(&samples, f);
+    let (zmp_difference_m, zmp_difference_s) = samples
+        .iter()
+        .map(|s| ((s.zmp_m[0] - s.zmp_point_mass_m[0]).abs(), s.time_s))
+        .fold((0.0, 0.0), |best, d| if d.0 > best.0 { d } else { best });
     StabilityReport {
         verdict,
         reason,
@@ -442,20 +815,316 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
         duration_s: duration,
         margin_m: options.margin_m,
         regions_m: options.regions_m,
+        zmp_model: options.zmp_model,
+        stiffness: options.stiffness,
         seat_off_s,
+        seat_off_force_s,
         seat_on_s,
         min_margin_unseated_m: min_margin.map(|m| m.0),
         min_margin_unseated_s: min_margin.map(|m| m.1),
         worst_region_unseated: worst_region,
-        final_region: last.region,
-        final_cop_x_m: last.cop_m[0],
+        min_margin_seated_m: min_seated.map(|m| m.0),
+        min_margin_seated_s: min_seated.map(|m| m.1),
+        final_region,
+        final_cop_x_m: final_cop[0],
         com_x_m: extent(&|s| s.com_m[0]),
         cop_x_m: extent(&|s| s.cop_m[0]),
+        zmp_x_m: extent(&|s| s.zmp_m[0]),
+        zmp_point_mass_x_m: extent(&|s| s.zmp_point_mass_m[0]),
+        zmp_difference_m,
+        zmp_difference_s,
         head_floor_m: extent(&|s| s.head_floor_m),
         hip_floor_m: extent(&|s| s.hip_floor_m),
         hip_seat_m: chair.map(|_| extent(&|s| s.hip_seat_m.unwrap_or(0.0))),
+        torques,
         violations,
         samples,
+    }
+}
+
+/// Sets the curves' joints of `pose` to their values at `t`, then computes
+/// its snapshot.
+fn evaluate(
+    robot: &Robot,
+    curves: &mut [(usize, CurveSampler<'_>)],
+    t: f64,
+    pose: &mut Pose,
+    kin: &mut Kinematics,
+    snap: &mut Snapshot,
+) {
+    for (i, sampler) in curves.iter_mut() {
+        pose.set(*i, sampler.sample(t).value);
+    }
+    snap.compute(robot, pose, kin);
+}
+
+/// The single-point-mass ZMP estimate of every sample: `x - z x'' / (z'' +
+/// g)` (and the same in y), the CoM's second derivatives by central
+/// differences over ALMotion's 20 ms command period, zero at the ends (the
+/// robot holding before the first key and after the last).
+fn point_mass_zmp(bodies: &[Kin], step: f64) -> Vec<[f64; 2]> {
+    let span = ((ALMOTION_PERIOD_S / step).round() as usize).max(1);
+    let h2 = (span as f64 * step).powi(2);
+    (0..bodies.len())
+        .map(|k| {
+            let com = bodies[k].com;
+            let (ax, ay, az) = if k >= span && k + span < bodies.len() {
+                let (p, q) = (bodies[k - span].com, bodies[k + span].com);
+                ((p.x - 2.0 * com.x + q.x) / h2, (p.y - 2.0 * com.y + q.y) / h2, (p.z - 2.0 * com.z + q.z) / h2)
+            } else {
+                (0.0, 0.0, 0.0)
+            };
+            let denom = (az + GRAVITY_M_S2).max(0.1 * GRAVITY_M_S2);
+            [com.x - com.z * ax / denom, com.y - com.z * ay / denom]
+        })
+        .collect()
+}
+
+/// The motors: which joints' torques they give, and their limits.
+struct Motors {
+    list: Vec<Motor>,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Motor {
+    joint: usize,
+    /// A second joint the same motor drives (its torque adds up).
+    coupled: Option<usize>,
+    limit_n_m: f64,
+}
+
+impl Motors {
+    /// Every joint that carries mass has a motor, except RHipYawPitch: on
+    /// NAO both HipYawPitch joints are one motor (nao-model.md §4.2), which
+    /// gives the sum of the two joints' torques (they turn together).
+    fn of(robot: &Robot, stiffness: f64) -> Motors {
+        let mut mass = vec![0.0; robot.links.len()];
+        for (i, l) in robot.links.iter().enumerate() {
+            mass[i] = l.mass_kg;
+        }
+        let mut beyond = vec![0.0; robot.joints.len()];
+        for &j in robot.fk_order.iter().rev() {
+            let joint = &robot.joints[j];
+            beyond[j] = mass[joint.child];
+            mass[joint.parent] += mass[joint.child];
+        }
+        let (l_hyp, r_hyp) = (robot.chain.l_hip_yaw_pitch, robot.chain.r_hip_yaw_pitch);
+        let list = (0..robot.joints.len())
+            .filter(|&j| beyond[j] > 0.0 && j != r_hyp)
+            .map(|j| Motor {
+                joint: j,
+                coupled: (j == l_hyp).then_some(r_hyp),
+                limit_n_m: robot.joints[j].effort_n_m * stiffness,
+            })
+            .collect();
+        Motors { list }
+    }
+
+    fn len(&self) -> usize {
+        self.list.len()
+    }
+
+    /// Appends each motor's torque, given every joint's.
+    fn push(&self, joint_torques: &[f64], out: &mut Vec<f64>) {
+        out.extend(self.list.iter().map(|m| joint_torques[m.joint] + m.coupled.map_or(0.0, |c| joint_torques[c])));
+    }
+
+    /// Each motor's |torque| / limit for a row [`Motors::push`] wrote.
+    fn ratios<'a>(&'a self, row: &'a [f64]) -> impl Iterator<Item = f64> + 'a {
+        self.list.iter().zip(row).map(|(m, t)| if m.limit_n_m > 0.0 { t.abs() / m.limit_n_m } else { f64::INFINITY })
+    }
+}
+
+/// The largest torque of one motor and when it went over its limit.
+#[derive(Debug, Clone, Copy, Default)]
+struct TorqueTracker {
+    /// Signed torque of largest magnitude, and when.
+    peak: (f64, f64),
+    /// First time over the limit, worst time and value.
+    over: Option<(f64, f64, f64)>,
+}
+
+impl TorqueTracker {
+    fn sample(&mut self, t: f64, tau: f64, limit: f64) {
+        if tau.abs() > self.peak.0.abs() {
+            self.peak = (tau, t);
+        }
+        if tau.abs() > limit {
+            match &mut self.over {
+                None => self.over = Some((t, t, tau)),
+                Some((_, worst_s, worst)) if tau.abs() > worst.abs() => {
+                    *worst_s = t;
+                    *worst = tau;
+                }
+                Some(_) => {}
+            }
+        }
+    }
+}
+
+/// The first and the worst (smallest) value of a margin below its limit.
+#[derive(Debug, Clone, Copy, Default)]
+struct WorstTracker {
+    /// First time, worst time, worst value.
+    state: Option<(f64, f64, f64)>,
+}
+
+impl WorstTracker {
+    fn sample(&mut self, t: f64, value: f64) {
+        match &mut self.state {
+            None => self.state = Some((t, t, value)),
+            Some((_, worst_s, worst)) if value < *worst => {
+                *worst_s = t;
+                *worst = value;
+            }
+            Some(_) => {}
+        }
+    }
+
+    fn worst(&self) -> Option<(f64, f64, f64)> {
+        self.state
+    }
+}
+
+/// A foot's CoP held near its sole's edge for longer than
+/// [`ROLLING_TIME_S`].
+#[derive(Debug, Clone, Copy, Default)]
+struct RollingTracker {
+    /// Start of the current stretch within [`ROLLING_EDGE_M`].
+    start_s: Option<f64>,
+    /// The violation: the first long stretch's start, the worst distance,
+    /// its time, foot and edge, and the longest stretch, s.
+    found: Option<(f64, Nearest, f64)>,
+}
+
+/// A foot's CoP nearest its sole's edge: distance, time, foot, edge.
+#[derive(Debug, Clone, Copy)]
+struct Nearest {
+    distance_m: f64,
+    time_s: f64,
+    side: usize,
+    edge: support::Edge,
+}
+
+impl RollingTracker {
+    /// `edge`: the loaded foot whose CoP is nearest its sole's edge
+    /// (distance, foot, edge), `None` while the feet are not judged.
+    fn sample(&mut self, t: f64, edge: Option<(f64, usize, support::Edge)>, step: f64) {
+        let Some((d, side, edge)) = edge.filter(|e| e.0 < ROLLING_EDGE_M) else {
+            self.start_s = None;
+            return;
+        };
+        let start = *self.start_s.get_or_insert(t);
+        let held = t - start + step;
+        if held <= ROLLING_TIME_S + 1e-9 {
+            return;
+        }
+        let here = Nearest { distance_m: d, time_s: t, side, edge };
+        match &mut self.found {
+            None => self.found = Some((start, here, held)),
+            Some((_, worst, longest)) => {
+                if d < worst.distance_m {
+                    *worst = here;
+                }
+                *longest = longest.max(held);
+            }
+        }
+    }
+
+    fn violation(&self) -> Option<Violation> {
+        let (first_s, worst, held) = self.found?;
+        let foot = if worst.side == 0 { "left" } else { "right" };
+        Some(Violation {
+            rule: Rule::FeetRolling,
+            joint: None,
+            first_s,
+            worst_s: worst.time_s,
+            worst_value: worst.distance_m,
+            limit: ROLLING_EDGE_M,
+            message: format!(
+                "from {first_s:.2} s a foot's CoP stays within {} mm of its sole's edge for {} s ({} mm from the {foot} foot's {} edge at {:.2} s): the feet would roll",
+                format_mm(ROLLING_EDGE_M),
+                crate::number::format_fixed(held, 2),
+                format_mm(worst.distance_m),
+                worst.edge.name(),
+                worst.time_s,
+            ),
+        })
+    }
+}
+
+/// Samples at which the body needs no upward force from the floor (it
+/// would drop faster than gravity).
+#[derive(Debug, Clone, Copy, Default)]
+struct FallTracker {
+    first_s: Option<f64>,
+}
+
+impl FallTracker {
+    fn sample(&mut self, t: f64) {
+        self.first_s.get_or_insert(t);
+    }
+
+    fn violation(&self) -> Option<Violation> {
+        let t = self.first_s?;
+        Some(Violation {
+            rule: Rule::FootOffFloor,
+            joint: None,
+            first_s: t,
+            worst_s: t,
+            worst_value: 0.0,
+            limit: 0.0,
+            message: format!(
+                "at {t:.2} s the motion drops the body faster than gravity: the floor cannot push, the feet would leave it"
+            ),
+        })
+    }
+}
+
+/// Per link what [`Kin::of`] sums: masses and which links are legs.
+struct MassSums {
+    leg: Vec<bool>,
+    mass_kg: f64,
+    hat_mass_kg: f64,
+}
+
+impl MassSums {
+    fn of(robot: &Robot) -> MassSums {
+        let leg = leg_links(robot);
+        let mass_kg = robot.links.iter().map(|l| l.mass_kg).sum();
+        let hat_mass_kg = robot.links.iter().zip(&leg).filter(|(_, l)| !**l).map(|(k, _)| k.mass_kg).sum();
+        MassSums { leg, mass_kg, hat_mass_kg }
+    }
+}
+
+/// The feet's support polygon, and the support of seat and feet, rebuilt
+/// only when the soles (and seat contacts) move against each other.
+#[derive(Default)]
+struct PolygonCache {
+    feet: Option<(Frame, Frame, Vec<[f64; 2]>)>,
+    seated: Option<(Frame, Frame, Vec<[f64; 2]>, Vec<[f64; 2]>)>,
+}
+
+impl PolygonCache {
+    fn feet(&mut self, robot: &Robot, left: &Frame, right: &Frame) -> &[[f64; 2]] {
+        match &self.feet {
+            Some((l, r, _)) if same_frame(l, left) && same_frame(r, right) => {}
+            _ => self.feet = Some((*left, *right, hull_of_soles(robot, left, right))),
+        }
+        &self.feet.as_ref().expect("just filled").2
+    }
+
+    /// The hull of both soles and the seat contact points.
+    fn seated(&mut self, robot: &Robot, left: &Frame, right: &Frame, points: &[[f64; 2]]) -> &[[f64; 2]] {
+        match &self.seated {
+            Some((l, r, p, _)) if same_frame(l, left) && same_frame(r, right) && p == points => {}
+            _ => {
+                let mut corners = sole_corners(robot, left, right);
+                corners.extend_from_slice(points);
+                self.seated = Some((*left, *right, points.to_vec(), convex_hull(corners)));
+            }
+        }
+        &self.seated.as_ref().expect("just filled").3
     }
 }
 
@@ -487,18 +1156,39 @@ impl HeadPoint {
 }
 
 impl Kin {
-    fn of(robot: &Robot, k: &Kinematics, head: HeadPoint) -> Kin {
+    fn of(robot: &Robot, s: &Snapshot, head: HeadPoint, masses: &MassSums) -> Kin {
         let sole = |i: usize| {
             let f = &robot.frames[i];
-            let link = k.link_in_ground(f.link);
+            let link = s.frames()[f.link];
             Frame { r: link.r, p: link.point(&f.origin_m) }
         };
         let head = match head {
-            HeadPoint::Frame(i) => k.frame_origin(robot, i),
-            HeadPoint::Link(i) => k.point_in_ground(i, &nalgebra::Vector3::zeros()),
+            HeadPoint::Frame(i) => {
+                let f = &robot.frames[i];
+                s.frames()[f.link].point(&f.origin_m)
+            }
+            HeadPoint::Link(i) => s.frames()[i].p,
         };
-        let (com, hat) = k.com_and_hat(robot);
-        Kin { com, hat, hip: k.hip(robot), head, left_sole: sole(robot.left_sole), right_sole: sole(robot.right_sole) }
+        let (mut all, mut hat) = (Vector3::zeros(), Vector3::zeros());
+        for (i, link) in robot.links.iter().enumerate().filter(|(_, l)| l.mass_kg > 0.0) {
+            let m = link.mass_kg * s.com_m[i];
+            all += m;
+            if !masses.leg[i] {
+                hat += m;
+            }
+        }
+        let com = if masses.mass_kg > 0.0 { all / masses.mass_kg } else { s.frames()[robot.root].p };
+        let hat = if masses.hat_mass_kg > 0.0 { hat / masses.hat_mass_kg } else { com };
+        let c = &robot.chain;
+        let hip = 0.5 * (s.frames()[robot.joints[c.l_hip].child].p + s.frames()[robot.joints[c.r_hip].child].p);
+        Kin {
+            com: Point3::from(com),
+            hat: Point3::from(hat),
+            hip: Point3::from(hip),
+            head: Point3::from(head),
+            left_sole: sole(robot.left_sole),
+            right_sole: sole(robot.right_sole),
+        }
     }
 }
 
@@ -553,11 +1243,11 @@ pub fn limit_violations(robot: &Robot, timeline: &Timeline, step_s: f64) -> Vec<
     violations
 }
 
-fn describe_margin(margin: f64, required: f64) -> String {
+fn describe_margin(margin: f64, required: f64, support: &str) -> String {
     if margin < 0.0 {
-        format!("{:.1} mm outside the support polygon", -margin * 1000.0)
+        format!("{:.1} mm outside {support}", -margin * 1000.0)
     } else {
-        format!("only {:.1} mm inside the support polygon ({:.0} mm required)", margin * 1000.0, required * 1000.0)
+        format!("only {:.1} mm inside {support} ({:.0} mm required)", margin * 1000.0, required * 1000.0)
     }
 }
 
@@ -597,8 +1287,13 @@ pub fn support_polygon(robot: &Robot, body: &Body) -> Vec<[f64; 2]> {
 
 /// The convex hull of the two soles placed at the given frames.
 fn hull_of_soles(robot: &Robot, left: &Frame, right: &Frame) -> Vec<[f64; 2]> {
+    convex_hull(sole_corners(robot, left, right))
+}
+
+/// The four corners of each sole on the floor, (x, y).
+fn sole_corners(robot: &Robot, left: &Frame, right: &Frame) -> Vec<[f64; 2]> {
     let s = robot.sole;
-    let mut corners = Vec::with_capacity(8);
+    let mut corners = Vec::with_capacity(10);
     for (frame, outer_sign) in [(left, 1.0), (right, -1.0)] {
         for (x, y) in [(s.front_m, s.outer_m), (s.front_m, -s.inner_m), (-s.back_m, -s.inner_m), (-s.back_m, s.outer_m)]
         {
@@ -606,7 +1301,7 @@ fn hull_of_soles(robot: &Robot, left: &Frame, right: &Frame) -> Vec<[f64; 2]> {
             corners.push([p.x, p.y]);
         }
     }
-    convex_hull(corners)
+    corners
 }
 
 /// Counter-clockwise convex hull (gift wrapping: the 8 sole corners make
@@ -917,7 +1612,10 @@ mod tests {
         // The extent is that of the hull of both soles, wherever FK puts them.
         let body = Body::new(&nao, &pose_at(&nao, &timeline, s.time_s));
         let poly = support_polygon(&nao, &body);
-        assert_eq!(s.support_x_m, x_extent(&poly));
+        // (The check computes its frames in the ground frame directly: the
+        // same numbers to rounding.)
+        let [lo, hi] = x_extent(&poly);
+        assert!((s.support_x_m[0] - lo).abs() < 1e-12 && (s.support_x_m[1] - hi).abs() < 1e-12);
         assert!(s.support_x_m[0] < s.support_x_m[1]);
         assert!((body.com_m.x - s.com_m[0]).abs() < 1e-15 && (body.com_m.z - s.com_m[2]).abs() < 1e-15);
         assert_eq!(pose_at(&nao, &timeline, 0.0), pose_at(&nao, &timeline, 0.04), "holds before the first key");

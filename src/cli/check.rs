@@ -111,6 +111,32 @@ pub fn run(args: CheckCommandArgs) -> Result<(), Error> {
     require(args.require.map(RequireArg::verdict), &report, "")
 }
 
+/// The motors' largest torques against their limits, tightest first.
+fn torque_lines(out: &mut String, r: &StabilityReport) {
+    let mut torques: Vec<&crate::stability::TorqueMargin> = r.torques.iter().collect();
+    torques.sort_by(|a, b| b.ratio.total_cmp(&a.ratio));
+    let Some(worst) = torques.first() else { return };
+    out.push_str(&format!(
+        "{:<18}largest {} % of the limit (`{}`); limits are the efforts x stiffness {}\n",
+        "torque",
+        format_fixed(worst.ratio * 100.0, 0),
+        worst.joint,
+        crate::number::format_g(r.stiffness, 3)
+    ));
+    for m in torques {
+        let coupled = m.coupled.as_ref().map_or(String::new(), |c| format!(" (with {c})"));
+        out.push_str(&format!(
+            "  {:<16}{} of {} N m ({} %, margin {} N m) at {} s{coupled}\n",
+            m.joint,
+            format_fixed(m.peak_n_m.abs(), 2),
+            format_fixed(m.limit_n_m, 2),
+            format_fixed(m.ratio * 100.0, 0),
+            format_fixed(m.margin_n_m, 2),
+            format_fixed(m.peak_s, 2)
+        ));
+    }
+}
+
 fn range_mm(e: &Extent) -> String {
     format!("{} .. {} mm", format_mm(e.min), format_mm(e.max))
 }
@@ -143,8 +169,48 @@ pub fn text_report(title: &str, robot: &Robot, r: &StabilityReport) -> String {
     );
     line(&mut out, "verdict", format!("{} ({})", r.verdict.name(), r.reason));
     let t = |x: Option<f64>| x.map_or("-".to_string(), |t| format!("{} s", format_fixed(t, 2)));
-    line(&mut out, "seat-off", t(r.seat_off_s));
+    line(
+        &mut out,
+        "seat-off",
+        match (r.seat_off_s, r.seat_off_force_s) {
+            (Some(lift), Some(force)) if force < lift => format!(
+                "{} (the hips lift); the feet can hold the body from {} s, judged standing from then",
+                t(Some(lift)),
+                format_fixed(force, 2)
+            ),
+            (Some(lift), _) => format!("{} (the hips lift)", t(Some(lift))),
+            (None, _) => "-".into(),
+        },
+    );
     line(&mut out, "seat-on", t(r.seat_on_s));
+    line(
+        &mut out,
+        "ZMP",
+        format!(
+            "{} (the CoP rules judge it); the exact ZMP x {}, the point-mass estimate {} ({} mm apart at most, at {} s)",
+            match r.zmp_model {
+                crate::stability::ZmpModel::Multibody => "multibody, every link with its angular momentum",
+                crate::stability::ZmpModel::PointMass => "point-mass estimate",
+            },
+            range_mm(&r.zmp_x_m),
+            range_mm(&r.zmp_point_mass_x_m),
+            format_mm(r.zmp_difference_m),
+            format_fixed(r.zmp_difference_s, 2)
+        ),
+    );
+    line(
+        &mut out,
+        "CoP seated",
+        match (r.min_margin_seated_m, r.min_margin_seated_s) {
+            (Some(m), Some(at)) => format!(
+                "min margin {} mm at {} s inside the support of seat and feet (required {} mm)",
+                format_mm(m),
+                format_fixed(at, 2),
+                format_mm(r.margin_m)
+            ),
+            _ => "the seat never carries weight".into(),
+        },
+    );
     line(
         &mut out,
         "CoP off the seat",
@@ -167,6 +233,7 @@ pub fn text_report(title: &str, robot: &Robot, r: &StabilityReport) -> String {
     if let Some(e) = &r.hip_seat_m {
         line(&mut out, "hip-seat", range_mm(e));
     }
+    torque_lines(&mut out, r);
     if r.violations.is_empty() {
         line(&mut out, "violations", "none".into());
     } else {

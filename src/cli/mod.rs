@@ -115,6 +115,23 @@ pub(crate) struct CheckArgs {
     /// 10 ms).
     #[arg(long, value_name = "S", default_value_t = 0.01)]
     check_step: f64,
+
+    /// NAOqi stiffness of every motor, 0 to 1: the check's torque limits
+    /// (and the simulation's motor caps) are the efforts times this.
+    #[arg(long, value_name = "0..1", default_value_t = 1.0)]
+    stiffness: f64,
+
+    /// Which ZMP the CoP rules judge: the exact `multibody` one, or the
+    /// `point-mass` estimate of stsc's first check (a comparison).
+    #[arg(long, value_enum, value_name = "MODEL", default_value = "multibody")]
+    zmp: ZmpArg,
+}
+
+/// `--zmp`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum ZmpArg {
+    Multibody,
+    PointMass,
 }
 
 impl CheckArgs {
@@ -147,13 +164,27 @@ impl CheckArgs {
                 self.check_step
             )));
         }
+        let stiffness = self.stiffness()?;
         Ok(crate::stability::CheckOptions {
             step_s: self.check_step,
             chair_height_m: None,
             regions_m: (back / 100.0, front / 100.0),
             margin_m: self.margin / 100.0,
+            stiffness,
+            zmp_model: match self.zmp {
+                ZmpArg::Multibody => crate::stability::ZmpModel::Multibody,
+                ZmpArg::PointMass => crate::stability::ZmpModel::PointMass,
+            },
             ..crate::stability::CheckOptions::default()
         })
+    }
+
+    /// `--stiffness`, checked.
+    pub(crate) fn stiffness(&self) -> Result<f64, Error> {
+        if !self.stiffness.is_finite() || !(0.0..=1.0).contains(&self.stiffness) {
+            return Err(Error::Usage(format!("`--stiffness` must be between 0 and 1, got `{}`", self.stiffness)));
+        }
+        Ok(self.stiffness)
     }
 }
 

@@ -286,6 +286,12 @@ impl PlanArgs {
         Ok(chair)
     }
 
+    /// `--stiffness` (the check's torque limits, the simulation's motor
+    /// caps), checked.
+    pub fn stiffness(&self) -> Result<f64, Error> {
+        self.check.stiffness()
+    }
+
     /// The robot description `--robot` names, or the built-in NAO V5.
     pub fn robot(&self) -> Result<Robot, Error> {
         match &self.robot {

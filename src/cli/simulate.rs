@@ -49,10 +49,6 @@ pub struct SimulateArgs {
     #[command(flatten)]
     plan: PlanArgs,
 
-    /// NAOqi stiffness of every motor, 0 to 1 (scales the torque caps).
-    #[arg(long, value_name = "0..1", default_value_t = 1.0)]
-    stiffness: f64,
-
     /// How long the motors hold the start pose before the motion, seconds.
     #[arg(long, value_name = "S", default_value_t = 0.5)]
     settle: f64,
@@ -123,7 +119,6 @@ impl SimulateArgs {
         }
         let chair = self.plan.chair(self.chair / 100.0)?;
         for (flag, v, lo, hi) in [
-            ("--stiffness", self.stiffness, 0.0, 1.0),
             ("--settle", self.settle, 0.0, 60.0),
             ("--hold", self.hold, 0.0, 60.0),
             ("--step", self.step, 0.0005, 0.01),
@@ -137,7 +132,7 @@ impl SimulateArgs {
             step_s: self.step,
             settle_s: self.settle,
             hold_s: self.hold,
-            stiffness: self.stiffness,
+            stiffness: self.plan.stiffness()?,
             ..SimOptions::default()
         };
         let (source, robot) = match self.file {

@@ -35,47 +35,18 @@ impl Frame {
 
     /// `self` followed by a translation `o` and a rotation about `axis`
     /// given by its sine and cosine, all in this frame.
-    #[inline]
-    fn child(&self, o: &Vector3<f64>, axis: &JointAxis, (s, c): (f64, f64)) -> Frame {
+    #[inline(always)]
+    fn child(&self, o: &Vector3<f64>, axis: &JointAxis, sc: (f64, f64)) -> Frame {
         let p = if o.x == 0.0 && o.y == 0.0 && o.z == 0.0 { self.p } else { self.point(o) };
-        let mut r = self.r;
-        // Two columns turn into each other; fields mRC are row R, column C.
-        macro_rules! turn {
-            ($a1:ident, $a2:ident, $a3:ident, $b1:ident, $b2:ident, $b3:ident) => {{
-                let (a1, a2, a3, b1, b2, b3) = (r.$a1, r.$a2, r.$a3, r.$b1, r.$b2, r.$b3);
-                r.$a1 = a1 * c + b1 * s;
-                r.$a2 = a2 * c + b2 * s;
-                r.$a3 = a3 * c + b3 * s;
-                r.$b1 = b1 * c - a1 * s;
-                r.$b2 = b2 * c - a2 * s;
-                r.$b3 = b3 * c - a3 * s;
-            }};
-        }
-        match axis {
-            // About x: y' = c y + s z, z' = c z - s y.
-            JointAxis::X => turn!(m12, m22, m32, m13, m23, m33),
-            // About y: z' = c z + s x, x' = c x - s z.
-            JointAxis::Y => turn!(m13, m23, m33, m11, m21, m31),
-            // About z: x' = c x + s y, y' = c y - s x.
-            JointAxis::Z => turn!(m11, m21, m31, m12, m22, m32),
-            JointAxis::Other(a) => {
-                // Rodrigues' formula from the sine and cosine: no trigonometry.
-                let (x, y, z) = (a.x, a.y, a.z);
-                let k = 1.0 - c;
-                let rot = Matrix3::new(
-                    c + x * x * k,
-                    x * y * k - z * s,
-                    x * z * k + y * s,
-                    y * x * k + z * s,
-                    c + y * y * k,
-                    y * z * k - x * s,
-                    z * x * k - y * s,
-                    z * y * k + x * s,
-                    c + z * z * k,
-                );
-                r *= rot;
-            }
-        }
+        Frame { r: turned(self.r, axis, sc), p }
+    }
+
+    /// The frame `f` such that `f.child(o, axis, (s, c)) == self`: a joint
+    /// walked from its child to its parent.
+    #[inline(always)]
+    fn parent(&self, o: &Vector3<f64>, axis: &JointAxis, (s, c): (f64, f64)) -> Frame {
+        let r = turned(self.r, axis, (-s, c));
+        let p = if o.x == 0.0 && o.y == 0.0 && o.z == 0.0 { self.p } else { self.p - r * o };
         Frame { r, p }
     }
 
@@ -90,6 +61,51 @@ impl Frame {
         let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(self.r));
         Isometry3::from_parts(Translation3::from(self.p), rotation)
     }
+}
+
+/// `r` turned about `axis` (one of its own) by the angle of sine `s` and
+/// cosine `c`: NAO's joints turn about the x, y or z axis of their parent,
+/// so two columns turn into each other.
+#[inline(always)]
+fn turned(mut r: Matrix3<f64>, axis: &JointAxis, (s, c): (f64, f64)) -> Matrix3<f64> {
+    // Fields mRC are row R, column C.
+    macro_rules! turn {
+        ($a1:ident, $a2:ident, $a3:ident, $b1:ident, $b2:ident, $b3:ident) => {{
+            let (a1, a2, a3, b1, b2, b3) = (r.$a1, r.$a2, r.$a3, r.$b1, r.$b2, r.$b3);
+            r.$a1 = a1 * c + b1 * s;
+            r.$a2 = a2 * c + b2 * s;
+            r.$a3 = a3 * c + b3 * s;
+            r.$b1 = b1 * c - a1 * s;
+            r.$b2 = b2 * c - a2 * s;
+            r.$b3 = b3 * c - a3 * s;
+        }};
+    }
+    match axis {
+        // About x: y' = c y + s z, z' = c z - s y.
+        JointAxis::X => turn!(m12, m22, m32, m13, m23, m33),
+        // About y: z' = c z + s x, x' = c x - s z.
+        JointAxis::Y => turn!(m13, m23, m33, m11, m21, m31),
+        // About z: x' = c x + s y, y' = c y - s x.
+        JointAxis::Z => turn!(m11, m21, m31, m12, m22, m32),
+        JointAxis::Other(a) => {
+            // Rodrigues' formula from the sine and cosine: no trigonometry.
+            let (x, y, z) = (a.x, a.y, a.z);
+            let k = 1.0 - c;
+            let rot = Matrix3::new(
+                c + x * x * k,
+                x * y * k - z * s,
+                x * z * k + y * s,
+                y * x * k + z * s,
+                c + y * y * k,
+                y * z * k - x * s,
+                z * x * k - y * s,
+                z * y * k + x * s,
+                c + z * z * k,
+            );
+            r *= rot;
+        }
+    }
+    r
 }
 
 /// Sine and cosine of `x`, within about one ulp of the exact values for
@@ -174,11 +190,17 @@ pub struct Kinematics {
     /// Per link with mass: (link, mass, CoM offset, is a leg link).
     masses: Vec<(usize, f64, Vector3<f64>, bool)>,
     /// Per joint: the angle last computed and its sine and cosine (a joint
-    /// that holds costs no trigonometry).
-    trig: Vec<(f64, f64, f64)>,
+    /// that holds costs no trigonometry), and how many angle-addition steps
+    /// led there since the last full evaluation.
+    trig: Vec<(f64, f64, f64, u32)>,
+    /// Update sines and cosines by angle addition for small steps
+    /// ([`Kinematics::for_sequence`]).
+    incremental: bool,
     mass_kg: f64,
     hat_mass_kg: f64,
     ground: Frame,
+    /// `frames` are in the ground frame ([`Kinematics::update_in_ground`]).
+    in_ground: bool,
 }
 
 impl Kinematics {
@@ -197,33 +219,128 @@ impl Kinematics {
         Kinematics {
             frames: vec![Frame::IDENTITY; robot.links.len()],
             masses,
-            trig: vec![(0.0, 0.0, 1.0); robot.joints.len()],
+            trig: vec![(0.0, 0.0, 1.0, 0); robot.joints.len()],
+            incremental: false,
             mass_kg,
             hat_mass_kg,
             ground: Frame::IDENTITY,
+            in_ground: false,
         }
     }
 
     /// Computes `pose`.
     pub fn update(&mut self, robot: &Robot, pose: &Pose) {
-        for &j in &robot.fk_order {
+        self.chain(robot, pose, &robot.fk_order);
+        self.ground = self.ground_of(robot);
+        self.in_ground = false;
+    }
+
+    /// Computes `pose` with every link's frame held in the ground frame
+    /// itself ([`Kinematics::frames`]): from the left sole's link (whose
+    /// axes are the ground frame's) up its leg to the root, then down every
+    /// other joint, and finally moved so that the origin lies midway
+    /// between the soles. Cheaper than [`Kinematics::update`] followed by
+    /// [`Kinematics::link_in_ground`] for every link; every other method
+    /// gives the same results after either (to rounding).
+    pub fn update_in_ground(&mut self, robot: &Robot, pose: &Pose) {
+        let left = &robot.frames[robot.left_sole];
+        self.frames[left.link] = Frame { r: Matrix3::identity(), p: -left.origin_m };
+        for &(j, up) in &robot.ground_order {
             let joint = &robot.joints[j];
-            let angle = pose.value(j);
-            let trig = &mut self.trig[j];
-            if trig.0 != angle {
-                let (s, c) = sin_cos(angle);
-                *trig = (angle, s, c);
+            let sc = self.trig(j, pose.value(j));
+            if up {
+                self.frames[joint.parent] = self.frames[joint.child].parent(&joint.origin_m, &robot.axes[j], sc);
+            } else {
+                self.frames[joint.child] = self.frames[joint.parent].child(&joint.origin_m, &robot.axes[j], sc);
             }
-            let sc = (trig.1, trig.2);
+        }
+        let right = &robot.frames[robot.right_sole];
+        let mid = 0.5 * self.frames[right.link].point(&right.origin_m);
+        for f in &mut self.frames {
+            f.p -= mid;
+        }
+        self.ground = Frame::IDENTITY;
+        self.in_ground = true;
+    }
+
+    /// Buffers for a sequence of poses a few milliseconds apart (a motion
+    /// sampled finely): a joint's sine and cosine follow small steps by
+    /// angle addition, `sin(a + d) = sin a cos d + cos a sin d` with `d`'s
+    /// by their series, about three times cheaper than [`sin_cos`] and
+    /// within a few ulps of it (a full evaluation every
+    /// [`Kinematics::RESYNC`] steps and for steps above 0.05 rad).
+    pub fn for_sequence(robot: &Robot) -> Kinematics {
+        Kinematics { incremental: true, ..Kinematics::new(robot) }
+    }
+
+    /// Angle-addition steps between full evaluations.
+    pub const RESYNC: u32 = 16;
+
+    /// Sine and cosine of joint `j` at `angle`, computed only when it moved.
+    #[inline(always)]
+    fn trig(&mut self, j: usize, angle: f64) -> (f64, f64) {
+        let trig = &mut self.trig[j];
+        if trig.0 != angle {
+            let d = angle - trig.0;
+            if self.incremental && d.abs() < 0.05 && trig.3 < Self::RESYNC {
+                // Series to d^9 and d^8: the next terms are below 1e-19.
+                let d2 = d * d;
+                let sd = d
+                    * (1.0
+                        + d2 * (-1.0 / 6.0
+                            + d2 * (1.0 / 120.0 + d2 * (-1.0 / 5040.0 + d2 * (1.0 / 362_880.0)))));
+                let cd = 1.0
+                    + d2 * (-0.5 + d2 * (1.0 / 24.0 + d2 * (-1.0 / 720.0 + d2 * (1.0 / 40_320.0))));
+                let (s, c) = (trig.1, trig.2);
+                *trig = (angle, s * cd + c * sd, c * cd - s * sd, trig.3 + 1);
+            } else {
+                let (s, c) = sin_cos(angle);
+                *trig = (angle, s, c, 0);
+            }
+        }
+        (trig.1, trig.2)
+    }
+
+    /// The joints `order` names (parents first), from the frames of their
+    /// parents.
+    fn chain(&mut self, robot: &Robot, pose: &Pose, order: &[usize]) {
+        for &j in order {
+            let joint = &robot.joints[j];
+            let sc = self.trig(j, pose.value(j));
             self.frames[joint.child] = self.frames[joint.parent].child(&joint.origin_m, &robot.axes[j], sc);
         }
+    }
+
+    /// The ground frame of the frames last computed: origin midway between
+    /// the sole points, axes of the left sole.
+    fn ground_of(&self, robot: &Robot) -> Frame {
         let sole = |i: usize| {
             let f = &robot.frames[i];
             self.frames[f.link].point(&f.origin_m)
         };
         let (left, right) = (sole(robot.left_sole), sole(robot.right_sole));
         let left_link = self.frames[robot.frames[robot.left_sole].link];
-        self.ground = Frame { r: left_link.r, p: 0.5 * (left + right) };
+        Frame { r: left_link.r, p: 0.5 * (left + right) }
+    }
+
+    /// Every link's frame as last computed: in the root frame after
+    /// [`Kinematics::update`], in the ground frame after
+    /// [`Kinematics::update_in_ground`].
+    pub fn frames(&self) -> &[Frame] {
+        &self.frames
+    }
+
+    /// Exchanges the frame buffer with `frames` (a snapshot takes the
+    /// frames just computed without copying them); the kinematics must be
+    /// updated again before any other use.
+    pub fn swap_frames(&mut self, frames: &mut Vec<Frame>) {
+        std::mem::swap(&mut self.frames, frames);
+        self.in_ground = false;
+    }
+
+    /// Whether [`Kinematics::frames`] are in the ground frame.
+    pub fn frames_in_ground(&self) -> bool {
+        self.in_ground
     }
 
     /// Link `i`'s frame in the ground frame.
@@ -508,6 +625,32 @@ mod tests {
         }
         let (s, c) = sin_cos(f64::NAN);
         assert!(s.is_nan() && c.is_nan());
+    }
+
+    #[test]
+    fn frames_in_the_ground_frame_agree_with_the_root_frame_route() {
+        let robot = Robot::nao_v5();
+        let mut seed = 7u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut a, mut b) = (Kinematics::new(&robot), Kinematics::new(&robot));
+        for _ in 0..20 {
+            let mut pose = Pose::zeros(&robot);
+            for (j, joint) in robot.joints.iter().enumerate() {
+                pose.set(j, joint.limits.lower + next() * (joint.limits.upper - joint.limits.lower));
+            }
+            a.update(&robot, &pose);
+            b.update_in_ground(&robot, &pose);
+            assert!(!a.frames_in_ground() && b.frames_in_ground());
+            for i in 0..robot.links.len() {
+                let (x, y) = (a.link_in_ground(i), b.frames()[i]);
+                assert!((x.r - y.r).amax() < 1e-12 && (x.p - y.p).amax() < 1e-12, "link {i}");
+            }
+            assert!((a.com(&robot) - b.com(&robot)).norm() < 1e-12);
+            assert!((a.hip(&robot) - b.hip(&robot)).norm() < 1e-12);
+        }
     }
 
     #[test]

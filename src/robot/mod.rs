@@ -16,6 +16,7 @@
 //! A user passes another file with `--robot FILE.toml`; it is validated the
 //! same way, and its errors name the file, the line and the offending entry.
 
+pub mod dynamics;
 pub mod kinematics;
 
 use std::collections::BTreeMap;
@@ -71,6 +72,10 @@ pub struct Robot {
     pub planner: PlannerSettings,
     /// Joint indices, parents before children (forward-kinematics order).
     pub(crate) fk_order: Vec<usize>,
+    /// Joint indices in the order that computes every link from the left
+    /// sole's link: `true` walks a joint from child to parent (up the left
+    /// leg to the root), `false` from parent to child.
+    pub(crate) ground_order: Vec<(usize, bool)>,
     /// How each joint turns (indexed like `joints`).
     pub(crate) axes: Vec<kinematics::JointAxis>,
     /// The sagittal chain's joint indices.
@@ -250,6 +255,22 @@ pub struct PlannerSettings {
     /// Waypoints inside the standing phase at which the ankle is corrected
     /// to keep the CoM at the target (0 for a single cubic, as the paper).
     pub rise_waypoints: u32,
+    /// The share of every motor's `effort_n_m` planned motions leave unused
+    /// (0.3: the check's inverse dynamics may need at most 70 % of it). The
+    /// check's model leaves out what a real motor also fights (gear
+    /// friction, servo lag: the simulation needs up to a quarter more torque
+    /// than the inverse dynamics on the default plan's arms) and a warm NAO
+    /// lowers its motors' stiffness (docs/algorithm.md, "The check").
+    /// Optional in a file; 0.3 when left out.
+    #[serde(default = "default_torque_margin")]
+    pub torque_margin: f64,
+}
+
+/// [`PlannerSettings::torque_margin`] when a description leaves it out.
+pub const DEFAULT_TORQUE_MARGIN: f64 = 0.3;
+
+fn default_torque_margin() -> f64 {
+    DEFAULT_TORQUE_MARGIN
 }
 
 /// Which built-in or file-based description to load.
@@ -620,6 +641,12 @@ fn build(file: RobotFile, origin: &str, text: &str) -> Result<Robot, Error> {
             "`planner`: phase durations must be positive and `ankle_lag_s` shorter than `transfer_s`".into(),
         ));
     }
+    if !(p.torque_margin.is_finite() && (0.0..1.0).contains(&p.torque_margin)) {
+        return Err(bad(
+            whole(),
+            format!("`planner.torque_margin` must be a fraction from 0 to below 1, got {}", p.torque_margin),
+        ));
+    }
     if !(p.limit_margin_rad.is_finite() && p.limit_margin_rad >= 0.0 && p.target_com_x_m.is_finite()) {
         return Err(bad(whole(), "`planner`: `limit_margin_rad` must be >= 0 and `target_com_x_m` finite".into()));
     }
@@ -635,6 +662,7 @@ fn build(file: RobotFile, origin: &str, text: &str) -> Result<Robot, Error> {
     }
 
     let joints_for_axes: Vec<Unit<Vector3<f64>>> = joints.iter().map(|j| j.axis).collect();
+    let ground_order = ground_order(&joints, &fk_order, frames[left_sole].link);
     let mut robot = Robot {
         name: file.name,
         description: file.description,
@@ -653,6 +681,7 @@ fn build(file: RobotFile, origin: &str, text: &str) -> Result<Robot, Error> {
         estimate: file.estimate,
         planner: file.planner,
         axes: joints_axes(&joints_for_axes),
+        ground_order,
         fk_order,
         chain,
         left_sole,
@@ -664,6 +693,21 @@ fn build(file: RobotFile, origin: &str, text: &str) -> Result<Robot, Error> {
         None => kinematics::knee_height_with_vertical_shank(&robot),
     };
     Ok(robot)
+}
+
+/// The order in which forward kinematics reaches every link from `link`:
+/// up the joints from it to the root (child to parent), then every other
+/// joint parent first.
+fn ground_order(joints: &[Joint], fk_order: &[usize], link: usize) -> Vec<(usize, bool)> {
+    let mut order = Vec::with_capacity(joints.len());
+    let mut at = link;
+    while let Some(j) = joints.iter().position(|j| j.child == at) {
+        order.push((j, true));
+        at = joints[j].parent;
+    }
+    let up: Vec<usize> = order.iter().map(|(j, _)| *j).collect();
+    order.extend(fk_order.iter().filter(|j| !up.contains(j)).map(|&j| (j, false)));
+    order
 }
 
 fn joints_axes(axes: &[Unit<Vector3<f64>>]) -> Vec<kinematics::JointAxis> {
