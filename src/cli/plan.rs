@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 
+use crate::chair::{Chair, ChairStyle};
 use crate::compile::CompileRequest;
 use crate::error::Error;
 use crate::pose::read_pose_file;
@@ -13,15 +14,22 @@ use crate::stages::phase_plan::{Motion, PhaseSet};
 
 #[derive(Debug, Clone, Args)]
 pub struct PlanArgs {
+    /// A chair file (TOML: style, seat height, board, where the hips sit,
+    /// friction; docs/chair-files.md); `--chair`, `--chair-style` and
+    /// `--hip-behind-edge` override its fields.
+    #[arg(long, value_name = "FILE")]
+    chair_file: Option<PathBuf>,
+
     /// The chair: `stool` (a seat on legs, room under it for the feet) or
-    /// `box` (solid to the floor: the planned feet stay in front of it).
-    #[arg(long, value_enum, default_value_t = ChairStyleArg::Stool)]
-    chair_style: ChairStyleArg,
+    /// `box` (solid to the floor: the planned feet stay in front of it)
+    /// [default: stool].
+    #[arg(long, value_enum)]
+    chair_style: Option<ChairStyleArg>,
 
     /// How far the hip axes sit behind the seat's front edge, centimetres
-    /// (where NAO sits on the chair).
-    #[arg(long, value_name = "CM", default_value_t = 3.0)]
-    hip_behind_edge: f64,
+    /// (where NAO sits on the chair) [default: 1].
+    #[arg(long, value_name = "CM", allow_negative_numbers = true)]
+    hip_behind_edge: Option<f64>,
 
     /// Stand up from the chair, or sit down on it.
     #[arg(long, value_enum, default_value_t = MotionArg::Stand)]
@@ -32,16 +40,17 @@ pub struct PlanArgs {
     #[arg(long, value_enum, default_value_t = PhasesArg::All)]
     phases: PhasesArg,
 
-    /// CoM model the planner uses: `nao-v5` (the robot's whole-body model),
-    /// `paper` (the paper's HAT model and literal plan), or a description
-    /// file.
-    #[arg(long, value_name = "NAME|FILE", default_value = "nao-v5")]
-    model: String,
+    /// CoM model the planner uses: a built-in description (`nao-v5`,
+    /// `nao-v6`, `paper`: the paper's HAT model and literal plan) or a
+    /// description file [default: the robot's own whole-body model].
+    #[arg(long, value_name = "NAME|FILE")]
+    model: Option<String>,
 
-    /// Robot description (TOML, the schema of robots/nao-v5.toml) to plan
-    /// for and check on instead of the built-in NAO V5.
-    #[arg(long, value_name = "FILE")]
-    robot: Option<PathBuf>,
+    /// Robot to plan for and check on: `nao-v5`, `nao-v6`, or a description
+    /// file (TOML, the schema of robots/nao-v5.toml) [default: the model
+    /// when it is a whole-body one, else nao-v5].
+    #[arg(long, value_name = "NAME|FILE")]
+    robot: Option<String>,
 
     /// Seated pose (TOML or JSON, `unit = "deg"|"rad"` plus joint values);
     /// joints it leaves out take their derived seated values [default: all
@@ -145,9 +154,10 @@ pub fn chair_m(flag: &str, cm: f64) -> Result<f64, Error> {
 
 impl PlanArgs {
     /// Checks every value, loads every file, and returns the request for a
-    /// chair `chair_m` high (metres).
-    pub fn into_request(self, chair_m: f64) -> Result<CompileRequest, Error> {
+    /// chair `chair_m` high (metres; `None`: the chair file's height).
+    pub fn into_request(self, chair_m: Option<f64>) -> Result<CompileRequest, Error> {
         let chair = self.chair(chair_m)?;
+        let placement_given = self.placement_given()?;
         if !(1..=1000).contains(&self.fps) {
             return Err(Error::Usage(format!("`--fps` must be between 1 and 1000, got `{}`", self.fps)));
         }
@@ -161,14 +171,7 @@ impl PlanArgs {
                 self.lead_in
             )));
         }
-        let robot = match &self.robot {
-            Some(path) => Robot::from_file(path)?,
-            None => Robot::nao_v5(),
-        };
-        let model = match self.model.as_str() {
-            "nao-v5" | "whole-body" => robot.clone(),
-            other => Robot::load(&RobotSource::parse(other))?,
-        };
+        let (robot, model) = self.robot_and_model()?;
         let mut planner = model.planner.clone();
         if let Some(name) = self.final_posture {
             if model.posture(&name).is_none() {
@@ -193,6 +196,8 @@ impl PlanArgs {
                 return Err(Error::Usage(format!("`--target-com` must be within 20 cm of the ankles, got `{cm}`")));
             }
             planner.target_com_x_m = cm / 100.0;
+            planner.seat_off_com_x_m = Some(cm / 100.0);
+            planner.search.seat_off_com_x_m.clear();
         }
         for (flag, value, slot) in [
             ("--prepare-time", self.prepare_time, &mut planner.prepare_s),
@@ -237,7 +242,12 @@ impl PlanArgs {
             sources.push(path.display().to_string());
         }
         let pose_source = if sources.is_empty() { "derived".to_string() } else { sources.join(" + ") };
-        let mut request = CompileRequest::new(model, chair_m);
+        if placement_given {
+            planner.search.hip_behind_edge_m.clear();
+        }
+        let mut request = CompileRequest::new(model, chair.height_m);
+        request.chair = chair;
+        request.search = planner.search.clone();
         request.robot = robot;
         request.motion = match self.motion {
             MotionArg::Stand => Motion::Stand,
@@ -254,36 +264,59 @@ impl PlanArgs {
         request.key_every_frames = self.key_every;
         request.lead_in_s = self.lead_in;
         request.check = self.check.into_options()?;
-        // The planned feet must stay out of a box chair.
-        request.min_ankle_ahead_of_hip_m = chair.min_ankle_ahead_of_hip_m(&request.robot);
         Ok(request)
     }
 }
 
 impl PlanArgs {
-    /// The files the plan reads (an output must not overwrite them).
-    pub fn input_files(&self) -> Vec<PathBuf> {
-        let mut files: Vec<PathBuf> = self.pose.iter().cloned().chain(self.robot.iter().cloned()).collect();
-        files.extend(self.pose_from.as_deref().map(|s| PathBuf::from(split_pose_from(s).0)));
-        files
+    /// Whether `--chair-file` gives the chair.
+    pub fn has_chair_file(&self) -> bool {
+        self.chair_file.is_some()
     }
 
-    /// The chair `chair_m` high that `--chair-style` and `--hip-behind-edge`
-    /// describe.
-    pub fn chair(&self, chair_m: f64) -> Result<crate::simulate::Chair, Error> {
-        if !self.hip_behind_edge.is_finite() || !(0.0..20.0).contains(&self.hip_behind_edge) {
-            return Err(Error::Usage(format!(
-                "`--hip-behind-edge` must be 0 to 20 cm (the seat is 20 cm deep), got `{}`",
-                self.hip_behind_edge
-            )));
-        }
-        let style = match self.chair_style {
-            ChairStyleArg::Stool => crate::simulate::ChairStyle::Stool,
-            ChairStyleArg::Box => crate::simulate::ChairStyle::Box,
+    /// Whether the command line or the chair file says where the hips sit
+    /// (otherwise the planner chooses).
+    fn placement_given(&self) -> Result<bool, Error> {
+        Ok(self.hip_behind_edge.is_some()
+            || match &self.chair_file {
+                Some(path) => Chair::from_file(path)?.1,
+                None => false,
+            })
+    }
+
+    /// The robot to plan for and check on, and the model to plan with:
+    /// `--model` alone picks both when it is a whole-body description
+    /// (`--model nao-v6` plans for NAO V6 and checks on it); a `paper-hat`
+    /// model plans for the robot, NAO V5 unless `--robot` says.
+    fn robot_and_model(&self) -> Result<(Robot, Robot), Error> {
+        let model = match self.model.as_deref() {
+            None | Some("whole-body") => None,
+            Some(name) => Some(super::load_description("--model", name)?),
         };
-        let mut chair = crate::simulate::Chair::new(style, chair_m);
-        chair.hip_behind_edge_m = self.hip_behind_edge / 100.0;
-        Ok(chair)
+        let robot = match (&self.robot, &model) {
+            (None, Some(m)) if m.estimate == crate::robot::Estimate::WholeBody => m.clone(),
+            (robot, _) => super::load_robot(robot.as_deref())?,
+        };
+        let model = model.unwrap_or_else(|| robot.clone());
+        Ok((robot, model))
+    }
+
+    /// The files the plan reads (an output must not overwrite them).
+    pub fn input_files(&self) -> Vec<PathBuf> {
+        let files_of = |arg: &Option<String>| match arg.as_deref().map(RobotSource::parse) {
+            Some(RobotSource::File(path)) => Some(path),
+            _ => None,
+        };
+        let mut files: Vec<PathBuf> = self
+            .pose
+            .iter()
+            .cloned()
+            .chain(files_of(&self.robot))
+            .chain(files_of(&self.model))
+            .chain(self.chair_file.iter().cloned())
+            .collect();
+        files.extend(self.pose_from.as_deref().map(|s| PathBuf::from(split_pose_from(s).0)));
+        files
     }
 
     /// `--stiffness` (the check's torque limits, the simulation's motor
@@ -292,20 +325,53 @@ impl PlanArgs {
         self.check.stiffness()
     }
 
-    /// The robot description `--robot` names, or the built-in NAO V5.
-    pub fn robot(&self) -> Result<Robot, Error> {
-        match &self.robot {
-            Some(path) => Robot::from_file(path),
-            None => Ok(Robot::nao_v5()),
+    /// The chair `--chair-file`, `--chair-style` and `--hip-behind-edge`
+    /// describe, `chair_m` high (metres; `None`: the file's height).
+    pub fn chair(&self, chair_m: Option<f64>) -> Result<Chair, Error> {
+        match self.chair_or_template(chair_m)? {
+            (Some(h), chair) => Ok(chair.with_height(h)),
+            (None, _) => Err(Error::Usage("give the seat height with `--chair CM` or `--chair-file`".into())),
         }
     }
 
-    /// The robot to check on (`--robot`, or the built-in NAO V5) and the
-    /// check options, for commands that check a motion they did not plan
-    /// (the other planning options do not apply there).
-    pub fn check_setup(self) -> Result<(Robot, crate::stability::CheckOptions), Error> {
-        let robot = self.robot()?;
-        Ok((robot, self.check.into_options()?))
+    /// The chair's seat height, if `--chair` or the chair file gives one,
+    /// and the chair (with a placeholder height when neither does).
+    fn chair_or_template(&self, chair_m: Option<f64>) -> Result<(Option<f64>, Chair), Error> {
+        let (height, mut chair) = match (&self.chair_file, chair_m) {
+            (Some(path), h) => {
+                let (chair, _) = Chair::from_file(path)?;
+                (Some(h.unwrap_or(chair.height_m)), chair)
+            }
+            (None, h) => (h, Chair::new(ChairStyle::Stool, h.unwrap_or(0.10))),
+        };
+        if let Some(style) = self.chair_style {
+            chair.style = match style {
+                ChairStyleArg::Stool => ChairStyle::Stool,
+                ChairStyleArg::Box => ChairStyle::Box,
+            };
+        }
+        if let Some(cm) = self.hip_behind_edge {
+            if !cm.is_finite() || !(-5.0..20.0).contains(&cm) {
+                return Err(Error::Usage(format!(
+                    "`--hip-behind-edge` must be -5 to 20 cm (the seat is 20 cm deep), got `{cm}`"
+                )));
+            }
+            chair.hip_behind_edge_m = cm / 100.0;
+        }
+        chair.validate().map_err(|m| Error::Usage(format!("the chair: {m}")))?;
+        Ok((height, chair))
+    }
+
+    /// The robot to check on (`--robot`, or a whole-body `--model`, or the
+    /// built-in NAO V5) and the check options with the chair (`chair_m`
+    /// high, or the chair file's height, or inferred from the motion), for
+    /// commands that check a motion they did not plan (the other planning
+    /// options do not apply there).
+    pub fn check_setup(self, chair_m: Option<f64>) -> Result<(Robot, crate::stability::CheckOptions), Error> {
+        let (robot, _) = self.robot_and_model()?;
+        let (height, chair) = self.chair_or_template(chair_m)?;
+        let options = crate::stability::CheckOptions { chair_height_m: height, chair, ..self.check.into_options()? };
+        Ok((robot, options))
     }
 }
 

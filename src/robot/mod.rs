@@ -4,17 +4,20 @@
 //! kinematic tree of links and revolute joints with NAOqi joint names, their
 //! limits, each link's mass, centre of mass and inertia, the soles, the
 //! hip-above-seat clearance, named postures, and how the planner estimates
-//! the centre of mass ([`Estimate`]). Two descriptions are built in and
+//! the centre of mass ([`Estimate`]). Three descriptions are built in and
 //! embedded in the binary:
 //!
 //! * `nao-v5` (`robots/nao-v5.toml`): the whole-body NAO V5 (H25) model with
 //!   the figures of the qiBullet URDF and the limit tables of the paper;
+//! * `nao-v6` (`robots/nao-v6.toml`): NAO V6, the same links with the V6
+//!   head's mass and the V6 motors' speeds;
 //! * `paper` (`robots/paper.toml`): the paper's simplified head-arm-torso
 //!   (HAT) model, a planar chain with massless legs, used with
 //!   `--model paper` to plan exactly as the paper does.
 //!
-//! A user passes another file with `--robot FILE.toml`; it is validated the
-//! same way, and its errors name the file, the line and the offending entry.
+//! A user picks one by name (`--robot nao-v6`) or passes a file with
+//! `--robot FILE.toml`; a file is validated the same way, and its errors
+//! name the file, the line and the offending entry.
 
 pub mod dynamics;
 pub mod kinematics;
@@ -24,17 +27,18 @@ use std::path::Path;
 use std::sync::OnceLock;
 
 use nalgebra::{Unit, Vector3};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use toml::Spanned;
 
 use crate::error::{Error, Location};
 use crate::timeline::CurveUnit;
 
 const NAO_V5_TOML: &str = include_str!("../../robots/nao-v5.toml");
+const NAO_V6_TOML: &str = include_str!("../../robots/nao-v6.toml");
 const PAPER_TOML: &str = include_str!("../../robots/paper.toml");
 
 /// Names of the built-in descriptions, for help texts and errors.
-pub const BUILTIN_NAMES: [&str; 2] = ["nao-v5", "paper"];
+pub const BUILTIN_NAMES: [&str; 3] = ["nao-v5", "nao-v6", "paper"];
 
 /// The NAOqi names of the sagittal leg chain the stages move; every robot
 /// file must define them.
@@ -66,6 +70,9 @@ pub struct Robot {
     pub root: usize,
     pub sole: SoleOutline,
     pub seat: Seat,
+    /// Collision shells: the body's outer surface as primitives fixed to
+    /// links (what touches the floor, the seat and the chair).
+    pub shells: Vec<Shell>,
     /// Named postures; joints a posture does not list keep their value.
     pub postures: BTreeMap<String, Posture>,
     pub estimate: Estimate,
@@ -179,6 +186,50 @@ pub struct SoleOutline {
     pub outer_m: f64,
 }
 
+/// What a shell does in contacts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ShellRole {
+    /// A sole: stands on the floor, carries the centre of pressure.
+    Sole,
+    /// What NAO sits on (the thighs and buttocks): rests on the seat while
+    /// seated.
+    Seat,
+    /// Every other part: touching the chair or the floor with it is leaning
+    /// on something.
+    Body,
+}
+
+/// A primitive shape in a link's frame, metres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Shape {
+    Sphere {
+        center_m: Vector3<f64>,
+        radius_m: f64,
+    },
+    /// The points within `radius_m` of the segment `a_m`-`b_m`.
+    Capsule {
+        a_m: Vector3<f64>,
+        b_m: Vector3<f64>,
+        radius_m: f64,
+    },
+    /// A box aligned with the link frame's axes.
+    Cuboid {
+        center_m: Vector3<f64>,
+        half_m: Vector3<f64>,
+    },
+}
+
+/// One collision shell.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Shell {
+    /// For reports, e.g. `LTibia (calf)`.
+    pub name: String,
+    pub link: usize,
+    pub role: ShellRole,
+    pub shape: Shape,
+}
+
 /// How the robot sits.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Seat {
@@ -227,9 +278,14 @@ pub enum Estimate {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlannerSettings {
-    /// Where the CoM should be brought, metres in front of the ankle axis
+    /// Where the CoM should end, standing, metres in front of the ankle axis
     /// (algorithm.md §4 "Target"; 0 is the middle of Table 1's Middle region).
     pub target_com_x_m: f64,
+    /// Where the feet's tuck and the CoM transfer bring the CoM before the
+    /// hips leave the seat, m in front of the ankle axis (the rise then
+    /// moves it to `target_com_x_m`); `target_com_x_m` if not given.
+    #[serde(default)]
+    pub seat_off_com_x_m: Option<f64>,
     /// Planned angles stay this far inside every joint limit, rad.
     pub limit_margin_rad: f64,
     /// Pull the feet back under the seat before rising (not in the paper).
@@ -255,6 +311,11 @@ pub struct PlannerSettings {
     /// Waypoints inside the standing phase at which the ankle is corrected
     /// to keep the CoM at the target (0 for a single cubic, as the paper).
     pub rise_waypoints: u32,
+    /// The values the planner's search may choose from, where the command
+    /// line leaves them free (docs/algorithm.md, "Plans chosen for margin");
+    /// none: no search.
+    #[serde(default)]
+    pub search: SearchSpace,
     /// The share of every motor's `effort_n_m` planned motions leave unused
     /// (0.3: the check's inverse dynamics may need at most 70 % of it). The
     /// check's model leaves out what a real motor also fights (gear
@@ -264,6 +325,25 @@ pub struct PlannerSettings {
     /// Optional in a file; 0.3 when left out.
     #[serde(default = "default_torque_margin")]
     pub torque_margin: f64,
+}
+
+impl PlannerSettings {
+    /// Where the CoM goes before seat-off, m in front of the ankles.
+    pub fn seat_off_target_m(&self) -> f64 {
+        self.seat_off_com_x_m.unwrap_or(self.target_com_x_m)
+    }
+}
+
+/// The free parameters of a plan and the values the search tries.
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SearchSpace {
+    /// Where NAO sits: its hip axes this far behind the seat's front edge, m.
+    #[serde(default)]
+    pub hip_behind_edge_m: Vec<f64>,
+    /// Where the CoM is brought before seat-off, m in front of the ankles.
+    #[serde(default)]
+    pub seat_off_com_x_m: Vec<f64>,
 }
 
 /// [`PlannerSettings::torque_margin`] when a description leaves it out.
@@ -281,7 +361,7 @@ pub enum RobotSource {
 }
 
 impl RobotSource {
-    /// `nao-v5`, `paper`, or a path to a TOML file.
+    /// `nao-v5`, `nao-v6`, `paper`, or a path to a TOML file.
     pub fn parse(text: &str) -> RobotSource {
         match BUILTIN_NAMES.iter().find(|n| **n == text) {
             Some(name) => RobotSource::Builtin(name),
@@ -301,6 +381,17 @@ impl Robot {
             .clone()
     }
 
+    /// The built-in NAO V6 whole-body description: V5's links with the V6
+    /// head and motor speeds (parsed once per process).
+    pub fn nao_v6() -> Robot {
+        static NAO_V6: OnceLock<Robot> = OnceLock::new();
+        NAO_V6
+            .get_or_init(|| {
+                Robot::from_toml(NAO_V6_TOML, "robots/nao-v6.toml").expect("the built-in nao-v6 description is valid")
+            })
+            .clone()
+    }
+
     /// The built-in description of the paper's HAT model (parsed once per
     /// process).
     pub fn paper() -> Robot {
@@ -316,6 +407,7 @@ impl Robot {
     pub fn load(source: &RobotSource) -> Result<Robot, Error> {
         match source {
             RobotSource::Builtin("paper") => Ok(Robot::paper()),
+            RobotSource::Builtin("nao-v6") => Ok(Robot::nao_v6()),
             RobotSource::Builtin(_) => Ok(Robot::nao_v5()),
             RobotSource::File(path) => Robot::from_file(path),
         }
@@ -396,6 +488,8 @@ struct RobotFile {
     sole: SoleOutline,
     seat: SeatSpec,
     #[serde(default)]
+    shells: Vec<ShellSpec>,
+    #[serde(default)]
     postures: BTreeMap<String, BTreeMap<String, Spanned<f64>>>,
     estimate: Estimate,
     planner: PlannerSettings,
@@ -440,6 +534,64 @@ struct FrameSpec {
     name: Spanned<String>,
     link: String,
     origin_m: [f64; 3],
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ShellSpec {
+    name: Spanned<String>,
+    link: String,
+    role: ShellRole,
+    sphere: Option<SphereSpec>,
+    capsule: Option<CapsuleSpec>,
+    #[serde(rename = "box")]
+    cuboid: Option<BoxSpec>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SphereSpec {
+    center_m: [f64; 3],
+    radius_m: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CapsuleSpec {
+    a_m: [f64; 3],
+    b_m: [f64; 3],
+    radius_m: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BoxSpec {
+    center_m: [f64; 3],
+    half_m: [f64; 3],
+}
+
+impl ShellSpec {
+    /// The one shape the entry gives, checked.
+    fn shape(&self) -> Result<Shape, String> {
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        let length = |v: f64| v.is_finite() && v > 0.0 && v < 1.0;
+        match (&self.sphere, &self.capsule, &self.cuboid) {
+            (Some(s), None, None) if finite(&s.center_m) && length(s.radius_m) => {
+                Ok(Shape::Sphere { center_m: Vector3::from(s.center_m), radius_m: s.radius_m })
+            }
+            (None, Some(c), None) if finite(&c.a_m) && finite(&c.b_m) && length(c.radius_m) => {
+                Ok(Shape::Capsule { a_m: Vector3::from(c.a_m), b_m: Vector3::from(c.b_m), radius_m: c.radius_m })
+            }
+            (None, None, Some(b)) if finite(&b.center_m) && b.half_m.iter().all(|h| length(*h)) => {
+                Ok(Shape::Cuboid { center_m: Vector3::from(b.center_m), half_m: Vector3::from(b.half_m) })
+            }
+            (None, None, None) => Err("give one of `sphere`, `capsule` or `box`".into()),
+            (s, c, b) if [s.is_some(), c.is_some(), b.is_some()].iter().filter(|x| **x).count() > 1 => {
+                Err("give only one of `sphere`, `capsule` or `box`".into())
+            }
+            _ => Err("coordinates must be finite and sizes between 0 and 1 m".into()),
+        }
+    }
 }
 
 #[derive(Debug, Deserialize)]
@@ -647,6 +799,15 @@ fn build(file: RobotFile, origin: &str, text: &str) -> Result<Robot, Error> {
             format!("`planner.torque_margin` must be a fraction from 0 to below 1, got {}", p.torque_margin),
         ));
     }
+    let seat_off_ok = p.seat_off_com_x_m.is_none_or(|x| x.is_finite() && x.abs() <= 0.2);
+    let search_ok = p.search.hip_behind_edge_m.iter().all(|v| v.is_finite() && (-0.05..0.2).contains(v))
+        && p.search.seat_off_com_x_m.iter().all(|v| v.is_finite() && v.abs() <= 0.2);
+    if !(seat_off_ok && search_ok) {
+        return Err(bad(
+            whole(),
+            "`planner`: `seat_off_com_x_m` and `search` values must be finite, within 20 cm of the ankles (seat setbacks -5 to 20 cm)".into(),
+        ));
+    }
     if !(p.limit_margin_rad.is_finite() && p.limit_margin_rad >= 0.0 && p.target_com_x_m.is_finite()) {
         return Err(bad(whole(), "`planner`: `limit_margin_rad` must be >= 0 and `target_com_x_m` finite".into()));
     }
@@ -661,6 +822,16 @@ fn build(file: RobotFile, origin: &str, text: &str) -> Result<Robot, Error> {
         return Err(bad(whole(), "`estimate` is `whole-body` but no link has mass".into()));
     }
 
+    let mut shells = Vec::with_capacity(file.shells.len());
+    for spec in &file.shells {
+        let name = spec.name.get_ref().clone();
+        let loc = || at(spec.name.span());
+        let link = link_of(&spec.link)
+            .ok_or_else(|| bad(loc(), format!("shell `{name}`: link `{}` is not defined", spec.link)))?;
+        let shape = spec.shape().map_err(|m| bad(loc(), format!("shell `{name}`: {m}")))?;
+        shells.push(Shell { name, link, role: spec.role, shape });
+    }
+
     let joints_for_axes: Vec<Unit<Vector3<f64>>> = joints.iter().map(|j| j.axis).collect();
     let ground_order = ground_order(&joints, &fk_order, frames[left_sole].link);
     let mut robot = Robot {
@@ -671,6 +842,7 @@ fn build(file: RobotFile, origin: &str, text: &str) -> Result<Robot, Error> {
         frames,
         root,
         sole: file.sole,
+        shells,
         seat: Seat {
             hip_above_seat_m: file.seat.hip_above_seat_m,
             knee_height_m: 0.0,

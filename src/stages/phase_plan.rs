@@ -119,6 +119,23 @@ pub struct PlanInputs<'a> {
     pub leg_path: &'a [LegAngles],
     /// The prepared pose with the hip and ankle updates (stage 4).
     pub transferred: &'a Pose,
+    /// The pose the motion stands up to ([`standing_pose`]).
+    pub standing: &'a Pose,
+}
+
+/// The pose NAO stands up to: `base` (any pose, for the joints the final
+/// posture leaves out) in the planner's final posture, its ankles turned so
+/// that the CoM ends at the target if the planner corrects the final ankle
+/// (Table 1's region rule applied offline).
+pub fn standing_pose(model: &Robot, planner: &PlannerSettings, base: &Pose, warnings: &mut Vec<Warning>) -> Pose {
+    let mut pose = base.clone();
+    if let Some(p) = model.posture(&planner.final_posture) {
+        pose.apply(p);
+    }
+    if planner.correct_final_ankle {
+        pose = ankle_corrected(model, planner, &pose, planner.target_com_x_m, warnings, "the final pose");
+    }
+    pose
 }
 
 /// Stage 5.
@@ -129,7 +146,6 @@ pub fn plan_phases(
     motion: Motion,
     phases: PhaseSet,
     timing: Timing,
-    warnings: &mut Vec<Warning>,
 ) -> PhasePlan {
     let fps = timing.fps;
     let frames = |s: f64| ((s * f64::from(fps)).round() as u32).max(1);
@@ -195,20 +211,16 @@ pub fn plan_phases(
     frame = end;
 
     // 3. Standing.
-    let mut final_pose = inputs.transferred.clone();
-    if let Some(p) = model.posture(&planner.final_posture) {
-        final_pose.apply(p);
-    }
-    if planner.correct_final_ankle {
-        final_pose = ankle_corrected(model, planner, &final_pose, warnings, "the final pose");
-    }
+    let final_pose = inputs.standing.clone();
     let end = frame + frames(planner.rise_s);
     let waypoints = planner.rise_waypoints;
     let mut rise_poses = Vec::new();
     for k in 1..=waypoints {
         let s = f64::from(k) / f64::from(waypoints + 1);
         let pose = inputs.transferred.lerp(&final_pose, s);
-        let pose = ankle_corrected(model, planner, &pose, &mut Vec::new(), "");
+        // The CoM moves from its seat-off place to the final target.
+        let target = planner.seat_off_target_m() + s * (planner.target_com_x_m - planner.seat_off_target_m());
+        let pose = ankle_corrected(model, planner, &pose, target, &mut Vec::new(), "");
         rise_poses.push((frame + ((end - frame) as f64 * s).round() as u32, pose));
     }
     for track in &mut tracks {
@@ -341,12 +353,12 @@ fn ankle_corrected(
     model: &Robot,
     planner: &PlannerSettings,
     pose: &Pose,
+    target: f64,
     warnings: &mut Vec<Warning>,
     what: &str,
 ) -> Pose {
     let [_, _, ankle_limits] = model.leg_pitch_limits(planner.limit_margin_rad);
     let legs = pose.legs(model);
-    let target = planner.target_com_x_m;
     let f = |a: f64| com_x(model, &pose.with_legs(model, LegAngles { ankle_rad: a, ..legs })) - target;
     let solved = bisect(ankle_limits.lower, ankle_limits.upper, 1e-12, f);
     let ankle = match solved {
@@ -381,16 +393,15 @@ mod tests {
 
     fn plan(model: &Robot, motion: Motion, phases: PhaseSet) -> PhasePlan {
         let (seated, prepared, transferred) = poses(model);
-        let inputs = PlanInputs { seated: &seated, prepared: &prepared, leg_path: &[], transferred: &transferred };
-        plan_phases(
-            model,
-            &model.planner,
-            &inputs,
-            motion,
-            phases,
-            Timing { fps: 25, first_frame: 10 },
-            &mut Vec::new(),
-        )
+        let standing = standing_pose(model, &model.planner, &seated, &mut Vec::new());
+        let inputs = PlanInputs {
+            seated: &seated,
+            prepared: &prepared,
+            leg_path: &[],
+            transferred: &transferred,
+            standing: &standing,
+        };
+        plan_phases(model, &model.planner, &inputs, motion, phases, Timing { fps: 25, first_frame: 10 })
     }
 
     #[test]
