@@ -119,22 +119,50 @@ pub fn search(
     pipeline: impl Fn(&CompileRequest) -> Result<Compiled, Error>,
 ) -> Result<(Compiled, SearchReport), Error> {
     let worst_robot = enlarged_shells(&request.robot, WORST_CASE.shell_scale);
-    let mut best: Option<(Compiled, usize)> = None;
+    // Candidates are compiled with the kinematic check (the dynamics are
+    // the expensive part), the chosen one again with the full check; should
+    // that fail where the kinematic one passed, the next best in the order
+    // below is tried, and so on.
     let mut scored = Vec::new();
+    let mut expected = Verdict::Stands;
     for values in candidates(request) {
-        let concrete = fixed(request, values);
+        let mut concrete = fixed(request, values);
+        concrete.check.dynamics = false;
         let compiled = pipeline(&concrete)?;
-        let candidate = score(&concrete, &compiled, &worst_robot, values);
-        let better = match &best {
-            None => true,
-            Some((_, i)) => beats(&candidate, &scored[*i], compiled.expected),
-        };
-        scored.push(candidate);
-        if better {
-            best = Some((compiled, scored.len() - 1));
+        expected = compiled.expected;
+        scored.push(score(&concrete, &compiled, &worst_robot, values));
+    }
+    let mut order: Vec<usize> = (0..scored.len()).collect();
+    order.sort_by(|&a, &b| {
+        if beats(&scored[a], &scored[b], expected) {
+            std::cmp::Ordering::Less
+        } else if beats(&scored[b], &scored[a], expected) {
+            std::cmp::Ordering::Greater
+        } else {
+            std::cmp::Ordering::Equal
+        }
+    });
+    let mut first: Option<(Compiled, usize)> = None;
+    for &i in &order {
+        let c = &scored[i];
+        let compiled = pipeline(&fixed(request, (c.hip_behind_edge_m, c.seat_off_com_x_m)))?;
+        scored[i].verdict = compiled.check.verdict;
+        scored[i].reason = compiled.check.reason.clone();
+        scored[i].cop_margin_m = compiled.check.min_margin_unseated_m;
+        scored[i].cop_margin_worst_m = scored[i].cop_margin_m.map(|m| m - WORST_CASE.com_shift_m);
+        scored[i].score_m = [scored[i].clearance_worst_m, scored[i].cop_margin_worst_m]
+            .into_iter()
+            .flatten()
+            .fold(f64::INFINITY, f64::min);
+        let ok = compiled.check.verdict <= compiled.expected;
+        if ok || first.is_none() {
+            first = Some((compiled, i));
+        }
+        if ok {
+            break;
         }
     }
-    let (compiled, chosen) = best.expect("at least one candidate");
+    let (compiled, chosen) = first.expect("at least one candidate");
     Ok((compiled, SearchReport { worst_case: WORST_CASE, candidates: scored, chosen }))
 }
 
@@ -144,6 +172,8 @@ fn score(request: &CompileRequest, compiled: &Compiled, worst_robot: &Robot, val
     options.chair_height_m = Some(request.chair.height_m);
     options.chair = request.chair;
     options.chair.hip_behind_edge_m += WORST_CASE.edge_m;
+    // The worst case is scored by its clearances: kinematics only.
+    options.dynamics = false;
     if options.chair.style == ChairStyle::Stool {
         options.chair.board_thickness_m = WORST_CASE.board_thickness_m.min(request.chair.height_m);
     }

@@ -124,6 +124,12 @@ pub struct CheckOptions {
     pub stiffness: f64,
     /// Which ZMP the CoP rules judge.
     pub zmp_model: ZmpModel,
+    /// Whether to compute the dynamics (default): without them the check is
+    /// kinematic (limits, seat states, clearances, the point-mass ZMP
+    /// estimate's CoP off the seat; no seated support, no torques, the
+    /// report's exact ZMP is the estimate). The planner's search judges its
+    /// worst case this way: it scores clearances only.
+    pub dynamics: bool,
 }
 
 impl Default for CheckOptions {
@@ -138,6 +144,7 @@ impl Default for CheckOptions {
             seat_tolerance_m: 0.002,
             stiffness: 1.0,
             zmp_model: ZmpModel::Multibody,
+            dynamics: true,
         }
     }
 }
@@ -460,7 +467,8 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
     // Differences over h <= 5 ms around each sample; at the default 10 ms
     // step the poses at t + h are the next sample's at t - h.
     let h = step / (2.0 * (step / (2.0 * MAX_DIFFERENCE_STEP_S)).ceil().max(1.0));
-    let motors = Motors::of(robot, options.stiffness);
+    // Without the dynamics: no motors to judge.
+    let motors = if options.dynamics { Motors::of(robot, options.stiffness) } else { Motors { list: Vec::new() } };
     let head = HeadPoint::of(robot);
     let masses = MassSums::of(robot);
 
@@ -470,7 +478,7 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
     let mut pose = rest.clone();
     let mut curves = samplers();
     let mut sequence = Kinematics::for_sequence(robot);
-    let mut snapshots: Vec<Snapshot> = Vec::with_capacity(n);
+    let mut snapshots: Vec<Snapshot> = Vec::with_capacity(if options.dynamics { n } else { 1 });
     let mut bodies: Vec<Kin> = Vec::with_capacity(n);
     let mut placed: Vec<Placed> = Vec::with_capacity(n * robot.shells.len());
     for &t in &times {
@@ -479,11 +487,14 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
             pose.set(*i, s.value);
             tracker.joint(&robot.joints[*i], t, s.value, s.slope_per_s);
         }
-        let mut snap = Snapshot::new(robot);
+        // (Kept for the dynamics; without them one buffer does.)
+        if options.dynamics || snapshots.is_empty() {
+            snapshots.push(Snapshot::new(robot));
+        }
+        let snap = snapshots.last_mut().expect("just pushed");
         snap.compute(robot, &pose, &mut sequence);
-        bodies.push(Kin::of(robot, &snap, head, &masses));
+        bodies.push(Kin::of(robot, snap, head, &masses));
         placed.extend(robot.shells.iter().map(|shell| crate::clearance::place(&shell.shape, &snap.frames()[shell.link])));
-        snapshots.push(snap);
     }
     // Keys themselves, where the sampling may fall between.
     for curve in timeline.curves.iter().filter(|c| !c.muted) {
@@ -547,7 +558,7 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
         let c = &robot.chain;
         0.5 * (s.frames()[robot.joints[c.l_hip].child].p + s.frames()[robot.joints[c.r_hip].child].p)
     };
-    for (k, &t) in times.iter().enumerate() {
+    for (k, &t) in times.iter().enumerate().filter(|_| options.dynamics) {
         let continues = after_s.is_some_and(|a| (a - (t - h)).abs() < 1e-9);
         if continues {
             std::mem::swap(&mut before, &mut after);
@@ -585,6 +596,9 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
 
     let m = motors.len();
     let point_mass = point_mass_zmp(&bodies, step);
+    if !options.dynamics {
+        dyns.extend(point_mass.iter().map(|&z| Dyn { zmp: Some(z), seated: None }));
+    }
     let judged_zmp = |k: usize| match options.zmp_model {
         ZmpModel::Multibody => dyns[k].zmp,
         ZmpModel::PointMass => Some(point_mass[k]),
