@@ -494,7 +494,8 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
         let snap = snapshots.last_mut().expect("just pushed");
         snap.compute(robot, &pose, &mut sequence);
         bodies.push(Kin::of(robot, snap, head, &masses));
-        placed.extend(robot.shells.iter().map(|shell| crate::clearance::place(&shell.shape, &snap.frames()[shell.link])));
+        placed
+            .extend(robot.shells.iter().map(|shell| crate::clearance::place(&shell.shape, &snap.frames()[shell.link])));
     }
     // Keys themselves, where the sampling may fall between.
     for curve in timeline.curves.iter().filter(|c| !c.muted) {
@@ -574,11 +575,8 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
         after_s = Some(t + h);
         let at = &snapshots[k];
         let body = &bodies[k];
-        let origins = if seat[k].hips_still {
-            [hip_of(&before), body.hip.coords, hip_of(&after)]
-        } else {
-            [Vector3::zeros(); 3]
-        };
+        let origins =
+            if seat[k].hips_still { [hip_of(&before), body.hip.coords, hip_of(&after)] } else { [Vector3::zeros(); 3] };
         dynamics.compute([&before, at, &after], origins, h, continues);
         let feet = Feet::new(robot, body.left_sole, body.right_sole);
         support::standing(&dynamics.total, &feet, &mut contacts);
@@ -846,7 +844,11 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
         if let Some((first_s, worst_s, worst)) = tracker.over {
             let effort = robot.joints[motor.joint].effort_n_m;
             let stiffness = if options.stiffness < 1.0 {
-                format!(" (effort {} N m at stiffness {})", crate::number::format_fixed(effort, 2), crate::number::format_g(options.stiffness, 3))
+                format!(
+                    " (effort {} N m at stiffness {})",
+                    crate::number::format_fixed(effort, 2),
+                    crate::number::format_g(options.stiffness, 3)
+                )
             } else {
                 String::new()
             };

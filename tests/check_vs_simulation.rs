@@ -10,7 +10,7 @@
 use stsc::robot::Robot;
 use stsc::simulate::{SimOptions, SimReport, SimVerdict, simulate};
 use stsc::stability::{CheckOptions, Rule, StabilityReport, Verdict, check};
-use stsc::timeline::{Handle, Interpolation, Key, Timeline};
+use stsc::timeline::{Curve, CurveUnit, Handle, Interpolation, Key, Timeline};
 use stsc::{CompileRequest, Compiled, compile};
 
 fn plan(cm: f64) -> Compiled {
@@ -92,7 +92,12 @@ fn judge(name: &str, compiled: &Compiled, timeline: &Timeline, stiffness: f64) -
         check.zmp_point_mass_x_m.max * 1000.0,
     );
     if check.verdict == Verdict::Stands {
-        assert_ne!(sim.verdict, SimVerdict::Fell, "{name}: the check says `stands`, the simulation falls: {}", sim.reason);
+        assert_ne!(
+            sim.verdict,
+            SimVerdict::Fell,
+            "{name}: the check says `stands`, the simulation falls: {}",
+            sim.reason
+        );
     }
     if check.verdict == Verdict::Infeasible && sim.verdict == SimVerdict::Stood {
         println!("|   (the check is more cautious than the simulation here) | | | |");
@@ -109,7 +114,8 @@ fn a_seated_lean_backwards_fails_the_check_and_falls() {
     // The motion: before the default 11 cm plan, HipPitch from its
     // seated value to -0.9 rad and back within 1.2 s.
     let c11 = plan(11.0);
-    let row = judge("11 cm, seated lean back to -0.9 rad in 1.2 s", &c11, &after_seated_lean(&c11.timeline, -0.9, 1.2), 1.0);
+    let row =
+        judge("11 cm, seated lean back to -0.9 rad in 1.2 s", &c11, &after_seated_lean(&c11.timeline, -0.9, 1.2), 1.0);
     assert_eq!(row.check.verdict, Verdict::Infeasible);
     assert!(broke(&row.check, Rule::SeatedZmpOutside), "{:?}", row.check.violations);
     let first = row.check.violations.iter().find(|v| v.rule == Rule::SeatedZmpOutside).unwrap();
@@ -128,7 +134,9 @@ fn a_fast_seated_com_transfer_fails_the_check() {
     let row = judge("14 cm, CoM transfer in 0.08 s", &fast, &fast.timeline.clone(), 1.0);
     assert_eq!(row.check.verdict, Verdict::Infeasible);
     assert!(broke(&row.check, Rule::SeatedZmpOutside), "{:?}", row.check.violations);
-    assert!(row.check.zmp_x_m.min < -0.2 && row.check.zmp_x_m.max > 0.1, "{:?}", row.check.zmp_x_m);
+    // The exact ZMP leaves any support NAO has (the toes are 11 cm ahead
+    // of the ankles).
+    assert!(row.check.zmp_x_m.max > 0.2, "{:?}", row.check.zmp_x_m);
 }
 
 #[test]
@@ -150,6 +158,98 @@ fn weakened_motors_fail_the_torque_rule() {
 fn time_scaled_plans_never_stand_in_the_check_where_they_fall() {
     let c11 = plan(11.0);
     for factor in [0.5, 0.3, 0.1] {
-        judge(&format!("11 cm at {:.0} % of its duration", factor * 100.0), &c11, &time_scaled(&c11.timeline, factor), 1.0);
+        judge(
+            &format!("11 cm at {:.0} % of its duration", factor * 100.0),
+            &c11,
+            &time_scaled(&c11.timeline, factor),
+            1.0,
+        );
+    }
+}
+
+/// The exact ZMP's x against the simulated floor CoP's (both from the
+/// ankles' midpoint) over the samples where the feet alone carry NAO in
+/// both: (mean |difference|, largest |difference|, the point-mass
+/// estimate's mean |difference|), mm, and how many samples.
+fn floor_agreement(check: &StabilityReport, sim: &SimReport) -> (f64, f64, f64, usize) {
+    let (mut sum, mut largest, mut sum_pm, mut n) = (0.0, 0.0_f64, 0.0, 0usize);
+    for s in sim.samples.iter().filter(|s| s.time_s >= 0.0 && s.seat_force_n == 0.0 && !s.on_seat) {
+        let Some(cop) = s.cop_x_feet_m else { continue };
+        let Some(c) = check.samples.iter().find(|c| (c.time_s - s.time_s).abs() < 1e-6) else { continue };
+        if c.seated {
+            continue;
+        }
+        let d = (c.zmp_m[0] - cop).abs() * 1000.0;
+        sum += d;
+        largest = largest.max(d);
+        sum_pm += (c.zmp_point_mass_m[0] - cop).abs() * 1000.0;
+        n += 1;
+    }
+    (sum / n as f64, largest, sum_pm / n as f64, n)
+}
+
+/// The motion the simulation played: every simulated joint's measured
+/// angle at every control period, as a smooth curve (cubic Hermite: Bezier
+/// handles a third of the way to the neighbours, along the central slope).
+fn played(sim: &SimReport) -> Timeline {
+    let samples: Vec<_> = sim.samples.iter().filter(|s| s.time_s >= 0.0).collect();
+    let curves = sim
+        .joint_names
+        .iter()
+        .enumerate()
+        .map(|(j, name)| {
+            let keys = (0..samples.len())
+                .map(|k| {
+                    let (a, b) = (samples[k.saturating_sub(1)], samples[(k + 1).min(samples.len() - 1)]);
+                    let slope = if b.time_s > a.time_s {
+                        (b.actual_rad[j] - a.actual_rad[j]) / (b.time_s - a.time_s)
+                    } else {
+                        0.0
+                    };
+                    let dt = if k + 1 < samples.len() {
+                        (samples[k + 1].time_s - samples[k].time_s) / 3.0
+                    } else {
+                        0.01 / 3.0
+                    };
+                    let handle = |dt: f64| Handle { interpolation: Interpolation::Bezier, dt_s: dt, dv: slope * dt };
+                    Key {
+                        time_s: samples[k].time_s,
+                        value: samples[k].actual_rad[j],
+                        left: handle(-dt),
+                        right: handle(dt),
+                    }
+                })
+                .collect();
+            Curve { joint: name.clone(), unit: CurveUnit::Radian, muted: false, keys }
+        })
+        .collect();
+    Timeline { fps: 100, start_frame: 0, curves }
+}
+
+#[test]
+fn the_exact_zmp_follows_the_simulated_floor_cop() {
+    // The check's exact ZMP of the motion the simulation really played
+    // (its measured joint angles: the servos lag the commands) against the
+    // simulation's floor CoP, where the feet alone carry NAO; and the same
+    // for the point-mass estimate.
+    let c11 = plan(11.0);
+    let robot = Robot::nao_v5();
+    for (name, timeline, bound_mm) in
+        [("slow (the default plan)", c11.timeline.clone(), 2.0), ("fast (50 %)", time_scaled(&c11.timeline, 0.5), 2.0)]
+    {
+        let sim = simulate(&robot, &timeline, &SimOptions { chair: Some(c11.chair.clone()), ..SimOptions::default() })
+            .unwrap();
+        assert_eq!(sim.verdict, SimVerdict::Stood, "{name}: {}", sim.reason);
+        let options = CheckOptions { chair_height_m: Some(0.11), chair: c11.chair.clone(), ..CheckOptions::default() };
+        let commanded = check(&robot, &timeline, &options);
+        let measured = check(&robot, &played(&sim), &options);
+        let (mean_c, largest_c, _, _) = floor_agreement(&commanded, &sim);
+        let (mean, largest, mean_pm, n) = floor_agreement(&measured, &sim);
+        println!(
+            "{name}: over {n} standing samples the exact ZMP of the played motion is {mean:.1} mm from the simulated CoP on average ({largest:.1} mm at most), the point-mass estimate {mean_pm:.1} mm; of the commanded motion {mean_c:.1} mm ({largest_c:.1} mm at most)"
+        );
+        assert!(n > 50, "{name}: {n} samples");
+        assert!(mean < bound_mm, "{name}: {mean} mm");
+        assert!(mean < mean_pm, "{name}: the exact ZMP ({mean} mm) is nearer than the estimate ({mean_pm} mm)");
     }
 }

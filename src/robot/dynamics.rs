@@ -186,9 +186,9 @@ impl Dynamics {
             .map(|(link, l)| MassiveLink {
                 link,
                 mass_kg: l.mass_kg,
-                inertia: l.inertia_kg_m2.map_or(Matrix3::zeros(), |i| {
-                    Matrix3::new(i.xx, i.xy, i.xz, i.xy, i.yy, i.yz, i.xz, i.yz, i.zz)
-                }),
+                inertia: l
+                    .inertia_kg_m2
+                    .map_or(Matrix3::zeros(), |i| Matrix3::new(i.xx, i.xy, i.xz, i.xy, i.yy, i.yz, i.xz, i.yz, i.zz)),
             })
             .collect();
         let n = robot.links.len();

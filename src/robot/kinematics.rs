@@ -285,12 +285,9 @@ impl Kinematics {
             if self.incremental && d.abs() < 0.05 && trig.3 < Self::RESYNC {
                 // Series to d^9 and d^8: the next terms are below 1e-19.
                 let d2 = d * d;
-                let sd = d
-                    * (1.0
-                        + d2 * (-1.0 / 6.0
-                            + d2 * (1.0 / 120.0 + d2 * (-1.0 / 5040.0 + d2 * (1.0 / 362_880.0)))));
-                let cd = 1.0
-                    + d2 * (-0.5 + d2 * (1.0 / 24.0 + d2 * (-1.0 / 720.0 + d2 * (1.0 / 40_320.0))));
+                let sd =
+                    d * (1.0 + d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0 + d2 * (-1.0 / 5040.0 + d2 * (1.0 / 362_880.0)))));
+                let cd = 1.0 + d2 * (-0.5 + d2 * (1.0 / 24.0 + d2 * (-1.0 / 720.0 + d2 * (1.0 / 40_320.0))));
                 let (s, c) = (trig.1, trig.2);
                 *trig = (angle, s * cd + c * sd, c * cd - s * sd, trig.3 + 1);
             } else {

@@ -110,7 +110,8 @@ fn lever(
 fn lever_geometry(point: [f64; 2], a: [f64; 2], b: [f64; 2]) -> (f64, [[f64; 2]; 2]) {
     let (ex, ey) = (a[0] - b[0], a[1] - b[1]);
     let len2 = ex * ex + ey * ey;
-    let share = if len2 > 1e-12 { (((point[0] - b[0]) * ex + (point[1] - b[1]) * ey) / len2).clamp(0.0, 1.0) } else { 0.5 };
+    let share =
+        if len2 > 1e-12 { (((point[0] - b[0]) * ex + (point[1] - b[1]) * ey) / len2).clamp(0.0, 1.0) } else { 0.5 };
     let (dx, dy) = (point[0] - (b[0] + share * ex), point[1] - (b[1] + share * ey));
     (share, [[a[0] + dx, a[1] + dy], [b[0] + dx, b[1] + dy]])
 }
@@ -184,7 +185,12 @@ pub(super) fn seated(
         }
     }
     let feet_share = 1.0 - share;
-    Some(Load { cop_m: cop, seat_share: share, foot_share: [left * feet_share, (1.0 - left) * feet_share], foot_cop_m: cops })
+    Some(Load {
+        cop_m: cop,
+        seat_share: share,
+        foot_share: [left * feet_share, (1.0 - left) * feet_share],
+        foot_cop_m: cops,
+    })
 }
 
 /// The point of the seat contact's hull nearest to `p` (`p` itself
@@ -249,10 +255,12 @@ pub(super) fn sole_edge_distance(robot: &Robot, feet: &Feet, side: usize, cop: [
     // The outer edge is to the left of the left foot and to the right of the
     // right one.
     let lateral = if side == 0 { local.y } else { -local.y };
-    [(s.front_m - local.x, Edge::Toe), (s.back_m + local.x, Edge::Heel), (s.outer_m - lateral, Edge::Outer), (
-        s.inner_m + lateral,
-        Edge::Inner,
-    )]
+    [
+        (s.front_m - local.x, Edge::Toe),
+        (s.back_m + local.x, Edge::Heel),
+        (s.outer_m - lateral, Edge::Outer),
+        (s.inner_m + lateral, Edge::Inner),
+    ]
     .into_iter()
     .min_by(|a, b| a.0.total_cmp(&b.0))
     .expect("four edges")
@@ -286,7 +294,8 @@ mod tests {
     fn standing_feet_share_by_the_lever_rule() {
         let (robot, snap, feet) = setup(&Pose::zeros(&Robot::nao_v5()));
         let weight = 50.0;
-        let at = |x: f64, y: f64| Wrench::at(&Vector3::new(x, y, 0.0), &Vector3::new(1.0, 0.0, weight), &Vector3::zeros());
+        let at =
+            |x: f64, y: f64| Wrench::at(&Vector3::new(x, y, 0.0), &Vector3::new(1.0, 0.0, weight), &Vector3::zeros());
         let mut out = Vec::new();
         let midway = standing(&at(0.02, 0.0), &feet, &mut out).unwrap();
         assert!((midway.foot_share[0] - 0.5).abs() < 1e-9 && (midway.cop_m[0] - 0.02).abs() < 1e-12);
@@ -329,12 +338,14 @@ mod tests {
         // of the normal forces forward by h f_seat / F_z.
         let pushed = seated(&needed(-0.06, 5.0), &feet, &seat, 0.5, &mut out).unwrap();
         balances(&out, &needed(-0.06, 5.0));
-        let seat_fx = out.iter().filter(|(l, _)| seat.points.iter().any(|p| p.0 == *l)).map(|(_, w)| w.force_n.x).sum::<f64>();
+        let seat_fx =
+            out.iter().filter(|(l, _)| seat.points.iter().any(|p| p.0 == *l)).map(|(_, w)| w.force_n.x).sum::<f64>();
         assert!((pushed.cop_m[0] - (-0.06 + 0.12 * seat_fx / weight)).abs() < 1e-12, "{pushed:?}");
         assert!((seat_fx - pushed.seat_share * 5.0).abs() < 1e-9);
         // A shove beyond friction: the seat's share is capped at μ N.
         let shove = seated(&needed(-0.07, 40.0), &feet, &seat, 0.5, &mut out).unwrap();
-        let seat_fx = out.iter().filter(|(l, _)| seat.points.iter().any(|p| p.0 == *l)).map(|(_, w)| w.force_n.x).sum::<f64>();
+        let seat_fx =
+            out.iter().filter(|(l, _)| seat.points.iter().any(|p| p.0 == *l)).map(|(_, w)| w.force_n.x).sum::<f64>();
         assert!((seat_fx - 0.5 * shove.seat_share * weight).abs() < 1e-9, "{seat_fx} {shove:?}");
         balances(&out, &needed(-0.07, 40.0));
         let _ = GRAVITY_M_S2;
