@@ -1221,8 +1221,12 @@ impl MassSums {
 #[derive(Default)]
 struct PolygonCache {
     feet: Option<(Frame, Frame, Vec<[f64; 2]>)>,
-    seated: Option<(Frame, Frame, Vec<[f64; 2]>, Vec<[f64; 2]>)>,
+    seated: Option<SeatedHull>,
 }
+
+/// The soles' frames and seat contacts a seated hull was built for, and
+/// the hull.
+type SeatedHull = (Frame, Frame, Vec<[f64; 2]>, Vec<[f64; 2]>);
 
 impl PolygonCache {
     fn feet(&mut self, robot: &Robot, left: &Frame, right: &Frame) -> &[[f64; 2]] {

@@ -70,14 +70,10 @@ struct Row {
 fn judge(name: &str, compiled: &Compiled, timeline: &Timeline, stiffness: f64) -> Row {
     let robot = Robot::nao_v5();
     let height = compiled.chair.height_m;
-    let options = CheckOptions {
-        chair_height_m: Some(height),
-        chair: compiled.chair.clone(),
-        stiffness,
-        ..CheckOptions::default()
-    };
+    let options =
+        CheckOptions { chair_height_m: Some(height), chair: compiled.chair, stiffness, ..CheckOptions::default() };
     let check = check(&robot, timeline, &options);
-    let sim_options = SimOptions { chair: Some(compiled.chair.clone()), stiffness, ..SimOptions::default() };
+    let sim_options = SimOptions { chair: Some(compiled.chair), stiffness, ..SimOptions::default() };
     let sim = simulate(&robot, timeline, &sim_options).expect("the simulation runs");
     let rules: Vec<String> = check.violations.iter().map(|v| format!("{:?} at {:.2} s", v.rule, v.first_s)).collect();
     println!(
@@ -237,10 +233,9 @@ fn the_exact_zmp_follows_the_simulated_floor_cop() {
     for (name, timeline, bound_mm) in
         [("slow (the default plan)", c11.timeline.clone(), 2.0), ("fast (50 %)", time_scaled(&c11.timeline, 0.5), 2.0)]
     {
-        let sim = simulate(&robot, &timeline, &SimOptions { chair: Some(c11.chair.clone()), ..SimOptions::default() })
-            .unwrap();
+        let sim = simulate(&robot, &timeline, &SimOptions { chair: Some(c11.chair), ..SimOptions::default() }).unwrap();
         assert_eq!(sim.verdict, SimVerdict::Stood, "{name}: {}", sim.reason);
-        let options = CheckOptions { chair_height_m: Some(0.11), chair: c11.chair.clone(), ..CheckOptions::default() };
+        let options = CheckOptions { chair_height_m: Some(0.11), chair: c11.chair, ..CheckOptions::default() };
         let commanded = check(&robot, &timeline, &options);
         let measured = check(&robot, &played(&sim), &options);
         let (mean_c, largest_c, _, _) = floor_agreement(&commanded, &sim);

@@ -103,7 +103,8 @@ impl Wrench {
     /// pushes up.
     pub fn zero_moment_point(&self, height_m: f64) -> Option<[f64; 2]> {
         let (f, n) = (&self.force_n, &self.moment_n_m);
-        if !(f.z > 1e-9) {
+        // (NaN too.)
+        if f.z.is_nan() || f.z <= 1e-9 {
             return None;
         }
         // (p - origin) × f has horizontal part n's: p_y f_z - h f_y = n_x,
