@@ -158,10 +158,14 @@ fn the_readme_command_writes_both_boxes_with_every_plan() {
     let names: Vec<&str> = boxes.iter().map(|b| b.name.as_str()).collect();
     assert_eq!(names, ["Stand up from chair", "Sit down on chair"]);
     assert!(stderr.contains("check: Stand up from chair: 11 of 11 plans `stands`"), "{stderr}");
-    // Sitting down on a 9 cm stool keeps only 7.3 mm of the 10 mm CoP margin:
-    // the box keeps the plan and names it.
+    // Sitting down on a 9 cm stool keeps only 3.7 mm of the 10 mm CoP margin,
+    // on a 12 cm one 7.1 mm (the exact ZMP of the hips' deceleration onto
+    // the seat, 46 and 43 mm behind the ankles): the box keeps the plans and
+    // names them.
     assert!(
-        stderr.contains("check: Sit down on chair: 10 of 11 plans `seated`; failed: 9 cm (infeasible)"),
+        stderr.contains(
+            "check: Sit down on chair: 9 of 11 plans `seated`; failed: 9 cm (infeasible), 12 cm (infeasible)"
+        ),
         "{stderr}"
     );
     let sandbox = Sandbox::new();
