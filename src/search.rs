@@ -180,6 +180,8 @@ fn score(request: &CompileRequest, compiled: &Compiled, worst_robot: &Robot, val
     options.chair_height_m = Some(request.chair.height_m);
     options.chair = request.chair;
     options.chair.hip_behind_edge_m += WORST_CASE.edge_m;
+    // The worst case is scored by its clearances: kinematics only.
+    options.dynamics = false;
     if options.chair.style == ChairStyle::Stool {
         options.chair.board_thickness_m = WORST_CASE.board_thickness_m.min(request.chair.height_m);
     }

@@ -319,6 +319,12 @@ impl PlanArgs {
         files
     }
 
+    /// `--stiffness` (the check's torque limits, the simulation's motor
+    /// caps), checked.
+    pub fn stiffness(&self) -> Result<f64, Error> {
+        self.check.stiffness()
+    }
+
     /// The chair `--chair-file`, `--chair-style` and `--hip-behind-edge`
     /// describe, `chair_m` high (metres; `None`: the file's height).
     pub fn chair(&self, chair_m: Option<f64>) -> Result<Chair, Error> {
