@@ -149,6 +149,20 @@ pub struct Sample {
     pub slope_per_s: f64,
 }
 
+/// The extremes of what a curve plays: see [`Curve::extrema`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Extrema {
+    /// The smallest value the curve takes, radians (or ratio).
+    pub min: f64,
+    /// The largest value the curve takes, radians (or ratio).
+    pub max: f64,
+    /// The largest speed `|dvalue/dt|`, radians (or ratio) per second;
+    /// infinite when the time axis of a segment stalls or turns back (a
+    /// LINEAR handle facing a Bezier one, crossed handles), where the speed
+    /// has no closed form here.
+    pub speed_per_s: f64,
+}
+
 impl Curve {
     /// The curve's value at `time_s`, as ALMotion plays it. Before the first
     /// key the first value holds (ALMotion would interpolate from wherever
@@ -167,6 +181,63 @@ impl Curve {
             Ok(i) => segment_sample(&self.keys[i], &self.keys[i + 1], time_s - self.keys[i].time_s),
             Err(held) => Sample { value: held, slope_per_s: 0.0 },
         }
+    }
+
+    /// The smallest and largest value and the largest speed of the curve as
+    /// [`Curve::sample`] and [`CurveSampler`] play it, found per segment in
+    /// closed form instead of by sampling: the value of a segment's Bezier
+    /// `y(s)` is extreme where `y'(s)` vanishes, its slope `y'(s)/x'(s)`
+    /// where `y''x' - y'x''` does, a quadratic in `s` each. The values held
+    /// before the first key and after the last count (speed 0 there).
+    /// `None` for a curve without keys. Dense sampling converges to these
+    /// from inside, up to rounding (a few ulps).
+    pub fn extrema(&self) -> Option<Extrema> {
+        let first = self.keys.first()?;
+        let mut e = Extrema { min: first.value, max: first.value, speed_per_s: 0.0 };
+        for k in &self.keys {
+            e.min = e.min.min(k.value);
+            e.max = e.max.max(k.value);
+        }
+        for w in self.keys.windows(2) {
+            let (a, b) = (&w[0], &w[1]);
+            let d = b.time_s - a.time_s;
+            if d <= 0.0 {
+                continue;
+            }
+            let Some(bezier) = SegmentBezier::new(a, b) else { continue }; // constant: holds a's value
+            if a.right.interpolation == Interpolation::Linear && b.left.interpolation == Interpolation::Linear {
+                e.speed_per_s = e.speed_per_s.max(((b.value - a.value) / d).abs());
+                continue;
+            }
+            // y'(s) = A s² + B s + C and x'(s) = D s² + E s + F.
+            let [y0, y1, y2, y3] = bezier.y;
+            let (p, q, r) = (y1 - y0, y2 - y1, y3 - y2);
+            let (ya, yb, yc) = (3.0 * (p - 2.0 * q + r), 6.0 * (q - p), 3.0 * p);
+            let (xd, xe, xf) = (3.0 * bezier.cx, 2.0 * bezier.bx, bezier.ax);
+            for s in quadratic_roots(ya, yb, yc).into_iter().flatten().filter(|s| *s > 0.0 && *s < 1.0) {
+                let v = bezier.value(s);
+                e.min = e.min.min(v);
+                e.max = e.max.max(v);
+            }
+            let dx = |s: f64| (xd * s + xe) * s + xf;
+            let vertex = if xd != 0.0 { -xe / (2.0 * xd) } else { 0.0 };
+            let slowest = [0.0, 1.0, vertex.clamp(0.0, 1.0)].into_iter().map(dx).fold(f64::INFINITY, f64::min);
+            if slowest <= f64::EPSILON * d.max(1.0) {
+                e.speed_per_s = f64::INFINITY;
+                continue;
+            }
+            let speed = |s: f64| (((ya * s + yb) * s + yc) / dx(s)).abs();
+            let turns = quadratic_roots(ya * xe - yb * xd, 2.0 * (ya * xf - yc * xd), yb * xf - yc * xe);
+            let fastest = [Some(0.0), Some(1.0)]
+                .into_iter()
+                .chain(turns)
+                .flatten()
+                .filter(|s| (0.0..=1.0).contains(s))
+                .map(speed)
+                .fold(0.0, f64::max);
+            e.speed_per_s = e.speed_per_s.max(fastest);
+        }
+        Some(e)
     }
 
     /// The segment strictly inside which `time_s` falls, or the value held
@@ -706,6 +777,113 @@ mod tests {
                 b.slope_per_s
             );
         }
+    }
+
+    #[test]
+    fn extrema_of_a_hermite_cubic_are_exact() {
+        // y(t) = 1 + 2t - t^3 on [0, 2]: largest at t = sqrt(2/3), smallest
+        // at the end (-3), fastest at the end (|y'(2)| = 10).
+        let y = |t: f64| 1.0 + 2.0 * t - t * t * t;
+        let dy = |t: f64| 2.0 - 3.0 * t * t;
+        let d = 2.0;
+        let c = curve(vec![
+            key(0.0, y(0.0), (0.0, 0.0), (d / 3.0, dy(0.0) * d / 3.0)),
+            key(d, y(d), (-d / 3.0, -dy(d) * d / 3.0), (0.0, 0.0)),
+        ]);
+        let e = c.extrema().unwrap();
+        let peak = (2.0f64 / 3.0).sqrt();
+        assert!((e.max - y(peak)).abs() < 1e-12, "{e:?}");
+        assert!((e.min - -3.0).abs() < 1e-12, "{e:?}");
+        assert!((e.speed_per_s - 10.0).abs() < 1e-9, "{e:?}");
+        assert_eq!(curve(Vec::new()).extrema(), None);
+        let lone = curve(vec![key(1.0, 0.5, (-0.3, 0.0), (0.0, 0.0))]);
+        assert_eq!(lone.extrema(), Some(Extrema { min: 0.5, max: 0.5, speed_per_s: 0.0 }));
+    }
+
+    /// A deterministic pseudo-random curve with segments of every kind.
+    fn random_curve(seed: u64) -> Curve {
+        let mut state = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        let mut next = move || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut keys = Vec::new();
+        let mut t = next();
+        for _ in 0..8 {
+            keys.push(key(t, 2.0 * next() - 1.0, (0.0, 0.0), (0.0, 0.0)));
+            t += 0.05 + next();
+        }
+        for i in 0..keys.len() {
+            let before = if i > 0 { keys[i].time_s - keys[i - 1].time_s } else { 0.3 };
+            let after = if i + 1 < keys.len() { keys[i + 1].time_s - keys[i].time_s } else { 0.3 };
+            // Handles of 10-50 % of their interval keep the time axis
+            // monotonic; a third of them exactly one third (a linear time axis).
+            let third = next() < 0.33;
+            let share = |next: &mut dyn FnMut() -> f64| 0.1 + 0.4 * next();
+            let (l, r) =
+                if third { (before / 3.0, after / 3.0) } else { (before * share(&mut next), after * share(&mut next)) };
+            keys[i].left = Handle { interpolation: Interpolation::Bezier, dt_s: -l, dv: 2.0 * next() - 1.0 };
+            keys[i].right = Handle { interpolation: Interpolation::Bezier, dt_s: r, dv: 2.0 * next() - 1.0 };
+            match (next() * 10.0) as u32 {
+                0 => keys[i].right.interpolation = Interpolation::Constant,
+                1 => {
+                    keys[i].right.interpolation = Interpolation::Linear;
+                    if i + 1 < keys.len() {
+                        keys[i + 1].left.interpolation = Interpolation::Linear;
+                    }
+                }
+                _ => {}
+            }
+        }
+        curve(keys)
+    }
+
+    #[test]
+    fn extrema_bound_dense_sampling_and_are_reached() {
+        let mut finite_speeds = 0;
+        for seed in 0..100 {
+            let c = random_curve(seed);
+            let e = c.extrema().unwrap();
+            let (first, last) = (c.keys[0].time_s, c.keys[c.keys.len() - 1].time_s);
+            let mut sampler = CurveSampler::new(&c);
+            let (n, span) = (20_000, last - first + 0.2);
+            let times: Vec<f64> = (0..=n).map(|i| first - 0.1 + span * f64::from(i) / f64::from(n)).collect();
+            let samples: Vec<Sample> = times.iter().map(|&t| sampler.sample(t)).collect();
+            // Keys are played at their times (after a CONSTANT segment, only there).
+            let at_keys = c.keys.iter().map(|k| c.sample(k.time_s).value);
+            let (key_lo, key_hi) = at_keys.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(v), h.max(v)));
+            // The largest of `f` over the samples, refined by ternary search
+            // around the best one (extremes can be sharp: short handles), time
+            // by time through `Curve::sample`.
+            let largest = |f: &dyn Fn(Sample) -> f64| {
+                let best = (0..samples.len()).max_by(|&i, &j| f(samples[i]).total_cmp(&f(samples[j]))).unwrap();
+                let (mut a, mut b) = (times[best.saturating_sub(1)], times[(best + 1).min(n as usize)]);
+                for _ in 0..100 {
+                    let (m1, m2) = (a + (b - a) / 3.0, b - (b - a) / 3.0);
+                    if f(c.sample(m1)) < f(c.sample(m2)) { a = m1 } else { b = m2 }
+                }
+                f(samples[best]).max(f(c.sample(0.5 * (a + b))))
+            };
+            let lo = (-largest(&|s| -s.value)).min(key_lo);
+            let hi = largest(&|s| s.value).max(key_hi);
+            let mut fastest = largest(&|s| s.slope_per_s.abs());
+            // The speed often peaks at a segment's end, approached from inside.
+            for w in c.keys.windows(2) {
+                let d = w[1].time_s - w[0].time_s;
+                for t in [w[0].time_s + 1e-12 * d, w[1].time_s - 1e-12 * d] {
+                    fastest = fastest.max(c.sample(t).slope_per_s.abs());
+                }
+            }
+            let range = e.max - e.min;
+            assert!(lo >= e.min - 1e-12 && hi <= e.max + 1e-12, "seed {seed}: sampled {lo}..{hi}, {e:?}");
+            assert!(lo - e.min < 1e-9 * range && e.max - hi < 1e-9 * range, "seed {seed}: sampled {lo}..{hi}, {e:?}");
+            if e.speed_per_s.is_finite() {
+                finite_speeds += 1;
+                assert!(fastest <= e.speed_per_s * (1.0 + 1e-12), "seed {seed}: sampled {fastest}, {e:?}");
+                assert!(fastest >= e.speed_per_s * (1.0 - 1e-6), "seed {seed}: sampled {fastest}, {e:?}");
+            }
+        }
+        assert!(finite_speeds > 25, "only {finite_speeds} curves had a closed-form speed");
     }
 
     #[test]

@@ -11,7 +11,7 @@ use crate::number::format_fixed;
 use crate::read::{ReadMotion, read_file};
 use crate::robot::Robot;
 use crate::stability::{Violation, limit_violations};
-use crate::timeline::{CurveUnit, Timeline};
+use crate::timeline::{Curve, CurveUnit, Timeline};
 
 pub const EXAMPLES: &str = "\
 Examples:
@@ -116,8 +116,37 @@ fn summarize_timeline(name: Option<String>, timeline: &Timeline, robot: &Robot) 
         duration_s: timeline.duration_s(),
         keys: timeline.curves.iter().map(|c| c.keys.len()).sum(),
         joints,
-        violations: limit_violations(robot, timeline, 0.01),
+        violations: violations(robot, timeline),
     }
+}
+
+/// [`limit_violations`] of `timeline` every 10 ms, sampling only the curves
+/// that could break a limit.
+///
+/// A curve whose closed-form extremes ([`crate::timeline::Curve::extrema`])
+/// stay within its joint's range and speed limit cannot break either at any
+/// sample, so leaving it out changes nothing in the result: the check
+/// reports each (rule, joint) where a sample first broke it and where worst,
+/// and such a curve has no such sample. The extremes are compared with the
+/// limits themselves, without the check's tolerances, which absorbs the
+/// rounding between closed form and samples. Muted, empty and unknown
+/// curves go to the check as they are (it reports unknown joints and skips
+/// the others), in their order.
+fn violations(robot: &Robot, timeline: &Timeline) -> Vec<Violation> {
+    let suspects = Timeline {
+        fps: timeline.fps,
+        start_frame: timeline.start_frame,
+        curves: timeline.curves.iter().filter(|c| may_break_limits(robot, c)).cloned().collect(),
+    };
+    limit_violations(robot, &suspects, 0.01)
+}
+
+/// Whether `curve` has to be sampled to know whether it breaks a limit (see
+/// [`violations`]).
+fn may_break_limits(robot: &Robot, curve: &Curve) -> bool {
+    let (Some(joint), Some(e)) = (robot.joint(&curve.joint), curve.extrema()) else { return true };
+    let within = e.min >= joint.limits.lower && e.max <= joint.limits.upper && e.speed_per_s <= joint.velocity_rad_s;
+    curve.muted || !within
 }
 
 /// The summary as text.
@@ -193,4 +222,58 @@ pub fn run(args: InspectArgs) -> Result<(), Error> {
         render_text(&summary)
     };
     write_output(&output, text.as_bytes())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::timeline::{Handle, Interpolation, Key};
+
+    /// Curves of every NAO joint swinging around the middle of its range,
+    /// `reach` times half the range at `rate` radians of phase per second; some
+    /// muted, one joint the robot lacks, one joint twice.
+    fn swings(robot: &Robot, reach: f64, rate: f64) -> Timeline {
+        let mut curves: Vec<Curve> = robot
+            .joints
+            .iter()
+            .enumerate()
+            .map(|(j, joint)| {
+                let (lo, hi) = (joint.limits.lower, joint.limits.upper);
+                let keys = (0..40)
+                    .map(|k| {
+                        let t = 0.3 * f64::from(k) + 0.2;
+                        let phase = rate * t + j as f64;
+                        let dv = 0.1 * reach * (hi - lo) * phase.cos();
+                        Key {
+                            time_s: t,
+                            value: 0.5 * (lo + hi) + 0.5 * reach * (hi - lo) * phase.sin(),
+                            left: Handle { interpolation: Interpolation::Bezier, dt_s: -0.1, dv: -dv },
+                            right: Handle { interpolation: Interpolation::Bezier, dt_s: 0.07, dv },
+                        }
+                    })
+                    .collect();
+                Curve { joint: joint.name.clone(), unit: joint.unit, muted: j % 7 == 3, keys }
+            })
+            .collect();
+        let mut stranger = curves[0].clone();
+        stranger.joint = "LToe".into();
+        curves.insert(4, stranger);
+        curves.push(curves[9].clone());
+        Timeline { fps: 25, start_frame: 0, curves }
+    }
+
+    #[test]
+    fn sampling_only_the_suspect_curves_changes_no_violation() {
+        let robot = Robot::nao_v5();
+        let (mut dropped, mut sampled, mut found) = (0, 0, 0);
+        for (reach, rate) in [(0.5, 1.0), (0.99, 2.0), (1.02, 1.0), (0.8, 30.0), (1.3, 8.0)] {
+            let timeline = swings(&robot, reach, rate);
+            let full = limit_violations(&robot, &timeline, 0.01);
+            assert_eq!(violations(&robot, &timeline), full, "reach {reach}, rate {rate}");
+            let known = timeline.curves.iter().filter(|c| !c.muted && robot.joint(&c.joint).is_some());
+            let (suspect, safe): (Vec<&Curve>, Vec<&Curve>) = known.partition(|c| may_break_limits(&robot, c));
+            (dropped, sampled, found) = (dropped + safe.len(), sampled + suspect.len(), found + full.len());
+        }
+        assert!(dropped > 20 && sampled > 20 && found > 20, "{dropped} dropped, {sampled} sampled, {found} found");
+    }
 }

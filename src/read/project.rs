@@ -12,7 +12,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::xml::{Node, Scanner};
+use super::xml::{Node, XmlReader};
 use super::{InputFormat, Item, ReadMotion, xar};
 use crate::error::{Error, Location};
 use crate::io::{MAX_DESCRIPTION_BYTES, MAX_MOTION_BYTES, read_text};
@@ -83,7 +83,7 @@ struct Behavior {
 fn read_pml(pml: &Path) -> Result<ReadMotion, Error> {
     let shown = pml.display().to_string();
     let text = read_text(pml, MAX_DESCRIPTION_BYTES)?;
-    let mut s = Scanner::new(&text, &shown);
+    let mut s = XmlReader::new(&text, &shown);
     let mut behaviors = Vec::new();
     let mut format_version = None;
     loop {

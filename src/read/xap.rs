@@ -20,7 +20,7 @@
 
 use std::f64::consts::PI;
 
-use super::xml::{Node, Scanner};
+use super::xml::{Node, XmlReader};
 use super::{InputFormat, Item, ReadMotion};
 use crate::error::Error;
 use crate::io::{MAX_DESCRIPTION_BYTES, read_text};
@@ -65,7 +65,7 @@ pub fn read_path(path: &std::path::Path) -> Result<ReadMotion, Error> {
 
 /// Reads a pose library. `origin` names the file in messages.
 pub fn read(text: &str, origin: &str) -> Result<ReadMotion, Error> {
-    let mut s = Scanner::new(text, origin);
+    let mut s = XmlReader::new(text, origin);
     let mut stack: Vec<String> = Vec::new();
     let mut position: Option<(usize, Position)> = None;
     let mut motor: Option<Motor> = None;
@@ -192,7 +192,7 @@ pub fn read(text: &str, origin: &str) -> Result<ReadMotion, Error> {
     Ok(ReadMotion { format: InputFormat::Xap, generation: Some(generation), items, warnings })
 }
 
-fn add_motor(s: &Scanner<'_>, p: &mut Position, m: Motor, warnings: &mut Vec<String>) -> Result<(), Error> {
+fn add_motor(s: &XmlReader<'_>, p: &mut Position, m: Motor, warnings: &mut Vec<String>) -> Result<(), Error> {
     let pose = if p.name.trim().is_empty() { "(unnamed)".to_string() } else { p.name.trim().to_string() };
     let name = m.name.trim().to_string();
     if name.is_empty() {

@@ -37,7 +37,7 @@
 
 use std::f64::consts::PI;
 
-use super::xml::{Attr, Element, Node, Scanner};
+use super::xml::{Attr, Element, Node, XmlReader};
 use super::{InputFormat, Item, ReadMotion};
 use crate::error::Error;
 use crate::io::{MAX_MOTION_BYTES, read_text};
@@ -157,7 +157,7 @@ struct Markers {
 }
 
 struct Parser<'a> {
-    s: Scanner<'a>,
+    s: XmlReader<'a>,
     stack: Vec<Ctx>,
     boxes: Vec<String>,
     timelines: Vec<TimelineState>,
@@ -173,7 +173,7 @@ struct Parser<'a> {
 impl<'a> Parser<'a> {
     fn new(text: &'a str, origin: &'a str) -> Parser<'a> {
         Parser {
-            s: Scanner::new(text, origin),
+            s: XmlReader::new(text, origin),
             stack: Vec::new(),
             boxes: Vec::new(),
             timelines: Vec::new(),

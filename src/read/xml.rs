@@ -1,45 +1,71 @@
-//! A guarded XML pull parser, shared by the Choregraphe readers (`.xar`,
-//! `.pml`, `.xap`). (The writers use quick-xml; reading is done here, by
-//! hand, because Choregraphe files are large runs of small elements and a
-//! scanner that only borrows from the text reads them several times faster:
-//! docs/performance.md.)
+//! Choregraphe XML through quick-xml: the adapter between quick-xml's
+//! borrowed events and the readers of `.xar`, `.pml` and `.xap` files.
 //!
-//! It checks what XML 1.0 requires of a well-formed document (names, quoted
-//! attribute values without `<`, each attribute once, matching end tags,
-//! references) and adds what every reader needs:
+//! quick-xml (which the writers use too) tokenizes the text, checks that
+//! each end tag closes the element open at that point, resolves the
+//! references in attribute values and normalises their whitespace. This
+//! module hands its events to the readers as [`Node`]s and adds what every
+//! reader needs:
 //!
 //! * **Refusals:** a `<!DOCTYPE …>` (and with it every `<!ENTITY …>`
-//!   declaration, so no entity expansion can happen), entity references other
-//!   than the five predefined ones and character references, element nesting
-//!   deeper than [`MAX_DEPTH`], a second root element, text outside the root,
-//!   and an end of file inside an open element.
+//!   declaration, so no entity expansion can happen: quick-xml expands none
+//!   itself), entity references other than the five predefined ones,
+//!   character references to characters XML forbids, element nesting deeper
+//!   than [`MAX_DEPTH`], an attribute given twice (compared without
+//!   namespace prefix, the way the readers look attributes up), attributes
+//!   not separated by whitespace, `<` in an attribute value, names that are
+//!   not XML names, a second root element, text outside the root, and an end
+//!   of file inside an open element.
 //! * **Positions:** every element and attribute carries its byte offset in
-//!   the original text, and every error is one line
-//!   `file:line:column: what is wrong; what was expected`.
+//!   the original text, and every error, quick-xml's own included, is one
+//!   line `file:line:column: what is wrong; what was expected`.
 //! * **Plain data:** element and attribute names without namespace prefix,
-//!   attribute values with their references resolved.
+//!   attribute values with their references resolved and whitespace
+//!   normalised, text with XML's end-of-line handling (done when a reader
+//!   asks for it: most skip the indentation between elements).
 //!
 //! Comments, processing instructions and the XML declaration are skipped;
 //! so is everything inside a comment, which matters for `.xar` files that
-//! keep whole commented-out curves (formats.md §4.1).
+//! keep whole commented-out curves (formats.md §4.1). The text's size is
+//! bounded before it gets here (`crate::io`'s limits), and nothing here
+//! allocates more than a few words per open element or attribute.
 //!
 //! Not checked, because no reader's result depends on them: control
 //! characters XML forbids in text, `]]>` in text, `--` inside comments, and
-//! where the XML declaration stands.
+//! where the XML declaration stands and what it declares.
 
 use std::borrow::Cow;
+use std::collections::HashSet;
 
-use crate::error::{Error, Location};
+use quick_xml::errors::{Error as XmlError, IllFormedError, SyntaxError};
+use quick_xml::escape::{EscapeError, resolve_predefined_entity};
+use quick_xml::events::attributes::{AttrError, Attributes};
+use quick_xml::events::{BytesCData, BytesRef, BytesStart, BytesText, Event};
+use quick_xml::{Reader, XmlVersion};
+
+use crate::error::{Error, Location, one_line};
 
 /// Deepest element nesting accepted. Real Choregraphe files nest a few dozen
 /// levels (a box in a diagram in a keyframe in a layer in a timeline in a
 /// box adds six per level of boxes).
 pub const MAX_DEPTH: usize = 256;
 
+/// Attributes of one element checked for repeats by comparing each with the
+/// ones before it; past this many, a hash set keeps the check linear.
+const FEW_ATTRIBUTES: usize = 16;
+
+const DOCTYPE_REFUSED: &str = "document type declaration (`<!DOCTYPE …>`) refused: it can declare entities that expand without bound; expected none (Choregraphe files have none)";
+
+const UNKNOWN_ENTITY: &str = "expected one of &amp; &lt; &gt; &quot; &apos; or a character reference";
+
+const LONE_AMPERSAND: &str =
+    "`&` that starts no reference; expected `&amp;`, another predefined entity or a character reference";
+
 /// One attribute of an element, borrowed from the text where it can be.
 #[derive(Debug, Clone)]
 pub(crate) struct Attr<'a> {
-    /// The name without namespace prefix (`xmlns` stays `xmlns`).
+    /// The name without namespace prefix (`xmlns` and `xmlns:p` stay as
+    /// they are).
     pub name: &'a str,
     /// The value with references resolved and whitespace normalised (owned
     /// only when it had either).
@@ -70,7 +96,7 @@ impl<'a> Element<'a> {
     }
 }
 
-/// What the scanner found next.
+/// What the reader found next.
 #[derive(Debug)]
 pub(crate) enum Node<'a> {
     /// `<name …>`; an [`Node::End`] follows later.
@@ -86,47 +112,54 @@ pub(crate) enum Node<'a> {
 }
 
 /// A piece of character data; [`Text::get`] gives it with XML's
-/// end-of-line handling done, which costs nothing until asked for (most
-/// readers skip the indentation between elements).
+/// end-of-line handling done.
 #[derive(Debug)]
 pub(crate) enum Text<'a> {
-    /// Text or the body of a CDATA section, as written.
-    Raw(&'a str),
+    /// Text between markup, as written.
+    Chars(BytesText<'a>),
+    /// The body of a CDATA section, as written.
+    CData(BytesCData<'a>),
     /// What a reference stands for.
-    Resolved(Cow<'static, str>),
+    Reference(Cow<'static, str>),
 }
 
 impl<'a> Text<'a> {
     /// The text, `\r\n` and lone `\r` turned into `\n`.
     pub fn get(&self) -> Cow<'a, str> {
         match self {
-            Text::Raw(raw) => normalise_newlines(raw),
-            Text::Resolved(text) => text.clone(),
+            Text::Chars(text) => text.xml10_content(),
+            Text::CData(data) => data.xml10_content(),
+            Text::Reference(text) => text.clone(),
         }
     }
 }
 
-/// The guarded pull parser. See the module documentation.
-pub(crate) struct Scanner<'a> {
+/// quick-xml's reader over a whole text, with the checks of the module
+/// documentation.
+pub(crate) struct XmlReader<'a> {
+    reader: Reader<&'a [u8]>,
     text: &'a str,
-    bytes: &'a [u8],
-    /// Byte offset of the next unread character.
-    pos: usize,
+    /// Bytes of `text` before what quick-xml reads (a byte order mark):
+    /// quick-xml's positions plus this are offsets in `text`.
+    skipped: usize,
     origin: &'a str,
     /// Names of the open elements, as written (prefix included).
     open: Vec<&'a str>,
     seen_root: bool,
 }
 
-impl<'a> Scanner<'a> {
-    /// A scanner over `text`, which came from `origin` (a file name used in
+impl<'a> XmlReader<'a> {
+    /// A reader of `text`, which came from `origin` (a file name used in
     /// error messages).
-    pub fn new(text: &'a str, origin: &'a str) -> Scanner<'a> {
-        let pos = if text.starts_with('\u{feff}') { '\u{feff}'.len_utf8() } else { 0 };
-        Scanner { text, bytes: text.as_bytes(), pos, origin, open: Vec::new(), seen_root: false }
+    pub fn new(text: &'a str, origin: &'a str) -> XmlReader<'a> {
+        let skipped = if text.starts_with('\u{feff}') { '\u{feff}'.len_utf8() } else { 0 };
+        // quick-xml's defaults: end tags checked against the open element,
+        // empty elements reported as such, text untrimmed, a lone `&` an error.
+        let reader = Reader::from_str(&text[skipped..]);
+        XmlReader { reader, text, skipped, origin, open: Vec::new(), seen_root: false }
     }
 
-    /// The whole text being scanned.
+    /// The whole text being read.
     pub fn text(&self) -> &'a str {
         self.text
     }
@@ -141,40 +174,55 @@ impl<'a> Scanner<'a> {
     /// XML declaration.
     pub fn next(&mut self) -> Result<Node<'a>, Error> {
         loop {
-            let start = self.pos;
-            if start >= self.bytes.len() {
-                return self.end_of_file();
-            }
-            match self.bytes[start] {
-                b'<' => {
-                    if let Some(node) = self.markup(start)? {
-                        return Ok(node);
-                    }
+            let start = self.skipped + to_usize(self.reader.buffer_position());
+            let event = self.reader.read_event().map_err(|e| self.parse_error(&e))?;
+            match event {
+                Event::Start(tag) => {
+                    let (element, raw_name) = self.element(&tag, start)?;
+                    self.enter(&element)?;
+                    self.open.push(raw_name);
+                    return Ok(Node::Start(element));
                 }
-                b'&' => {
+                Event::Empty(tag) => {
+                    let (element, _) = self.element(&tag, start)?;
+                    self.enter(&element)?;
+                    return Ok(Node::Empty(element));
+                }
+                Event::End(_) => {
+                    // quick-xml has checked that this closes the innermost
+                    // open element.
+                    let raw_name = self.open.pop().unwrap_or_default();
+                    return Ok(Node::End { name: local(raw_name), offset: start });
+                }
+                Event::Text(text) => {
+                    if self.open.is_empty() {
+                        if let Some(i) = text.bytes().position(|b| !is_xml_space(b)) {
+                            return Err(
+                                self.error_at(start + i, "text outside the root element; expected only whitespace")
+                            );
+                        }
+                        continue;
+                    }
+                    return Ok(Node::Text { text: Text::Chars(text), offset: start });
+                }
+                Event::CData(data) => {
+                    if self.open.is_empty() {
+                        return Err(self.error_at(start, "CDATA outside the root element; expected only whitespace"));
+                    }
+                    return Ok(Node::Text { text: Text::CData(data), offset: start });
+                }
+                Event::GeneralRef(reference) => {
                     if self.open.is_empty() {
                         return Err(
                             self.error_at(start, "reference outside the root element; expected only whitespace")
                         );
                     }
-                    let (text, after) = self.reference(start).map_err(|what| self.error_at(start, what))?;
-                    self.pos = after;
-                    return Ok(Node::Text { text: Text::Resolved(text), offset: start });
+                    let text = self.reference(&reference, start)?;
+                    return Ok(Node::Text { text: Text::Reference(text), offset: start });
                 }
-                _ => {
-                    let end = memchr::memchr2(b'<', b'&', &self.bytes[start..]).map_or(self.bytes.len(), |i| start + i);
-                    self.pos = end;
-                    let raw = &self.text[start..end];
-                    if self.open.is_empty() {
-                        if let Some(bad) = raw.find(|c: char| !c.is_whitespace()) {
-                            return Err(
-                                self.error_at(start + bad, "text outside the root element; expected only whitespace")
-                            );
-                        }
-                        continue;
-                    }
-                    return Ok(Node::Text { text: Text::Raw(raw), offset: start });
-                }
+                Event::DocType(_) => return Err(self.error_at(start, DOCTYPE_REFUSED)),
+                Event::Comment(_) | Event::Decl(_) | Event::PI(_) => {}
+                Event::Eof => return self.end_of_file(),
             }
         }
     }
@@ -191,272 +239,110 @@ impl<'a> Scanner<'a> {
         Ok(Node::Eof)
     }
 
-    /// Whether the text at `at` starts with `prefix`.
-    fn looking_at(&self, at: usize, prefix: &str) -> bool {
-        self.bytes.get(at..at + prefix.len()) == Some(prefix.as_bytes())
-    }
-
-    /// The offset just past the first `terminator` at or after `from`, or an
-    /// error naming the unterminated `what` that began at `start`.
-    fn skip_past(&self, from: usize, terminator: &str, start: usize, what: &str) -> Result<usize, Error> {
-        memchr::memmem::find(&self.bytes[from..], terminator.as_bytes())
-            .map(|i| from + i + terminator.len())
-            .ok_or_else(|| {
-                self.error_at(start, format!("unterminated {what}; expected `{terminator}` before the end of the file"))
-            })
-    }
-
-    /// Markup starting with the `<` at `start`: `None` for what is skipped.
-    fn markup(&mut self, start: usize) -> Result<Option<Node<'a>>, Error> {
-        match self.bytes.get(start + 1) {
-            Some(b'/') => self.end_tag(start).map(Some),
-            Some(b'?') => {
-                self.pos = self.skip_past(start + 2, "?>", start, "processing instruction or XML declaration")?;
-                Ok(None)
-            }
-            Some(b'!') => {
-                if self.looking_at(start, "<!--") {
-                    self.pos = self.skip_past(start + 4, "-->", start, "comment")?;
-                    Ok(None)
-                } else if self.looking_at(start, "<![CDATA[") {
-                    let body = start + "<![CDATA[".len();
-                    let after = self.skip_past(body, "]]>", start, "CDATA section")?;
-                    self.pos = after;
-                    if self.open.is_empty() {
-                        return Err(self.error_at(start, "CDATA outside the root element; expected only whitespace"));
-                    }
-                    Ok(Some(Node::Text { text: Text::Raw(&self.text[body..after - 3]), offset: start }))
-                } else if self.looking_at(start, "<!DOCTYPE") {
-                    Err(self.error_at(
-                        start,
-                        "document type declaration (`<!DOCTYPE …>`) refused: it can declare entities that expand without bound; expected none (Choregraphe files have none)",
-                    ))
-                } else {
-                    Err(self
-                        .error_at(start, "unknown `<!` markup; expected a comment `<!-- … -->` or `<![CDATA[ … ]]>`"))
-                }
-            }
-            _ => self.start_tag(start).map(Some),
+    /// The element of a start or empty tag whose `<` is at `start`, and its
+    /// name as written.
+    fn element(&self, tag: &BytesStart<'_>, start: usize) -> Result<(Element<'a>, &'a str), Error> {
+        // The tag between `<` and `>` (or `/>`), borrowed from the text for
+        // as long as the text lives rather than as long as the event.
+        let Some((content, content_offset)) = self.borrowed(tag) else {
+            return Err(self.error_at(start, "quick-xml returned a tag that is not part of the text; expected none"));
+        };
+        let raw_name = &content[..tag.name().as_ref().len()];
+        if !is_name(raw_name) {
+            let found = if raw_name.is_empty() { "nothing".to_string() } else { format!("`{raw_name}`") };
+            return Err(self.error_at(
+                start,
+                format!("{found} after `<` where an element name should be; expected an XML name (a letter, `_` or `:` first)"),
+            ));
         }
-    }
-
-    /// The name starting at `at` (an error if there is none) and the offset
-    /// after it.
-    fn name_at(&self, at: usize, what: &str) -> Result<(&'a str, usize), Error> {
-        let end = name_end(self.text, at);
-        if end == at {
-            let found = match self.text[at..].chars().next() {
-                Some(c) => format!("`{c}`"),
-                None => "the end of the file".to_string(),
-            };
-            return Err(self.error_at(at, format!("{found} where {what} should start; expected an XML name")));
-        }
-        Ok((&self.text[at..end], end))
-    }
-
-    fn skip_whitespace(&self, mut at: usize) -> usize {
-        while let Some(b' ' | b'\t' | b'\n' | b'\r') = self.bytes.get(at) {
-            at += 1;
-        }
-        at
-    }
-
-    fn end_tag(&mut self, start: usize) -> Result<Node<'a>, Error> {
-        let (raw, after) = self.name_at(start + 2, "the name of an end tag")?;
-        let close = self.skip_whitespace(after);
-        if self.bytes.get(close) != Some(&b'>') {
-            return Err(self.error_at(close, format!("malformed end tag `</{raw}`; expected `>`")));
-        }
-        match self.open.last() {
-            Some(open) if *open == raw => {}
-            Some(open) => {
-                return Err(self.error_at(
-                    start,
-                    format!("end tag `</{raw}>` does not match the open `<{open}>`; expected `</{open}>`"),
-                ));
-            }
-            None => {
-                return Err(self.error_at(start, format!("end tag `</{raw}>` without a start tag; expected none")));
-            }
-        }
-        self.open.pop();
-        self.pos = close + 1;
-        Ok(Node::End { name: local(raw), offset: start })
-    }
-
-    fn start_tag(&mut self, start: usize) -> Result<Node<'a>, Error> {
-        let (raw, mut at) = self.name_at(start + 1, "an element name")?;
-        let name = local(raw);
+        let name = local(raw_name);
         // Room for the attributes of nearly every Choregraphe element at once.
         let mut attrs: Vec<Attr<'a>> = Vec::with_capacity(8);
-        loop {
-            let spaced = self.skip_whitespace(at);
-            match self.bytes.get(spaced) {
-                Some(b'>') => {
-                    self.pos = spaced + 1;
-                    let element = Element { name, offset: start, attrs };
-                    self.enter(&element)?;
-                    self.open.push(raw);
-                    return Ok(Node::Start(element));
-                }
-                Some(b'/') if self.bytes.get(spaced + 1) == Some(&b'>') => {
-                    self.pos = spaced + 2;
-                    let element = Element { name, offset: start, attrs };
-                    self.enter(&element)?;
-                    return Ok(Node::Empty(element));
-                }
-                None => {
-                    return Err(self.error_at(
-                        start,
-                        format!("unexpected end of file inside the tag `<{name}`; expected `>` or `/>`"),
-                    ));
-                }
-                Some(_) if spaced == at => {
-                    return Err(self.error_at(
-                        at,
-                        format!("malformed attribute in `<{name}>`: no space before it; expected name=\"value\" pairs separated by spaces"),
-                    ));
-                }
-                Some(_) => {
-                    let attr = self.attribute(spaced, name)?;
-                    at = attr.1;
-                    let attr = attr.0;
-                    if attrs.iter().any(|a| a.name == attr.name) {
-                        return Err(self.error_at(
-                            attr.offset,
-                            format!(
-                                "attribute `{}` appears twice in `<{name}>`; expected each attribute once",
-                                attr.name
-                            ),
-                        ));
-                    }
-                    attrs.push(attr);
-                }
-            }
-        }
-    }
-
-    /// The attribute starting at `at` inside `<element`, and the offset after
-    /// its closing quote.
-    fn attribute(&self, at: usize, element: &str) -> Result<(Attr<'a>, usize), Error> {
-        let malformed = |offset: usize, what: String| {
-            self.error_at(offset, format!("malformed attribute in `<{element}>`: {what}; expected name=\"value\""))
-        };
-        let end = name_end(self.text, at);
-        if end == at {
-            let c = self.text[at..].chars().next().unwrap_or(' ');
-            return Err(malformed(at, format!("`{c}` where an attribute name should start")));
-        }
-        let raw = &self.text[at..end];
-        let name = if raw.starts_with("xmlns") { raw } else { local(raw) };
-        let eq = self.skip_whitespace(end);
-        if self.bytes.get(eq) != Some(&b'=') {
-            return Err(malformed(eq, format!("`{raw}` has no `=` and value")));
-        }
-        let open = self.skip_whitespace(eq + 1);
-        let quote = match self.bytes.get(open) {
-            Some(&q @ (b'"' | b'\'')) => q,
-            _ => return Err(malformed(open, format!("the value of `{raw}` is not quoted"))),
-        };
-        let value_start = open + 1;
-        let mut special = false;
-        let mut i = value_start;
-        loop {
-            match self.bytes.get(i) {
-                Some(&b) if b == quote => break,
-                Some(b'<') => {
-                    return Err(malformed(i, format!("`<` in the value of `{raw}` (write `&lt;`)")));
-                }
-                Some(b'&' | b'\t' | b'\n' | b'\r') => special = true,
-                Some(_) => {}
-                None => {
-                    return Err(self.error_at(
-                        value_start,
-                        format!("unexpected end of file in the value of attribute `{raw}` of `<{element}>`; expected a closing quote"),
-                    ));
-                }
-            }
-            i += 1;
-        }
-        let raw_value = &self.text[value_start..i];
-        let value = if special {
-            Cow::Owned(self.normalise_attribute(raw_value, value_start, raw, element)?)
-        } else {
-            Cow::Borrowed(raw_value)
-        };
-        Ok((Attr { name, value, offset: value_start }, i + 1))
-    }
-
-    /// An attribute value with references resolved and each tab, newline
-    /// and carriage return (a `\r\n` pair counting once) turned into a space.
-    fn normalise_attribute(&self, raw: &str, offset: usize, name: &str, element: &str) -> Result<String, Error> {
-        let mut out = String::with_capacity(raw.len());
-        let mut rest = raw;
-        while let Some(i) = rest.find(['&', '\t', '\n', '\r']) {
-            out.push_str(&rest[..i]);
-            let at = offset + (raw.len() - rest.len()) + i;
-            match rest.as_bytes()[i] {
-                b'&' => {
-                    let (text, after) = self
-                        .reference(at)
-                        .map_err(|what| self.error_at(at, format!("attribute `{name}` of `<{element}>`: {what}")))?;
-                    out.push_str(&text);
-                    rest = &raw[after - offset..];
-                }
-                b'\r' if rest.as_bytes().get(i + 1) == Some(&b'\n') => {
-                    out.push(' ');
-                    rest = &rest[i + 2..];
-                }
-                _ => {
-                    out.push(' ');
-                    rest = &rest[i + 1..];
-                }
-            }
-        }
-        out.push_str(rest);
-        Ok(out)
-    }
-
-    /// The reference starting with the `&` at `start`: its text and the
-    /// offset after its `;`, or what is wrong with it.
-    fn reference(&self, start: usize) -> Result<(Cow<'static, str>, usize), String> {
-        // The longest valid reference is `&#x10FFFF;` or `&#1114111;`.
-        let window = &self.bytes[start + 1..self.bytes.len().min(start + 12)];
-        let Some(semi) = memchr::memchr(b';', window) else {
-            return Err(
-                "`&` that starts no reference; expected `&amp;`, another predefined entity or a character reference"
-                    .to_string(),
-            );
-        };
-        let body = &self.text[start + 1..start + 1 + semi];
-        let after = start + semi + 2;
-        let resolved = match body {
-            "amp" => Cow::Borrowed("&"),
-            "lt" => Cow::Borrowed("<"),
-            "gt" => Cow::Borrowed(">"),
-            "quot" => Cow::Borrowed("\""),
-            "apos" => Cow::Borrowed("'"),
-            _ if body.starts_with('#') => {
-                let code = match body.strip_prefix("#x") {
-                    Some(hex) => u32::from_str_radix(hex, 16).ok().filter(|_| !hex.starts_with('+')),
-                    None => body[1..].parse::<u32>().ok().filter(|_| !body[1..].starts_with('+')),
-                };
-                match code.and_then(char::from_u32).filter(|&c| is_xml_char(c)) {
-                    Some(c) => Cow::Owned(c.to_string()),
-                    None => {
-                        return Err(format!(
-                            "bad character reference `&{body};`; expected the code of a character XML allows"
-                        ));
-                    }
-                }
-            }
-            _ => {
-                return Err(format!(
-                    "unknown entity `&{body};`; expected one of &amp; &lt; &gt; &quot; &apos; or a character reference"
+        let mut many: Option<HashSet<&'a str>> = None;
+        let mut pairs = Attributes::new(content, raw_name.len());
+        // Repeats are checked below, on names without prefix.
+        pairs.with_checks(false);
+        for pair in pairs {
+            let pair = pair.map_err(|e| self.attribute_error(&e, content_offset, name))?;
+            let key: &'a str = pair.key.0;
+            let key_offset = content_offset + offset_within(content, key);
+            let malformed = |offset: usize, what: String| {
+                self.error_at(offset, format!("malformed attribute in `<{name}>`: {what}; expected name=\"value\""))
+            };
+            if !self.text.as_bytes().get(key_offset.wrapping_sub(1)).copied().is_some_and(is_xml_space) {
+                return Err(self.error_at(
+                    key_offset,
+                    format!("malformed attribute in `<{name}>`: no space before it; expected name=\"value\" pairs separated by spaces"),
                 ));
             }
-        };
-        Ok((resolved, after))
+            if !is_name(key) {
+                return Err(malformed(key_offset, format!("`{key}` is not an attribute name")));
+            }
+            let Cow::Borrowed(raw_value) = pair.value else {
+                return Err(malformed(key_offset, "quick-xml returned a value that is not part of the text".into()));
+            };
+            let value_offset = content_offset + offset_within(content, raw_value);
+            // Most values are plain: no `<`, reference or whitespace to normalise.
+            let value = if !raw_value.bytes().any(|b| BYTE_CLASS[usize::from(b)] & VALUE_SPECIAL != 0) {
+                Cow::Borrowed(raw_value)
+            } else {
+                if let Some(i) = memchr::memchr(b'<', raw_value.as_bytes()) {
+                    return Err(malformed(value_offset + i, format!("`<` in the value of `{key}` (write `&lt;`)")));
+                }
+                let value = pair
+                    .normalized_value(XmlVersion::Implicit1_0)
+                    .map_err(|e| self.value_error(&e, value_offset, key, name))?;
+                if let Some(c) = value.chars().find(|&c| !is_xml_char(c)) {
+                    return Err(self.error_at(
+                        value_offset,
+                        format!(
+                            "attribute `{key}` of `<{name}>` holds U+{:04X}, a character XML does not allow; expected text without it",
+                            u32::from(c)
+                        ),
+                    ));
+                }
+                value
+            };
+            let short = if key.starts_with("xmlns") { key } else { local(key) };
+            let repeated = if attrs.len() < FEW_ATTRIBUTES {
+                attrs.iter().any(|a| a.name == short)
+            } else {
+                !many.get_or_insert_with(|| attrs.iter().map(|a| a.name).collect()).insert(short)
+            };
+            if repeated {
+                return Err(self.error_at(
+                    key_offset,
+                    format!("attribute `{short}` appears twice in `<{name}>`; expected each attribute once"),
+                ));
+            }
+            attrs.push(Attr { name: short, value, offset: value_offset });
+        }
+        Ok((Element { name, offset: start, attrs }, raw_name))
+    }
+
+    /// `part` of an event as a slice of the text, and its offset there.
+    fn borrowed(&self, part: &str) -> Option<(&'a str, usize)> {
+        let offset = (part.as_ptr() as usize).checked_sub(self.text.as_ptr() as usize)?;
+        let slice = self.text.get(offset..offset.checked_add(part.len())?)?;
+        (slice.as_ptr() == part.as_ptr()).then_some((slice, offset))
+    }
+
+    /// What a reference in text stands for.
+    fn reference(&self, reference: &BytesRef<'_>, start: usize) -> Result<Cow<'static, str>, Error> {
+        let body: &str = reference;
+        if reference.is_char_ref() {
+            return match reference.resolve_char_ref() {
+                Ok(Some(c)) if is_xml_char(c) => Ok(Cow::Owned(c.to_string())),
+                _ => Err(self.error_at(
+                    start,
+                    format!("bad character reference `&{body};`; expected the code of a character XML allows"),
+                )),
+            };
+        }
+        match resolve_predefined_entity(body) {
+            Some(text) => Ok(Cow::Borrowed(text)),
+            None => Err(self.error_at(start, format!("unknown entity `&{body};`; {UNKNOWN_ENTITY}"))),
+        }
     }
 
     /// Checks depth and root rules for an element about to open.
@@ -470,7 +356,7 @@ impl<'a> Scanner<'a> {
             }
             self.seen_root = true;
         }
-        if self.open.len() + 1 > MAX_DEPTH {
+        if self.open.len() >= MAX_DEPTH {
             return Err(self.error_at(
                 element.offset,
                 format!("elements nested more than {MAX_DEPTH} levels deep; refusing the file"),
@@ -478,6 +364,106 @@ impl<'a> Scanner<'a> {
         }
         Ok(())
     }
+
+    /// A quick-xml error as one line at the place quick-xml names.
+    fn parse_error(&self, err: &XmlError) -> Error {
+        let at = self.skipped + to_usize(self.reader.error_position());
+        let unterminated = |what: &str, terminator: &str| {
+            format!("unterminated {what}; expected `{terminator}` before the end of the file")
+        };
+        let message = match err {
+            XmlError::Syntax(syntax) => match syntax {
+                SyntaxError::InvalidBangMarkup => {
+                    "unknown `<!` markup; expected a comment `<!-- … -->` or `<![CDATA[ … ]]>`".to_string()
+                }
+                SyntaxError::UnclosedPI => unterminated("processing instruction", "?>"),
+                SyntaxError::UnclosedXmlDecl => unterminated("XML declaration", "?>"),
+                SyntaxError::UnclosedComment => unterminated("comment", "-->"),
+                SyntaxError::UnclosedCData => unterminated("CDATA section", "]]>"),
+                SyntaxError::UnclosedDoctype => DOCTYPE_REFUSED.to_string(),
+                SyntaxError::UnclosedTag => {
+                    format!("unexpected end of file inside the tag `<{}`; expected `>` or `/>`", self.tag_name_at(at))
+                }
+                SyntaxError::UnclosedSingleQuotedAttributeValue | SyntaxError::UnclosedDoubleQuotedAttributeValue => {
+                    format!(
+                        "unexpected end of file in a quoted attribute value of the tag `<{}`; expected the closing quote",
+                        self.tag_name_at(at)
+                    )
+                }
+            },
+            XmlError::IllFormed(ill) => match ill {
+                IllFormedError::MismatchedEndTag { expected, found } => {
+                    format!("end tag `</{found}>` does not match the open `<{expected}>`; expected `</{expected}>`")
+                }
+                IllFormedError::UnmatchedEndTag(name) => {
+                    format!("end tag `</{name}>` without a start tag; expected none")
+                }
+                IllFormedError::MissingEndTag(name) => {
+                    format!("unexpected end of file inside `<{name}>`; expected `</{name}>`")
+                }
+                IllFormedError::UnclosedReference => LONE_AMPERSAND.to_string(),
+                IllFormedError::MissingDoctypeName => DOCTYPE_REFUSED.to_string(),
+                other => format!("malformed XML ({}); expected well-formed XML", one_line(&other.to_string())),
+            },
+            other => format!("malformed XML ({}); expected well-formed XML", one_line(&other.to_string())),
+        };
+        self.error_at(at, message)
+    }
+
+    /// A malformed attribute found by quick-xml in the tag whose content
+    /// (after `<`) starts at `content_offset`.
+    fn attribute_error(&self, err: &AttrError, content_offset: usize, element: &str) -> Error {
+        let (at, what) = match err {
+            AttrError::ExpectedEq(at) => (*at, "a name without `=` and value".to_string()),
+            AttrError::ExpectedValue(at) => (*at, "`=` without a value".to_string()),
+            AttrError::UnquotedValue(at) => (*at, "a value that is not quoted".to_string()),
+            AttrError::ExpectedQuote(at, quote) => (*at, format!("a value without its closing {}", char::from(*quote))),
+            AttrError::Duplicated(at, _) => (*at, "an attribute given twice".to_string()),
+        };
+        self.error_at(
+            content_offset + at,
+            format!("malformed attribute in `<{element}>`: {what}; expected name=\"value\" pairs separated by spaces"),
+        )
+    }
+
+    /// A reference in the value (at `value_offset`) of attribute `name` that
+    /// quick-xml could not resolve.
+    fn value_error(&self, err: &XmlError, value_offset: usize, name: &str, element: &str) -> Error {
+        let (at, what) = match err {
+            XmlError::Escape(EscapeError::UnrecognizedEntity(range, entity)) => {
+                (range.start.saturating_sub(1), format!("unknown entity `&{entity};`; {UNKNOWN_ENTITY}"))
+            }
+            XmlError::Escape(EscapeError::UnterminatedEntity(range)) => (range.start, LONE_AMPERSAND.to_string()),
+            XmlError::Escape(EscapeError::InvalidCharRef(why)) => {
+                (0, format!("bad character reference ({why}); expected the code of a character XML allows"))
+            }
+            other => (
+                0,
+                format!("{}; expected predefined entities and character references only", one_line(&other.to_string())),
+            ),
+        };
+        self.error_at(value_offset + at, format!("attribute `{name}` of `<{element}>`: {what}"))
+    }
+
+    /// The start of the name of the tag whose `<` is at `at`, for messages.
+    fn tag_name_at(&self, at: usize) -> String {
+        let rest = self.text.get(at + 1..).unwrap_or_default();
+        rest.chars().take_while(|&c| !c.is_whitespace() && c != '/' && c != '>').take(64).collect()
+    }
+}
+
+/// Byte offset of `part` inside `whole`, which it was sliced from.
+fn offset_within(whole: &str, part: &str) -> usize {
+    (part.as_ptr() as usize).saturating_sub(whole.as_ptr() as usize).min(whole.len())
+}
+
+fn to_usize(position: u64) -> usize {
+    usize::try_from(position).unwrap_or(usize::MAX)
+}
+
+/// XML's whitespace (production `S`).
+fn is_xml_space(b: u8) -> bool {
+    matches!(b, b' ' | b'\t' | b'\n' | b'\r')
 }
 
 /// Whether XML 1.0 allows `c` in a document (production `Char`).
@@ -500,73 +486,57 @@ fn is_name_char(c: char) -> bool {
     is_name_start(c) || matches!(c, '-' | '.' | '0'..='9' | '\u{b7}' | '\u{300}'..='\u{36f}' | '\u{203f}'..='\u{2040}')
 }
 
-/// ASCII bytes that may start a name (1), only continue one (2), or end
-/// one (0); bytes from 0x80 on are parts of non-ASCII characters (3).
-const NAME_BYTES: [u8; 256] = {
+/// [`BYTE_CLASS`] bits: may start a name, may continue one, part of a
+/// non-ASCII character (decided by [`is_name_start`] and [`is_name_char`]),
+/// and special in an attribute value (`<`, `&`, tab, newline, return).
+const NAME_START: u8 = 1;
+const NAME_PART: u8 = 2;
+const NON_ASCII: u8 = 4;
+const VALUE_SPECIAL: u8 = 8;
+
+/// What each byte may be; see the bits above.
+const BYTE_CLASS: [u8; 256] = {
     let mut table = [0u8; 256];
-    let mut b = 0;
-    while b < 256 {
-        let c = b as u8;
-        table[b] = if c >= 0x80 {
-            3
-        } else if c.is_ascii_alphabetic() || c == b'_' || c == b':' {
-            1
-        } else if c.is_ascii_digit() || c == b'-' || c == b'.' {
-            2
+    let mut i = 0;
+    while i < 256 {
+        let b = i as u8;
+        table[i] = if b >= 0x80 {
+            NAME_START | NAME_PART | NON_ASCII
+        } else if b.is_ascii_alphabetic() || b == b'_' || b == b':' {
+            NAME_START | NAME_PART
+        } else if b.is_ascii_digit() || b == b'-' || b == b'.' {
+            NAME_PART
+        } else if matches!(b, b'<' | b'&' | b'\t' | b'\n' | b'\r') {
+            VALUE_SPECIAL
         } else {
             0
         };
-        b += 1;
+        i += 1;
     }
     table
 };
 
-/// The end of the XML name starting at `at` in `text` (`at` itself if none
-/// starts there).
-fn name_end(text: &str, at: usize) -> usize {
-    let bytes = text.as_bytes();
-    // ASCII names (all of Choregraphe's) without decoding characters.
-    match bytes.get(at).map(|&b| NAME_BYTES[usize::from(b)]) {
-        Some(1) => {}
-        Some(3) => return name_end_unicode(text, at, at),
-        _ => return at,
+/// Whether `name` is an XML name (production `Name`); ASCII names, all of
+/// Choregraphe's, by table without decoding characters.
+fn is_name(name: &str) -> bool {
+    let bytes = name.as_bytes();
+    let Some(&first) = bytes.first() else { return false };
+    let mut classes = BYTE_CLASS[usize::from(first)];
+    if classes & NAME_START == 0 {
+        return false;
     }
-    let mut i = at + 1;
-    while let Some(&b) = bytes.get(i) {
-        match NAME_BYTES[usize::from(b)] {
-            1 | 2 => i += 1,
-            3 => return name_end_unicode(text, at, i),
-            _ => return i,
+    for &b in &bytes[1..] {
+        let class = BYTE_CLASS[usize::from(b)];
+        if class & NAME_PART == 0 {
+            return false;
         }
+        classes |= class;
     }
-    i
-}
-
-/// [`name_end`] from `i` on, character by character.
-fn name_end_unicode(text: &str, at: usize, mut i: usize) -> usize {
-    for c in text[i..].chars() {
-        let ok = if i == at { is_name_start(c) } else { is_name_char(c) };
-        if !ok {
-            break;
-        }
-        i += c.len_utf8();
+    if classes & NON_ASCII == 0 {
+        return true;
     }
-    i
-}
-
-/// Text with XML's end-of-line handling: `\r\n` and a lone `\r` become
-/// `\n` (borrowed when there is no `\r`).
-fn normalise_newlines(text: &str) -> Cow<'_, str> {
-    // Mostly short runs of indentation between tags: a plain loop wins.
-    let has_cr = if text.len() < 64 {
-        text.bytes().any(|b| b == b'\r')
-    } else {
-        memchr::memchr(b'\r', text.as_bytes()).is_some()
-    };
-    if !has_cr {
-        return Cow::Borrowed(text);
-    }
-    Cow::Owned(text.replace("\r\n", "\n").replace('\r', "\n"))
+    let mut chars = name.chars();
+    chars.next().is_some_and(is_name_start) && chars.all(is_name_char)
 }
 
 /// `text` with control characters (newlines included) and line separators
@@ -597,7 +567,7 @@ mod tests {
     use super::*;
 
     fn all(text: &str) -> Result<Vec<Node<'_>>, Error> {
-        let mut s = Scanner::new(text, "t.xml");
+        let mut s = XmlReader::new(text, "t.xml");
         let mut out = Vec::new();
         loop {
             let node = s.next()?;
@@ -609,6 +579,16 @@ mod tests {
         }
     }
 
+    fn texts(nodes: &[Node<'_>]) -> Vec<String> {
+        nodes
+            .iter()
+            .filter_map(|n| match n {
+                Node::Text { text, .. } => Some(text.get().into_owned()),
+                _ => None,
+            })
+            .collect()
+    }
+
     #[test]
     fn positions_point_at_elements_and_values() {
         let text = "<?xml version=\"1.0\"?>\n<a>\n  <b x=\"1\" p:y='2'/>\n</a>\n";
@@ -618,51 +598,65 @@ mod tests {
         assert_eq!(crate::error::line_column(text, b.offset), (3, 3));
         assert_eq!(&text[b.attr("x").unwrap().offset..][..1], "1");
         assert_eq!(b.attr("y").unwrap().value, "2", "prefixes are dropped");
+        let Node::End { name, offset } = &nodes[4] else { panic!("{nodes:?}") };
+        assert_eq!((*name, &text[*offset..*offset + 4]), ("a", "</a>"));
     }
 
     #[test]
     fn doctype_and_entities_are_refused() {
         let err = all("<!DOCTYPE a [<!ENTITY e \"x\">]>\n<a>&e;</a>").unwrap_err().to_string();
         assert!(err.starts_with("t.xml:1:1: document type declaration"), "{err}");
+        let err = all("<?xml version=\"1.0\"?>\n<!DOCTYPE a [<!ENTITY e \"x\"").unwrap_err().to_string();
+        assert!(err.starts_with("t.xml:2:1: document type declaration"), "unterminated too: {err}");
         let err = all("<a>&e;</a>").unwrap_err().to_string();
         assert!(err.starts_with("t.xml:1:4: unknown entity `&e;`"), "{err}");
-        let err = all("<a v=\"&e;\"/>").unwrap_err().to_string();
-        assert!(err.starts_with("t.xml:1:7: attribute `v`"), "{err}");
+        let err = all("<a v=\"x&e;\"/>").unwrap_err().to_string();
+        assert!(err.starts_with("t.xml:1:8: attribute `v` of `<a>`: unknown entity `&e;`"), "{err}");
     }
 
     #[test]
     fn references_resolve() {
-        let nodes = all("<a t=\"x&#x0A;y&apos;\">&lt;&#65;</a>").unwrap();
+        let nodes = all("<a t=\"x&#x0A;y&apos;&amp;&lt;\">&lt;&#65;&#x42;</a>").unwrap();
         let Node::Start(a) = &nodes[0] else { panic!() };
-        assert_eq!(a.attr("t").unwrap().value, "x\ny'");
-        let text: String = nodes
-            .iter()
-            .filter_map(|n| match n {
-                Node::Text { text, .. } => Some(text.get().into_owned()),
-                _ => None,
-            })
-            .collect();
-        assert_eq!(text, "<A");
+        assert_eq!(a.attr("t").unwrap().value, "x\ny'&<");
+        assert_eq!(texts(&nodes).concat(), "<AB");
     }
 
     #[test]
     fn structure_errors_have_positions() {
         let err = all("<a>\n<b>\n").unwrap_err().to_string();
-        assert!(err.contains("unexpected end of file inside `<b>`; expected `</b>`"), "{err}");
+        assert!(err.starts_with("t.xml:3:1: unexpected end of file inside `<b>`; expected `</b>`"), "{err}");
         let err = all("<a/><b/>").unwrap_err().to_string();
         assert!(err.starts_with("t.xml:1:5: second root element"), "{err}");
         let err = all("<a/>junk").unwrap_err().to_string();
         assert!(err.starts_with("t.xml:1:5: text outside the root"), "{err}");
+        let err = all("<a/>\n<![CDATA[x]]>").unwrap_err().to_string();
+        assert!(err.starts_with("t.xml:2:1: CDATA outside the root"), "{err}");
+        let err = all("<a/>&amp;").unwrap_err().to_string();
+        assert!(err.starts_with("t.xml:1:5: reference outside the root"), "{err}");
         let err = all("<a>\n</b>").unwrap_err().to_string();
-        assert!(err.starts_with("t.xml:2:"), "{err}");
+        assert!(err.starts_with("t.xml:2:1: end tag `</b>` does not match the open `<a>`; expected `</a>`"), "{err}");
         let err = all("<a x='1' x='2'/>").unwrap_err().to_string();
-        assert!(err.starts_with("t.xml:1:13: attribute `x` appears twice in `<a>`"), "{err}");
+        assert!(err.starts_with("t.xml:1:10: attribute `x` appears twice in `<a>`"), "{err}");
         let err = all("<a p:x='1' q:x='2'/>").unwrap_err().to_string();
         assert!(err.contains("attribute `x` appears twice"), "prefixes are dropped before the check: {err}");
-        let err = all("<a x/>").unwrap_err().to_string();
-        assert!(err.contains("malformed attribute in `<a>`"), "{err}");
         let err = all("").unwrap_err().to_string();
         assert!(err.contains("no root element"), "{err}");
+        let err = all("<!-- only a comment -->\n").unwrap_err().to_string();
+        assert!(err.contains("no root element"), "{err}");
+    }
+
+    #[test]
+    fn repeats_among_many_attributes_are_found() {
+        let many: String = (0..40).map(|i| format!(" a{i}='{i}'")).collect();
+        let text = format!("<e{many}/>");
+        let nodes = all(&text).unwrap();
+        let Node::Empty(e) = &nodes[0] else { panic!() };
+        assert_eq!((e.attrs.len(), e.attr("a39").unwrap().value.as_ref()), (40, "39"));
+        for repeat in ["a0", "a20", "a39"] {
+            let err = all(&format!("<e{many} {repeat}='x'/>")).unwrap_err().to_string();
+            assert!(err.contains(&format!("attribute `{repeat}` appears twice in `<e>`")), "{err}");
+        }
     }
 
     #[test]
@@ -674,19 +668,29 @@ mod tests {
             ("<a><!ELEMENT a></a>", "t.xml:1:4: unknown `<!` markup"),
             ("<a v=\"x<y\"/>", "t.xml:1:8: malformed attribute in `<a>`: `<` in the value of `v`"),
             ("<a v=\"1\"w=\"2\"/>", "t.xml:1:9: malformed attribute in `<a>`: no space before it"),
-            ("<a v/>", "t.xml:1:5: malformed attribute in `<a>`: `v` has no `=` and value"),
-            ("<a v=1/>", "t.xml:1:6: malformed attribute in `<a>`: the value of `v` is not quoted"),
-            ("<a v=\"1", "t.xml:1:7: unexpected end of file in the value of attribute `v` of `<a>`"),
+            ("<a v/>", "t.xml:1:5: malformed attribute in `<a>`: a name without `=` and value"),
+            ("<a v=1/>", "t.xml:1:6: malformed attribute in `<a>`: a value that is not quoted"),
+            ("<a v=/>", "t.xml:1:6: malformed attribute in `<a>`: `=` without a value"),
+            ("<a 1v='1'/>", "t.xml:1:4: malformed attribute in `<a>`: `1v` is not an attribute name"),
+            (
+                "<a v=\"1",
+                "t.xml:1:1: unexpected end of file in a quoted attribute value of the tag `<a`; expected the closing quote",
+            ),
             ("<a", "t.xml:1:1: unexpected end of file inside the tag `<a`"),
             ("<a>&#0;</a>", "t.xml:1:4: bad character reference `&#0;`"),
+            ("<a>&#1;</a>", "t.xml:1:4: bad character reference `&#1;`"),
             ("<a>&#xD800;</a>", "t.xml:1:4: bad character reference `&#xD800;`"),
             ("<a>&#x+41;</a>", "t.xml:1:4: bad character reference"),
             ("<a>& b</a>", "t.xml:1:4: `&` that starts no reference"),
-            ("<a v='&#1;'/>", "t.xml:1:7: attribute `v` of `<a>`: bad character reference `&#1;`"),
+            ("<a v='&#1;'/>", "t.xml:1:7: attribute `v` of `<a>` holds U+0001, a character XML does not allow"),
+            ("<a v='&#0;'/>", "t.xml:1:7: attribute `v` of `<a>`: bad character reference"),
+            ("<a v='x & y'/>", "t.xml:1:9: attribute `v` of `<a>`: `&` that starts no reference"),
             ("</a>", "t.xml:1:1: end tag `</a>` without a start tag"),
             ("<a></a >x", "t.xml:1:9: text outside the root element"),
-            ("<a></a x>", "t.xml:1:8: malformed end tag `</a`; expected `>`"),
-            ("<1a/>", "t.xml:1:2: `1` where an element name should start"),
+            ("<a></a x>", "t.xml:1:4: end tag `</a x>` does not match the open `<a>`"),
+            ("<1a/>", "t.xml:1:1: `1a` after `<` where an element name should be; expected an XML name"),
+            ("<a/ >", "t.xml:1:1: `a/` after `<` where an element name should be"),
+            ("< a/>", "t.xml:1:1: nothing after `<` where an element name should be"),
             ("<p:a></q:a>", "t.xml:1:6: end tag `</q:a>` does not match the open `<p:a>`"),
         ];
         for (text, expected) in cases {
@@ -700,14 +704,7 @@ mod tests {
         let nodes = all("<a v=\"1\r\n2\t3\n4\">x\r\ny\rz<![CDATA[p\r\nq]]></a>").unwrap();
         let Node::Start(a) = &nodes[0] else { panic!() };
         assert_eq!(a.attr("v").unwrap().value, "1 2 3 4");
-        let text: Vec<String> = nodes
-            .iter()
-            .filter_map(|n| match n {
-                Node::Text { text, .. } => Some(text.get().into_owned()),
-                _ => None,
-            })
-            .collect();
-        assert_eq!(text, ["x\ny\nz", "p\nq"]);
+        assert_eq!(texts(&nodes), ["x\ny\nz", "p\nq"]);
     }
 
     #[test]
@@ -720,20 +717,24 @@ mod tests {
         let Node::Empty(e) = &nodes[1] else { panic!("{nodes:?}") };
         assert_eq!(e.name, "é");
         assert!(all("<a\u{d7}/>").is_err(), "× is not a name character");
+        assert!(all("<a x\u{d7}='1'/>").is_err(), "nor in an attribute name");
     }
 
     #[test]
     fn deep_nesting_is_refused() {
         let text = "<a>".repeat(MAX_DEPTH + 1);
         let err = all(&text).unwrap_err().to_string();
-        assert!(err.contains("nested more than 256 levels"), "{err}");
+        assert!(
+            err.starts_with(&format!("t.xml:1:{}: elements nested more than 256 levels", 3 * MAX_DEPTH + 1)),
+            "{err}"
+        );
         let ok = format!("{}{}", "<a>".repeat(MAX_DEPTH), "</a>".repeat(MAX_DEPTH));
         assert!(all(&ok).is_ok());
     }
 
     #[test]
     fn comments_are_skipped_with_their_content() {
-        let nodes = all("<a><!--<b x='1'/>--><c/></a>").unwrap();
+        let nodes = all("<a><!--<b x='1'/>--><c/><?pi x?></a>").unwrap();
         let names: Vec<_> = nodes
             .iter()
             .filter_map(|n| match n {
@@ -747,15 +748,20 @@ mod tests {
     #[test]
     fn messages_quoting_input_stay_one_line() {
         assert_eq!(printable("a\nb\u{7}c\u{2028}é"), "a\\nb\\u{7}c\\u{2028}é");
-        let s = Scanner::new("<a/>", "f\n.xml");
+        let s = XmlReader::new("<a/>", "f\n.xml");
         assert_eq!(s.error_at(0, "value \"1\n2\"").to_string(), "f\\n.xml:1:1: value \"1\\n2\"");
+        let err = all("<a>\n<b\u{7}/>").unwrap_err().to_string();
+        assert!(!err.contains('\u{7}') && err.contains("\\u{7}"), "{err}");
     }
 
     #[test]
     fn byte_order_mark_keeps_offsets() {
-        let text = "\u{feff}<a>\n <b/></a>";
+        let text = "\u{feff}<a>\n <b v='1'/></a>";
         let nodes = all(text).unwrap();
         let Node::Empty(b) = &nodes[2] else { panic!("{nodes:?}") };
         assert_eq!(&text[b.offset..b.offset + 2], "<b");
+        assert_eq!(&text[b.attr("v").unwrap().offset..][..1], "1");
+        let err = all("\u{feff}<a>\n<b></a>").unwrap_err().to_string();
+        assert!(err.starts_with("t.xml:2:4: end tag `</a>` does not match the open `<b>`"), "{err}");
     }
 }
