@@ -2,12 +2,14 @@
 
 use serde::Serialize;
 
+use crate::chair::{Chair, ChairStyle};
 use crate::error::Error;
-use crate::robot::{PlannerSettings, Robot};
+use crate::robot::{PlannerSettings, Robot, SearchSpace};
+use crate::search::SearchReport;
 use crate::stability::{CheckOptions, StabilityReport, Verdict, check};
 use crate::stages::com_estimate::{ComEstimate, estimate_com};
 use crate::stages::joint_update::{JointUpdate, update_joints, updated_pose};
-use crate::stages::phase_plan::{Motion, PhasePlan, PhaseSet, PlanInputs, Timing, plan_phases};
+use crate::stages::phase_plan::{Motion, PhasePlan, PhaseSet, PlanInputs, Timing, plan_phases, standing_pose};
 use crate::stages::prepared_pose::{PreparedPose, prepare};
 use crate::stages::sampling::{SamplingOptions, sample};
 use crate::stages::seated_pose::{SeatedPose, seated_pose};
@@ -19,8 +21,8 @@ use crate::timeline::Timeline;
 /// how the command line becomes one).
 #[derive(Debug, Clone)]
 pub struct CompileRequest {
-    /// Seat surface above the floor, m.
-    pub chair_height_m: f64,
+    /// The chair: its seat height, build and where NAO sits on it.
+    pub chair: Chair,
     pub motion: Motion,
     pub phases: PhaseSet,
     /// The description the planner estimates the CoM with (`--model`).
@@ -28,11 +30,15 @@ pub struct CompileRequest {
     /// The physical robot the motion is checked on (`--robot`, or the
     /// built-in NAO V5).
     pub robot: Robot,
-    /// How the motion is checked (the chair height is filled in from
-    /// `chair_height_m`).
+    /// How the motion is checked (the chair is filled in from `chair`); its
+    /// `clearance_m` is also the clearance the planner keeps.
     pub check: CheckOptions,
     /// The model's planner settings with the command line's overrides.
     pub planner: PlannerSettings,
+    /// The values the search may choose from where the command line left
+    /// them open ([`crate::search`]); empty lists take `chair` and
+    /// `planner` as they are.
+    pub search: SearchSpace,
     /// Joint values of the seated pose given by the user (name, rad or
     /// ratio); the other joints take their derived values.
     pub pose_overrides: Vec<(String, f64)>,
@@ -44,9 +50,6 @@ pub struct CompileRequest {
     pub key_every_frames: u32,
     /// Time of the first key (the start pose), s; at least one frame.
     pub lead_in_s: f64,
-    /// The feet must stay at least this far in front of the hips, m (the
-    /// chair's front edge; 0 when there is room under the seat).
-    pub min_ankle_ahead_of_hip_m: f64,
 }
 
 /// Every stage's result.
@@ -66,10 +69,70 @@ pub struct Compiled {
     /// The verdict the request asks for (stand: `stands`, sit: `seated`,
     /// `--phases transfer`: `halfway`).
     pub expected: Verdict,
+    /// Where NAO sits: the chair with the hip setback the plan assumes.
+    pub chair: Chair,
+    /// What the search for margin tried and chose (`None`: nothing was
+    /// left open).
+    pub search: Option<SearchReport>,
     pub warnings: Vec<Warning>,
 }
 
+/// How to put NAO on the chair the way the plan assumes.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Placement {
+    pub motion: Motion,
+    pub chair_style: ChairStyle,
+    /// Seat height, m.
+    pub chair_height_m: f64,
+    /// Hip pitch axes behind the seat's front edge, m.
+    pub hip_behind_edge_m: f64,
+    /// Ankle axes in front of the hip axes, seated at the start (standing
+    /// up) or at the end (sitting down), m.
+    pub seated_ankle_ahead_of_hip_m: f64,
+    /// Ankle axes in front of the seat's front edge while standing, m
+    /// (negative: under the seat): where NAO stands up, or where to stand it
+    /// before it sits down.
+    pub standing_ankle_ahead_of_edge_m: f64,
+    /// The posture the arms hold seated.
+    pub seated_arms: String,
+}
+
+impl Placement {
+    /// One line for people: how to seat (or stand) NAO.
+    pub fn describe(&self) -> String {
+        let cm = |m: f64| crate::number::format_fixed(m * 100.0, 1);
+        let chair =
+            format!("the {} cm {}", crate::number::format_g(self.chair_height_m * 100.0, 6), self.chair_style.name());
+        match self.motion {
+            Motion::Stand => format!(
+                "seat NAO on {chair} with its hip joints {} cm behind the seat's front edge and its ankles {} cm in front of the hips, arms in the `{}` posture",
+                cm(self.hip_behind_edge_m),
+                cm(self.seated_ankle_ahead_of_hip_m),
+                self.seated_arms
+            ),
+            Motion::Sit => format!(
+                "stand NAO facing away from {chair}, its ankles {} cm in front of the seat's front edge",
+                cm(self.standing_ankle_ahead_of_edge_m)
+            ),
+        }
+    }
+}
+
 impl Compiled {
+    /// How to put NAO on the chair the way the plan assumes.
+    pub fn placement(&self, request: &CompileRequest) -> Placement {
+        let p = &self.prepared_pose;
+        Placement {
+            motion: request.motion,
+            chair_style: self.chair.style,
+            chair_height_m: self.chair.height_m,
+            hip_behind_edge_m: self.chair.hip_behind_edge_m,
+            seated_ankle_ahead_of_hip_m: p.ankle_ahead_of_hip_before_m,
+            standing_ankle_ahead_of_edge_m: p.ankle_ahead_of_hip_m - self.chair.hip_behind_edge_m,
+            seated_arms: request.planner.seated_posture.clone(),
+        }
+    }
+
     /// The plan's named poses (seated, prepared, transferred, standing), in
     /// the order the motion passes them.
     pub fn key_poses(&self) -> &[KeyPose] {
@@ -77,13 +140,28 @@ impl Compiled {
     }
 }
 
-/// Runs the pipeline (see the crate documentation).
+/// Runs the pipeline (see the crate documentation), with the search for
+/// margin over whatever the request leaves open.
 pub fn compile(request: &CompileRequest) -> Result<Compiled, Error> {
+    if crate::search::candidates(request).len() <= 1 {
+        return pipeline(request);
+    }
+    let (mut compiled, report) = crate::search::search(request, pipeline)?;
+    compiled.search = Some(report);
+    Ok(compiled)
+}
+
+/// The stages and the check, for a request with nothing left open.
+fn pipeline(request: &CompileRequest) -> Result<Compiled, Error> {
+    let request =
+        &crate::search::fixed(request, (request.chair.hip_behind_edge_m, request.planner.seat_off_target_m()));
     let model = &request.model;
     let planner = &request.planner;
     let mut warnings = Vec::new();
-    let seated = seated_pose(model, planner, request.chair_height_m, &request.pose_overrides, &mut warnings)?;
-    let prepared = prepare(model, planner, &seated, request.min_ankle_ahead_of_hip_m, &mut warnings);
+    let chair = &request.chair;
+    let seated = seated_pose(model, planner, chair, &request.pose_overrides, &mut warnings)?;
+    let standing = standing_pose(model, planner, &seated.pose, &mut warnings);
+    let prepared = prepare(model, planner, &seated, chair, request.check.clearance_m, &standing, &mut warnings);
     let estimate = estimate_com(model, &prepared.pose);
     let update = update_joints(model, planner, &prepared.pose, &estimate, &mut warnings);
     let transferred = updated_pose(model, &prepared.pose, &update);
@@ -93,13 +171,14 @@ pub fn compile(request: &CompileRequest) -> Result<Compiled, Error> {
         prepared: &prepared.pose,
         leg_path: &prepared.leg_path,
         transferred: &transferred,
+        standing: &standing,
     };
     let timing = Timing { fps: request.fps, first_frame };
-    let plan = plan_phases(model, planner, &inputs, request.motion, request.phases, timing, &mut warnings);
+    let plan = plan_phases(model, planner, &inputs, request.motion, request.phases, timing);
     let trajectories = trajectories(&plan);
     let timeline =
         sample(model, &trajectories, SamplingOptions { fps: request.fps, key_every_frames: request.key_every_frames });
-    let check_options = CheckOptions { chair_height_m: Some(request.chair_height_m), ..request.check.clone() };
+    let check_options = CheckOptions { chair_height_m: Some(chair.height_m), chair: *chair, ..request.check.clone() };
     let check = check(&request.robot, &timeline, &check_options);
     let expected = expected_verdict(request.motion, request.phases);
     if check.verdict > expected {
@@ -118,6 +197,8 @@ pub fn compile(request: &CompileRequest) -> Result<Compiled, Error> {
         timeline,
         check,
         expected,
+        chair: request.chair,
+        search: None,
         warnings,
     })
 }
@@ -133,14 +214,16 @@ pub fn expected_verdict(motion: Motion, phases: PhaseSet) -> Verdict {
 }
 
 impl CompileRequest {
-    /// A request with the model's own settings, checked on the built-in
-    /// NAO V5: 25 fps, a key every 5 frames, the first key after 0.8 s.
+    /// A request with the model's own settings for a stool `chair_height_m`
+    /// high (the [`crate::chair::defaults`]), checked on the built-in NAO V5:
+    /// 25 fps, a key every 5 frames, the first key after 0.8 s.
     pub fn new(model: Robot, chair_height_m: f64) -> CompileRequest {
         CompileRequest {
-            chair_height_m,
+            chair: Chair::new(ChairStyle::Stool, chair_height_m),
             motion: Motion::Stand,
             phases: PhaseSet::All,
             planner: model.planner.clone(),
+            search: model.planner.search.clone(),
             model,
             robot: Robot::nao_v5(),
             check: CheckOptions::default(),
@@ -149,7 +232,6 @@ impl CompileRequest {
             fps: 25,
             key_every_frames: 5,
             lead_in_s: 0.8,
-            min_ankle_ahead_of_hip_m: 0.0,
         }
     }
 }

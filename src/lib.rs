@@ -1,4 +1,6 @@
 //! stsc: a sit-to-stand motion compiler for the NAO humanoid.
+pub mod chair;
+pub mod clearance;
 pub mod cli;
 pub mod compile;
 pub mod emit;
@@ -9,6 +11,7 @@ pub mod plot;
 pub mod pose;
 pub mod read;
 pub mod robot;
+pub mod search;
 pub mod simulate;
 pub mod stability;
 pub mod stages;

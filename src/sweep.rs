@@ -56,6 +56,16 @@ pub struct Simulated {
     pub reason: String,
 }
 
+/// Parses a chair range `FROM..TO` in centimetres, as `--chair` takes it
+/// (`flag` names the option in the error).
+pub fn parse_range_cm(flag: &str, text: &str) -> Result<(f64, f64), Error> {
+    let bad = || Error::Usage(format!("`{flag}` takes a range of centimetres like `8..14`, got `{text}`"));
+    let (a, b) = text.split_once("..").ok_or_else(bad)?;
+    let a: f64 = a.trim().parse().map_err(|_| bad())?;
+    let b: f64 = b.trim().parse().map_err(|_| bad())?;
+    Ok((a, b))
+}
+
 /// Chair heights from `from_cm` to `to_cm` inclusive every `step_cm`, in
 /// metres; the end is kept when the step does not divide the range.
 pub fn heights(from_cm: f64, to_cm: f64, step_cm: f64) -> Result<Vec<f64>, Error> {
@@ -89,7 +99,7 @@ pub fn sweep(template: &CompileRequest, heights_m: &[f64], tick: &(dyn Fn() + Sy
 }
 
 /// [`sweep`], and with `simulation` also simulates every compiled motion on
-/// a chair of that `style` (the planned feet kept out of a box chair).
+/// the request's chair at each height.
 pub fn sweep_with(
     template: &CompileRequest,
     heights_m: &[f64],
@@ -100,15 +110,8 @@ pub fn sweep_with(
         .par_iter()
         .map(|&h| {
             let mut request = template.clone();
-            request.chair_height_m = h;
-            let sim = simulation.map(|o| {
-                let mut o = o.clone();
-                if let Some(chair) = &mut o.chair {
-                    *chair = crate::simulate::Chair { height_m: h, ..*chair };
-                    request.min_ankle_ahead_of_hip_m = chair.min_ankle_ahead_of_hip_m(&request.robot);
-                }
-                o
-            });
+            request.chair = request.chair.with_height(h);
+            let sim = simulation.map(|o| crate::simulate::SimOptions { chair: Some(request.chair), ..o.clone() });
             let result = compile(&request).map(|c| SweepResult {
                 simulated: sim.as_ref().map(|o| match crate::simulate::simulate(&request.robot, &c.timeline, o) {
                     Ok(r) => Simulated { verdict: r.verdict, seat_off_s: r.seat_off_s, reason: r.reason },
@@ -224,6 +227,16 @@ fn csv_field(text: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ranges_parse_with_spaces_and_refuse_other_text() {
+        assert_eq!(parse_range_cm("--chair", "8..14").unwrap(), (8.0, 14.0));
+        assert_eq!(parse_range_cm("--chair", " 9.5 .. 11.5 ").unwrap(), (9.5, 11.5));
+        for bad in ["8", "8..", "..14", "a..b", "8-14"] {
+            let err = parse_range_cm("--chair", bad).unwrap_err().to_string();
+            assert!(err.contains("`--chair` takes a range of centimetres like `8..14`"), "{bad}: {err}");
+        }
+    }
 
     #[test]
     fn heights_are_exact_grid_points() {

@@ -1,13 +1,11 @@
 //! `stsc sweep`.
 
-use std::io::IsTerminal;
-
 use clap::{Args, ValueEnum};
 
 use super::plan::PlanArgs;
 use crate::error::Error;
 use crate::io::{Destination, write_output};
-use crate::sweep::{TableFormat, heights, render, sweep_with};
+use crate::sweep::{TableFormat, heights, parse_range_cm, render, sweep_with};
 
 pub const EXAMPLES: &str = "\
 Examples:
@@ -50,40 +48,23 @@ pub struct SweepArgs {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum TableArg {
     /// A Markdown table.
+    #[value(alias = "markdown")]
     Md,
+    /// Comma-separated values, one header row.
     Csv,
+    /// A JSON array of rows.
     Json,
-}
-
-/// Parses `FROM..TO` in centimetres.
-fn range(text: &str) -> Result<(f64, f64), Error> {
-    let bad = || Error::Usage(format!("`--chair` takes a range of centimetres like `8..14`, got `{text}`"));
-    let (a, b) = text.split_once("..").ok_or_else(bad)?;
-    let a: f64 = a.trim().parse().map_err(|_| bad())?;
-    let b: f64 = b.trim().parse().map_err(|_| bad())?;
-    Ok((a, b))
 }
 
 /// Runs `stsc sweep`.
 pub fn run(args: SweepArgs) -> Result<(), Error> {
-    let (from, to) = range(&args.chair)?;
+    let (from, to) = parse_range_cm("--chair", &args.chair)?;
     let heights = heights(from, to, args.step)?;
     // Any reachable height validates the options; each row compiles its own.
-    let chair = args.plan.chair(heights[0])?;
-    let template = args.plan.into_request(heights[0])?;
+    let template = args.plan.into_request(Some(heights[0]))?;
+    let chair = template.chair;
     let output = Destination::parse(&args.output);
-    let bar = if !args.quiet && std::io::stderr().is_terminal() {
-        let bar = indicatif::ProgressBar::new(heights.len() as u64);
-        bar.set_style(
-            indicatif::ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} chairs ({eta})")
-                .expect("a valid progress template")
-                .progress_chars("=> "),
-        );
-        bar.set_prefix("sweep");
-        bar
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
+    let bar = super::terminal::progress_bar(heights.len() as u64, "sweep", "chairs", args.quiet);
     let simulation = args.simulate.then(|| crate::simulate::SimOptions { chair: Some(chair), ..Default::default() });
     let rows = sweep_with(&template, &heights, simulation.as_ref(), &|| bar.inc(1));
     bar.finish_and_clear();

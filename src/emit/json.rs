@@ -56,7 +56,8 @@ pub fn write(request: &CompileRequest, compiled: &Compiled) -> String {
     let report = json!({
         "schema": SCHEMA_VERSION,
         "request": {
-            "chair_height_m": request.chair_height_m,
+            "chair_height_m": request.chair.height_m,
+            "chair": request.chair,
             "motion": request.motion,
             "phases": request.phases,
             "model": model.name,
@@ -84,6 +85,8 @@ pub fn write(request: &CompileRequest, compiled: &Compiled) -> String {
             "duration_s": timeline.duration_s(),
             "joints": joints,
         },
+        "placement": to_value(&compiled.placement(request)),
+        "search": to_value(&compiled.search),
         "check": to_value(&compiled.check),
         "expected_verdict": compiled.expected,
         "warnings": to_value(&compiled.warnings),
