@@ -384,12 +384,8 @@ impl<'a> XmlReader<'a> {
                 SyntaxError::UnclosedTag => {
                     format!("unexpected end of file inside the tag `<{}`; expected `>` or `/>`", self.tag_name_at(at))
                 }
-                SyntaxError::UnclosedSingleQuotedAttributeValue | SyntaxError::UnclosedDoubleQuotedAttributeValue => {
-                    format!(
-                        "unexpected end of file in a quoted attribute value of the tag `<{}`; expected the closing quote",
-                        self.tag_name_at(at)
-                    )
-                }
+                SyntaxError::UnclosedSingleQuotedAttributeValue => return self.unclosed_value(at, b'\''),
+                SyntaxError::UnclosedDoubleQuotedAttributeValue => return self.unclosed_value(at, b'"'),
             },
             XmlError::IllFormed(ill) => match ill {
                 IllFormedError::MismatchedEndTag { expected, found } => {
@@ -443,6 +439,29 @@ impl<'a> XmlReader<'a> {
             ),
         };
         self.error_at(value_offset + at, format!("attribute `{name}` of `<{element}>`: {what}"))
+    }
+
+    /// The end of the file inside a value quoted with `quote` in the tag
+    /// whose `<` is at `at`: the value runs to the end of the file, so its
+    /// opening quote is the last `quote` in the text, and the attribute's
+    /// name stands before the `=` before it.
+    fn unclosed_value(&self, at: usize, quote: u8) -> Error {
+        let tag = self.text.get(at..).unwrap_or_default();
+        let element = local(&self.tag_name_at(at)).to_string();
+        let Some(open) = memchr::memrchr(quote, tag.as_bytes()) else {
+            return self.error_at(
+                at,
+                format!("unexpected end of file in an attribute value of `<{element}>`; expected a closing quote"),
+            );
+        };
+        let name = tag[..open].trim_end_matches(|c: char| c.is_ascii_whitespace());
+        let name = name.strip_suffix('=').unwrap_or(name).trim_end_matches(|c: char| c.is_ascii_whitespace());
+        let start = name.rfind(|c: char| c.is_ascii_whitespace()).map_or(0, |i| i + 1);
+        let name = local(&name[start..]);
+        self.error_at(
+            at + open + 1,
+            format!("unexpected end of file in the value of attribute `{name}` of `<{element}>`; expected a closing quote"),
+        )
     }
 
     /// The start of the name of the tag whose `<` is at `at`, for messages.
@@ -672,10 +691,8 @@ mod tests {
             ("<a v=1/>", "t.xml:1:6: malformed attribute in `<a>`: a value that is not quoted"),
             ("<a v=/>", "t.xml:1:6: malformed attribute in `<a>`: `=` without a value"),
             ("<a 1v='1'/>", "t.xml:1:4: malformed attribute in `<a>`: `1v` is not an attribute name"),
-            (
-                "<a v=\"1",
-                "t.xml:1:1: unexpected end of file in a quoted attribute value of the tag `<a`; expected the closing quote",
-            ),
+            ("<a v=\"1", "t.xml:1:7: unexpected end of file in the value of attribute `v` of `<a>`; expected a closing quote"),
+            ("<p:a x='1' p:w = '2", "t.xml:1:19: unexpected end of file in the value of attribute `w` of `<a>`"),
             ("<a", "t.xml:1:1: unexpected end of file inside the tag `<a`"),
             ("<a>&#0;</a>", "t.xml:1:4: bad character reference `&#0;`"),
             ("<a>&#1;</a>", "t.xml:1:4: bad character reference `&#1;`"),
