@@ -4,7 +4,8 @@
 The Python side of `scripts/xar-parse-compare.sh`: it does the same work as
 `stsc::read::xar::read` on a plain timeline (parse the XML, walk every
 `ActuatorCurve`, turn each `Key` and its `Tangent`s into numbers, degrees to
-radians) and prints the median and spread of several runs as JSON.
+radians) and prints the median and spread of several runs as JSON, and the
+same for `xml.etree`'s parse alone.
 """
 
 import json
@@ -47,6 +48,12 @@ def main():
         start = time.perf_counter()
         curves = read(path)
         times.append(time.perf_counter() - start)
+    # `xml.etree`'s parse alone, nothing done with the tree.
+    parse_times = []
+    for _ in range(runs):
+        start = time.perf_counter()
+        ET.parse(path)
+        parse_times.append(time.perf_counter() - start)
     keys = sum(len(k) for _, k in curves)
     print(json.dumps({
         "reader": "python xml.etree",
@@ -57,6 +64,9 @@ def main():
         "median_ms": round(statistics.median(times) * 1e3, 2),
         "min_ms": round(min(times) * 1e3, 2),
         "max_ms": round(max(times) * 1e3, 2),
+        "parse_median_ms": round(statistics.median(parse_times) * 1e3, 2),
+        "parse_min_ms": round(min(parse_times) * 1e3, 2),
+        "parse_max_ms": round(max(parse_times) * 1e3, 2),
     }))
 
 

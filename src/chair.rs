@@ -25,7 +25,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Location};
 
 /// How the chair is built.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum ChairStyle {
     /// A solid block from the floor to the seat: the feet cannot go under it.
@@ -45,7 +45,7 @@ impl ChairStyle {
 }
 
 /// A backrest: a board standing on the seat's back edge.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Backrest {
     /// Top of the backrest above the seat surface, m.
     pub height_above_seat_m: f64,
@@ -54,7 +54,7 @@ pub struct Backrest {
 }
 
 /// A rigid chair and where NAO sits on it, metres.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Chair {
     pub style: ChairStyle,
     /// Seat surface above the floor.
@@ -89,7 +89,7 @@ pub mod defaults {
 
 /// One solid part of a placed chair: an axis-aligned box in the ground
 /// frame.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct ChairPart {
     /// `seat board`, `front-left leg`, `box`, `backrest`, ...
     pub name: &'static str,

@@ -53,7 +53,7 @@ pub struct CompileRequest {
 }
 
 /// Every stage's result.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct Compiled {
     pub seated_pose: SeatedPose,
     pub prepared_pose: PreparedPose,
@@ -78,7 +78,7 @@ pub struct Compiled {
 }
 
 /// How to put NAO on the chair the way the plan assumes.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Placement {
     pub motion: Motion,
     pub chair_style: ChairStyle,

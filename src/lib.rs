@@ -11,6 +11,7 @@ pub mod plot;
 pub mod pose;
 pub mod read;
 pub mod robot;
+pub mod schema;
 pub mod search;
 pub mod simulate;
 pub mod stability;

@@ -30,7 +30,7 @@ pub struct Pose {
 
 /// The sagittal angles of one leg, radians (NAO signs: hip < 0 flexes,
 /// knee > 0 flexes, ankle < 0 tilts the shank forward over the foot).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct LegAngles {
     pub hip_rad: f64,
     pub knee_rad: f64,

@@ -29,7 +29,7 @@ use crate::robot::{Robot, Shape, ShellRole};
 use crate::stability::{StabilityReport, Verdict, check};
 
 /// The worst case the search judges every candidate in.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct WorstCase {
     /// The seat's front edge this much further from the hips, m.
     pub edge_m: f64,
@@ -49,7 +49,7 @@ pub const WORST_CASE: WorstCase =
     WorstCase { edge_m: 0.015, board_thickness_m: 0.04, shell_scale: 1.2, com_shift_m: 0.005 };
 
 /// One candidate and how it did.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Candidate {
     /// Where NAO sits: hip axes behind the seat's front edge, m.
     pub hip_behind_edge_m: f64,
@@ -71,7 +71,7 @@ pub struct Candidate {
 }
 
 /// What the search tried and chose.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct SearchReport {
     pub worst_case: WorstCase,
     /// Every candidate, in the order tried.

@@ -91,7 +91,7 @@ impl Default for CheckOptions {
 }
 
 /// Table 1's regions, plus "outside the support polygon".
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum Region {
     Middle,
@@ -112,7 +112,7 @@ impl Region {
 }
 
 /// The outcome, best first.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum Verdict {
     /// Upright, off the seat, CoP in the Middle region, nothing failed.
@@ -137,7 +137,7 @@ impl Verdict {
 }
 
 /// Which rule a violation breaks.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum Rule {
     UnknownJoint,
@@ -153,7 +153,7 @@ pub enum Rule {
 }
 
 /// One broken rule: where it first broke and how badly it got.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Violation {
     pub rule: Rule,
     /// The joint, for joint rules.
@@ -171,7 +171,7 @@ pub struct Violation {
 }
 
 /// One sample of the analysis, ground frame, metres.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct CheckSample {
     pub time_s: f64,
     /// Whole-body CoM: x forward of the ankles, y left, z above the soles.
@@ -208,7 +208,7 @@ pub struct CheckSample {
 }
 
 /// The closest approach of a robot shell to the chair or the floor.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Closest {
     /// Distance, m (negative: into it).
     pub distance_m: f64,
@@ -220,7 +220,7 @@ pub struct Closest {
 }
 
 /// Minimum and maximum of a quantity, and when they happened.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Extent {
     pub min: f64,
     pub min_s: f64,
@@ -229,7 +229,7 @@ pub struct Extent {
 }
 
 /// The report of [`check`].
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct StabilityReport {
     pub verdict: Verdict,
     /// Why, in one line.

@@ -13,17 +13,49 @@ use crate::error::Error;
 use crate::number::{format_fixed, round_significant};
 use crate::stability::{Region, Verdict};
 
-/// One chair height's outcome.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// One chair height's outcome. In JSON, a row's `outcome` says which it
+/// is: `checked` rows carry the stage values and the check's verdict,
+/// `failed` rows the error message and the exit status `stsc compile` would
+/// have stopped with at that height.
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct SweepRow {
     /// Seat height, m.
     pub chair_height_m: f64,
-    /// What the stages and the check found, or why the chair was refused.
-    pub result: Result<SweepResult, String>,
+    #[serde(flatten)]
+    pub outcome: SweepOutcome,
+}
+
+/// What the stages and the check found, or why the height failed.
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
+#[serde(tag = "outcome", rename_all = "kebab-case")]
+pub enum SweepOutcome {
+    /// The motion was compiled and checked.
+    Checked(SweepResult),
+    /// No motion for this height.
+    Failed(SweepFailure),
+}
+
+/// Why a height has no motion.
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
+pub struct SweepFailure {
+    /// The error, one line, as `stsc compile` would print it after `error: `.
+    pub error: String,
+    /// The exit status `stsc compile` would stop with (2: bad input).
+    pub exit_status: u8,
+}
+
+impl SweepRow {
+    /// The figures of the checked motion, or why there is none.
+    pub fn result(&self) -> Result<&SweepResult, &SweepFailure> {
+        match &self.outcome {
+            SweepOutcome::Checked(r) => Ok(r),
+            SweepOutcome::Failed(f) => Err(f),
+        }
+    }
 }
 
 /// The figures of one compiled and checked motion.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct SweepResult {
     /// Stage 1: seated knee and hip, rad.
     pub seated_knee_rad: f64,
@@ -48,7 +80,7 @@ pub struct SweepResult {
 }
 
 /// What the rigid-body simulation found for one height.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Simulated {
     pub verdict: crate::simulate::SimVerdict,
     /// When the hips leave the seat for good, s.
@@ -134,7 +166,11 @@ pub fn sweep_with(
                 reason: c.check.reason,
             });
             tick();
-            SweepRow { chair_height_m: h, result: result.map_err(|e| e.to_string()) }
+            let outcome = match result {
+                Ok(r) => SweepOutcome::Checked(r),
+                Err(e) => SweepOutcome::Failed(SweepFailure { error: e.to_string(), exit_status: e.exit_status() }),
+            };
+            SweepRow { chair_height_m: h, outcome }
         })
         .collect()
 }
@@ -165,11 +201,11 @@ const HEADERS: [&str; 12] = [
 /// The table's cells, formatted.
 fn cells(row: &SweepRow) -> Vec<String> {
     let chair = format_fixed(row.chair_height_m * 100.0, 2);
-    match &row.result {
+    match row.result() {
         Err(e) => {
             let mut v = vec![chair];
             v.extend(std::iter::repeat_n("-".to_string(), HEADERS.len() - 3));
-            v.push(format!("refused: {e}"));
+            v.push(format!("refused: {}", e.error));
             v.push("-".into());
             v
         }
@@ -193,7 +229,7 @@ fn cells(row: &SweepRow) -> Vec<String> {
 /// Renders the rows as a table.
 pub fn render(rows: &[SweepRow], format: TableFormat) -> String {
     // The simulation column only when something was simulated.
-    let simulated = rows.iter().any(|r| r.result.as_ref().is_ok_and(|r| r.simulated.is_some()));
+    let simulated = rows.iter().any(|r| r.result().is_ok_and(|r| r.simulated.is_some()));
     let width = if simulated { HEADERS.len() } else { HEADERS.len() - 1 };
     let cells = |row: &SweepRow| cells(row).into_iter().take(width).collect::<Vec<_>>();
     match format {
@@ -213,10 +249,7 @@ pub fn render(rows: &[SweepRow], format: TableFormat) -> String {
             }
             out
         }
-        TableFormat::Json => {
-            let value = serde_json::to_value(rows).expect("rows serialise");
-            crate::emit::json::to_pretty(&crate::emit::json::rounded(value))
-        }
+        TableFormat::Json => crate::schema::to_json(&rows),
     }
 }
 
@@ -262,7 +295,7 @@ mod tests {
         });
         assert_eq!(count.into_inner(), 3);
         assert_eq!(rows.iter().map(|r| r.chair_height_m).collect::<Vec<_>>(), heights);
-        assert!(rows[0].result.as_ref().unwrap_err().contains("outside what"));
+        assert!(rows[0].result().unwrap_err().error.contains("outside what"));
         let md = render(&rows, TableFormat::Markdown);
         assert_eq!(md.lines().count(), 2 + 3);
         assert!(md.lines().nth(2).unwrap().starts_with("| 4.00 | - |"));

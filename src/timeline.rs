@@ -18,7 +18,7 @@ use serde::Serialize;
 
 /// ALMath's interpolation type of a handle (`AL::Math::Interpolation`,
 /// formats.md §2.4). The numeric values are those written in Python exports.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum Interpolation {
     /// 0: hold the key's value until the next key, then jump.
@@ -55,7 +55,7 @@ impl Interpolation {
 }
 
 /// One Bezier handle, relative to its key.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Handle {
     pub interpolation: Interpolation,
     /// Time offset from the key, seconds: <= 0 on the left, >= 0 on the right.
@@ -72,7 +72,7 @@ impl Handle {
 }
 
 /// One key of a curve.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Key {
     /// Seconds from the start of the motion (ALMotion time).
     pub time_s: f64,
@@ -85,7 +85,7 @@ pub struct Key {
 }
 
 /// What a curve's values mean.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum CurveUnit {
     /// A joint angle in radians (degrees in `.xar`).
@@ -95,7 +95,7 @@ pub enum CurveUnit {
 }
 
 /// All keys of one joint.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Curve {
     /// NAOqi joint name, e.g. `LKneePitch`.
     pub joint: String,
@@ -107,7 +107,7 @@ pub struct Curve {
 }
 
 /// A whole-body motion: one curve per driven joint.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Timeline {
     /// Frame rate of the timeline's grid, frames per second (Choregraphe's
     /// default is 25). Keys of stsc's own timelines lie on this grid.

@@ -109,7 +109,8 @@ fn sweep(extra: &[&str]) -> Vec<(f64, Option<f64>, Option<f64>, String)> {
     let rows: Vec<Value> = serde_json::from_slice(&out.get_output().stdout).unwrap();
     rows.iter()
         .map(|row| {
-            let r = &row["result"]["Ok"];
+            assert_eq!(row["outcome"], "checked", "{row}");
+            let r = row;
             (
                 row["chair_height_m"].as_f64().unwrap() * 100.0,
                 r["min_margin_m"].as_f64().map(|m| m * 1000.0),

@@ -18,14 +18,14 @@ fn nao_v5_stands_across_the_papers_range_and_beyond() {
     insta::assert_snapshot!("sweep_nao_v5", md);
     for row in &rows {
         let cm = row.chair_height_m * 100.0;
-        let verdict = row.result.as_ref().expect("8-14 cm is reachable").verdict;
+        let verdict = row.result().expect("8-14 cm is reachable").verdict;
         if (9.5 - 1e-9..=11.5 + 1e-9).contains(&cm) {
             assert_eq!(verdict, Verdict::Stands, "{cm} cm must stand");
         }
     }
     let standing: Vec<f64> = rows
         .iter()
-        .filter(|r| r.result.as_ref().unwrap().verdict == Verdict::Stands)
+        .filter(|r| r.result().unwrap().verdict == Verdict::Stands)
         .map(|r| r.chair_height_m * 100.0)
         .collect();
     assert!(standing.len() >= 20, "stands at {standing:?}");

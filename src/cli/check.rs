@@ -131,12 +131,8 @@ pub fn run(args: CheckCommandArgs) -> Result<(), Error> {
     };
     let text = match format {
         ReportFormat::Json => {
-            let mut value = serde_json::to_value(&report).expect("reports serialise");
-            value["ignored_joints"] = serde_json::json!(ignored_joints);
-            if args.samples {
-                value["samples"] = serde_json::to_value(&report.samples).expect("samples serialise");
-            }
-            crate::emit::json::to_pretty(&crate::emit::json::rounded(value))
+            let samples = args.samples.then_some(report.samples.as_slice());
+            crate::schema::to_json(&crate::schema::CheckOutput { report: &report, ignored_joints: &ignored_joints, samples })
         }
         ReportFormat::Text => text_report(&title, &robot, &report),
     };

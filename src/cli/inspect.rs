@@ -45,7 +45,7 @@ pub struct InspectArgs {
 }
 
 /// What `inspect` reports about one file.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct Summary {
     pub format: crate::read::InputFormat,
     pub format_name: &'static str,
@@ -56,7 +56,7 @@ pub struct Summary {
 }
 
 /// One timeline of the file.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct TimelineSummary {
     pub name: Option<String>,
     pub fps: u32,
@@ -70,7 +70,7 @@ pub struct TimelineSummary {
 
 /// One curve: how many keys, when, and the range of its key values
 /// (radians, or the hands' ratio).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct JointSummary {
     pub name: String,
     pub unit: CurveUnit,
@@ -218,8 +218,7 @@ pub fn run(args: InspectArgs) -> Result<(), Error> {
     let motion = read_file(&args.file)?;
     let summary = summarize(&motion, &robot);
     let text = if ReportFormat::pick(args.format, args.json) == ReportFormat::Json {
-        let value = serde_json::to_value(&summary).expect("summaries serialise");
-        crate::emit::json::to_pretty(&crate::emit::json::rounded(value))
+        crate::schema::to_json(&summary)
     } else {
         render_text(&summary)
     };

@@ -4,7 +4,7 @@
 mod check;
 mod compile;
 mod convert;
-mod inspect;
+pub(crate) mod inspect;
 mod manual;
 mod output;
 mod plan;

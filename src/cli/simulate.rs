@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
-use serde_json::json;
+use crate::schema::{KinematicCheck, SimulateOutput};
 
 use super::ReportFormat;
 use super::plan::PlanArgs;
@@ -199,11 +199,8 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
             let compiled = compile(request)?;
             warnings.extend(compiled.warnings.iter().map(|w| w.message.clone()));
             let check = &compiled.check;
-            let kinematic = json!({
-                "verdict": check.verdict,
-                "reason": check.reason,
-                "seat_off_s": check.seat_off_s,
-            });
+            let kinematic =
+                KinematicCheck { verdict: check.verdict, reason: check.reason.clone(), seat_off_s: check.seat_off_s };
             let phases = compiled.phase_plan.phases.iter().map(Phase::from).collect();
             let title = super::compile::describe(request);
             (compiled.timeline, Some(compiled.check), phases, Some(kinematic), "the compiled plan".to_string(), title)
@@ -220,18 +217,14 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
         write_file_atomic(path, crate::plot::simulation_svg(&data, &report).as_bytes())?;
     }
     let text = if config.format == ReportFormat::Json {
-        let value = json!({
-            "schema": "stsc-simulate/1",
-            "motion": what,
-            "robot": config.robot.name,
-            "ignored_joints": ignored_joints,
-            "kinematic_check": kinematic,
-            "simulation": report,
-        });
-        let mut text = serde_json::to_string_pretty(&value)
-            .map_err(|e| Error::Invalid { location: None, message: format!("cannot serialise the report: {e}") })?;
-        text.push('\n');
-        text
+        crate::schema::to_json(&SimulateOutput {
+            schema: "stsc-simulate/1",
+            motion: &what,
+            robot: &config.robot.name,
+            ignored_joints: &ignored_joints,
+            kinematic_check: kinematic.clone(),
+            simulation: &report,
+        })
     } else {
         describe(&report, &what, kinematic.as_ref())
     };
@@ -257,7 +250,7 @@ fn extent_mm(e: &Extent) -> String {
 }
 
 /// The text report.
-fn describe(r: &SimReport, what: &str, kinematic: Option<&serde_json::Value>) -> String {
+fn describe(r: &SimReport, what: &str, kinematic: Option<&KinematicCheck>) -> String {
     let mut out = Vec::new();
     let chair = r.chair.map_or(String::from("no chair"), |c| {
         format!(
@@ -270,8 +263,7 @@ fn describe(r: &SimReport, what: &str, kinematic: Option<&serde_json::Value>) ->
     out.push(format!("stsc simulate: {what} on {chair}"));
     out.push(format!("verdict: {} ({})", r.verdict.name(), r.reason));
     if let Some(k) = kinematic {
-        let verdict = k["verdict"].as_str().unwrap_or("?");
-        out.push(format!("kinematic check: {verdict} ({})", k["reason"].as_str().unwrap_or("")));
+        out.push(format!("kinematic check: {} ({})", k.verdict.name(), k.reason));
     }
     let seat = match (r.first_seat_off_s, r.seat_off_s, r.reseated_s) {
         (None, _, _) if r.seated_at_start => "the hips never leave the seat".to_string(),

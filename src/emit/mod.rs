@@ -22,7 +22,7 @@ pub mod webots;
 
 /// A format stsc writes (also the values of `--format`, which takes the
 /// aliases below as well: `py`, `simplified`, `pml`, `webots`, ...).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum OutputFormat {
     /// Choregraphe bezier export in Python, with a runtime footer.

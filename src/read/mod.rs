@@ -24,7 +24,7 @@ use crate::error::Error;
 use crate::timeline::Timeline;
 
 /// A format stsc reads.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum InputFormat {
     /// Choregraphe "bezier export in Python" (`names/times/keys`).
@@ -47,14 +47,14 @@ pub enum InputFormat {
 
 /// One timeline found in a file, with the name the file gives it (a box
 /// name, a pose name) if any.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Item {
     pub name: Option<String>,
     pub timeline: Timeline,
 }
 
 /// What a reader found.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct ReadMotion {
     pub format: InputFormat,
     /// The format's generation or style, e.g. `2.x %g`, `gen C` (formats.md).

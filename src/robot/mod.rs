@@ -182,7 +182,7 @@ pub struct SoleOutline {
 }
 
 /// What a shell does in contacts.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum ShellRole {
     /// A sole: stands on the floor, carries the centre of pressure.

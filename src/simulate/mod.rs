@@ -57,7 +57,7 @@ use model::{MotorTuning, Role};
 use world::Contacts;
 
 /// How the position servos behave.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct ServoGains {
     /// Position error at which a motor reaches its full effort, rad: the
     /// spring constant is `effort_n_m / saturation_error_rad`.
@@ -74,7 +74,7 @@ impl Default for ServoGains {
 
 /// Friction and restitution (rapier combines two shapes' values with `min`,
 /// so a pair gets the smaller of its two coefficients).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Materials {
     /// Soles (NAO's rubber-padded feet).
     pub sole_friction: f64,
@@ -92,7 +92,7 @@ impl Default for Materials {
 }
 
 /// When the robot counts as fallen.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct FallRule {
     /// Largest tilt of the torso's axis from the vertical, rad.
     pub max_tilt_rad: f64,
@@ -185,7 +185,7 @@ impl From<SimError> for crate::error::Error {
 }
 
 /// The outcome.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum SimVerdict {
     /// Off the seat and on its feet alone, not fallen.
@@ -211,7 +211,7 @@ impl SimVerdict {
 }
 
 /// Which way a fall went, relative to the feet.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum FallDirection {
     Backwards,
@@ -230,7 +230,7 @@ impl FallDirection {
 }
 
 /// A fall.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Fall {
     /// When it was detected, s of timeline time.
     pub time_s: f64,
@@ -240,7 +240,7 @@ pub struct Fall {
 }
 
 /// A body part pushing on the chair.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Push {
     /// The shape, e.g. `l_wrist`, `LTibia`.
     pub part: String,
@@ -251,7 +251,7 @@ pub struct Push {
 }
 
 /// The worst value of a per-joint quantity.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct JointPeak {
     pub joint: String,
     pub value: f64,
@@ -259,7 +259,7 @@ pub struct JointPeak {
 }
 
 /// The largest motor torque relative to its cap.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct TorquePeak {
     pub joint: String,
     /// Estimated torque, N m (the motor law with the state after the step).
@@ -271,7 +271,7 @@ pub struct TorquePeak {
 }
 
 /// A joint whose motor ran at its cap.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Saturation {
     pub joint: String,
     pub first_s: f64,
@@ -280,7 +280,7 @@ pub struct Saturation {
 }
 
 /// The chair as it was placed.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct PlacedChair {
     #[serde(flatten)]
     pub chair: Chair,
@@ -290,7 +290,7 @@ pub struct PlacedChair {
 }
 
 /// One control period's state (ground frame of the start pose = world).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct SimSample {
     /// Timeline time at the end of the period, s (negative while settling).
     pub time_s: f64,
@@ -327,7 +327,7 @@ pub struct SimSample {
 }
 
 /// What [`simulate`] found.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct SimReport {
     pub verdict: SimVerdict,
     /// Why, in one line.

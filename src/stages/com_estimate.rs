@@ -28,7 +28,7 @@ use crate::pose::{LegAngles, Pose};
 use crate::robot::{Estimate, Robot};
 
 /// What stage 3 reports.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct ComEstimate {
     /// `whole-body` or `paper-hat`.
     pub method: &'static str,

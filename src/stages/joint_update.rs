@@ -27,7 +27,7 @@ use crate::pose::{LegAngles, Pose};
 use crate::robot::{Estimate, Limits, PlannerSettings, Robot};
 
 /// A joint limit that decided a value.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct BoundLimit {
     /// `HipPitch` or `AnklePitch` (both legs).
     pub joint: &'static str,
@@ -40,7 +40,7 @@ pub struct BoundLimit {
 }
 
 /// What stage 4 reports.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct JointUpdate {
     /// `x*`, m in front of the ankle axis.
     pub target_x_m: f64,

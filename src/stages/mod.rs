@@ -33,7 +33,7 @@ pub mod trajectory;
 use serde::Serialize;
 
 /// Something a stage wants the user to know; the compile still succeeds.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Warning {
     /// Stable identifier, e.g. `hip-clamped`.
     pub code: &'static str,

@@ -29,7 +29,7 @@ use crate::robot::{PlannerSettings, Robot};
 use crate::timeline::CurveUnit;
 
 /// Which way the motion goes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum Motion {
     Stand,
@@ -37,7 +37,7 @@ pub enum Motion {
 }
 
 /// How much of the motion to plan.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum PhaseSet {
     /// Every phase.
@@ -47,7 +47,7 @@ pub enum PhaseSet {
 }
 
 /// Frame rate and start of the plan.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Timing {
     /// Frames per second of the grid.
     pub fps: u32,
@@ -56,7 +56,7 @@ pub struct Timing {
 }
 
 /// One phase on the time axis.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct PhaseSpan {
     pub name: &'static str,
     pub start_frame: u32,
@@ -68,7 +68,7 @@ pub struct PhaseSpan {
 }
 
 /// A point a joint's trajectory passes through.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Knot {
     pub frame: u32,
     /// Radians.
@@ -79,7 +79,7 @@ pub struct Knot {
 }
 
 /// The knots of one joint.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Track {
     pub joint: String,
     #[serde(skip)]
@@ -95,7 +95,7 @@ pub struct KeyPose {
 }
 
 /// What stage 5 produces.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct PhasePlan {
     pub motion: Motion,
     pub fps: u32,

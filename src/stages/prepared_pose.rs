@@ -28,7 +28,7 @@ use crate::robot::kinematics::{hip_from_ankle, leg_ik};
 use crate::robot::{PlannerSettings, Robot};
 
 /// What stage 2 reports.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct PreparedPose {
     /// `true` if the feet move back.
     pub tucked: bool,

@@ -31,7 +31,7 @@ use crate::robot::kinematics::{self, Body};
 use crate::robot::{PlannerSettings, Robot};
 
 /// The seated pose and how it was derived.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct SeatedPose {
     /// Seat surface above the floor, m.
     pub chair_height_m: f64,

@@ -21,7 +21,7 @@ use serde::Serialize;
 use super::phase_plan::{PhasePlan, Track};
 
 /// One cubic piece `[t0, t1]` given by its end values and velocities.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Cubic {
     /// Start, s.
     pub t0_s: f64,
@@ -75,7 +75,7 @@ impl Cubic {
 }
 
 /// The planned trajectory of one joint: contiguous cubic pieces.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct JointTrajectory {
     pub joint: String,
     #[serde(skip)]
