@@ -107,7 +107,9 @@ fn without_null(schema: &mut Value) -> bool {
             }
             if let Some(Value::Array(options)) = map.get_mut("anyOf") {
                 let before = options.len();
-                options.retain(|o| o.get("type").is_none_or(|t| t != "null") || o.as_object().is_some_and(|o| o.len() > 1));
+                options.retain(|o| {
+                    o.get("type").is_none_or(|t| t != "null") || o.as_object().is_some_and(|o| o.len() > 1)
+                });
                 nullable |= options.len() < before;
                 if options.len() == 1 {
                     let Some(Value::Object(only)) = options.pop() else { unreachable!("one option") };

@@ -192,7 +192,8 @@ fn check_outputs_match_their_schema() {
     let xar = xar.to_str().unwrap();
     let plain = assert_valid("check.schema.json", "check", &run(&["check", xar, "--format", "json"]));
     assert!(plain.get("samples").is_none(), "samples only with --samples");
-    let with = assert_valid("check.schema.json", "check --samples", &run(&["check", xar, "--format", "json", "--samples"]));
+    let with =
+        assert_valid("check.schema.json", "check --samples", &run(&["check", xar, "--format", "json", "--samples"]));
     assert!(with["samples"].as_array().is_some_and(|s| s.len() > 100));
     assert_valid("check.schema.json", "check --chair", &run(&["check", "--chair", "10", "--format", "json"]));
 }
@@ -205,7 +206,8 @@ fn inspect_outputs_match_their_schema() {
     let mut files: Vec<PathBuf> = vec![xar];
     if let Some(corpus) = common::corpus("inspect_outputs_match_their_schema") {
         for sub in ["xar", "python-bezier", "other"] {
-            let mut some: Vec<PathBuf> = std::fs::read_dir(corpus.join(sub)).into_iter().flatten().flatten().map(|e| e.path()).collect();
+            let mut some: Vec<PathBuf> =
+                std::fs::read_dir(corpus.join(sub)).into_iter().flatten().flatten().map(|e| e.path()).collect();
             some.sort();
             files.extend(some.into_iter().take(6));
         }
@@ -239,7 +241,11 @@ fn sweep_outputs_match_their_schema() {
 
 #[test]
 fn simulate_outputs_match_their_schema() {
-    let compiled = assert_valid("simulate.schema.json", "simulate", &run(&["simulate", "--chair", "11", "--format", "json", "-q"]));
+    let compiled = assert_valid(
+        "simulate.schema.json",
+        "simulate",
+        &run(&["simulate", "--chair", "11", "--format", "json", "-q"]),
+    );
     assert!(compiled["kinematic_check"]["verdict"].is_string());
     let dir = tempfile::tempdir().unwrap();
     let xar = dir.path().join("stand.xar");

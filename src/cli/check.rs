@@ -132,7 +132,11 @@ pub fn run(args: CheckCommandArgs) -> Result<(), Error> {
     let text = match format {
         ReportFormat::Json => {
             let samples = args.samples.then_some(report.samples.as_slice());
-            crate::schema::to_json(&crate::schema::CheckOutput { report: &report, ignored_joints: &ignored_joints, samples })
+            crate::schema::to_json(&crate::schema::CheckOutput {
+                report: &report,
+                ignored_joints: &ignored_joints,
+                samples,
+            })
         }
         ReportFormat::Text => text_report(&title, &robot, &report),
     };

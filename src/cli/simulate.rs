@@ -2,8 +2,8 @@
 
 use std::path::PathBuf;
 
-use clap::{Args, ValueEnum};
 use crate::schema::{KinematicCheck, SimulateOutput};
+use clap::{Args, ValueEnum};
 
 use super::ReportFormat;
 use super::plan::PlanArgs;

@@ -13,19 +13,19 @@ use serde_json::{Map, Value, json};
 
 use crate::chair::Chair;
 use crate::compile::{CompileRequest, Compiled, Placement};
+use crate::number::round_significant;
+use crate::pose::Pose;
+use crate::robot::Robot;
 use crate::search::SearchReport;
 use crate::stability::{StabilityReport, Verdict};
+use crate::stages::Warning;
 use crate::stages::com_estimate::ComEstimate;
 use crate::stages::joint_update::JointUpdate;
 use crate::stages::phase_plan::{Motion, PhasePlan, PhaseSet};
 use crate::stages::prepared_pose::PreparedPose;
 use crate::stages::seated_pose::SeatedPose;
 use crate::stages::trajectory::JointTrajectory;
-use crate::stages::Warning;
 use crate::timeline::{CurveUnit, Handle};
-use crate::number::round_significant;
-use crate::pose::Pose;
-use crate::robot::Robot;
 
 /// Version of the JSON layout; bumped on incompatible changes.
 pub const SCHEMA_VERSION: u32 = 1;
@@ -240,7 +240,9 @@ pub fn rounded(value: Value) -> Value {
             _ => Value::Number(n),
         },
         Value::Array(items) => Value::Array(items.into_iter().map(rounded).collect()),
-        Value::Object(map) => Value::Object(map.into_iter().filter(|(_, v)| !v.is_null()).map(|(k, v)| (k, rounded(v))).collect()),
+        Value::Object(map) => {
+            Value::Object(map.into_iter().filter(|(_, v)| !v.is_null()).map(|(k, v)| (k, rounded(v))).collect())
+        }
         other => other,
     }
 }

@@ -460,7 +460,9 @@ impl<'a> XmlReader<'a> {
         let name = local(&name[start..]);
         self.error_at(
             at + open + 1,
-            format!("unexpected end of file in the value of attribute `{name}` of `<{element}>`; expected a closing quote"),
+            format!(
+                "unexpected end of file in the value of attribute `{name}` of `<{element}>`; expected a closing quote"
+            ),
         )
     }
 
@@ -691,7 +693,10 @@ mod tests {
             ("<a v=1/>", "t.xml:1:6: malformed attribute in `<a>`: a value that is not quoted"),
             ("<a v=/>", "t.xml:1:6: malformed attribute in `<a>`: `=` without a value"),
             ("<a 1v='1'/>", "t.xml:1:4: malformed attribute in `<a>`: `1v` is not an attribute name"),
-            ("<a v=\"1", "t.xml:1:7: unexpected end of file in the value of attribute `v` of `<a>`; expected a closing quote"),
+            (
+                "<a v=\"1",
+                "t.xml:1:7: unexpected end of file in the value of attribute `v` of `<a>`; expected a closing quote",
+            ),
             ("<p:a x='1' p:w = '2", "t.xml:1:19: unexpected end of file in the value of attribute `w` of `<a>`"),
             ("<a", "t.xml:1:1: unexpected end of file inside the tag `<a`"),
             ("<a>&#0;</a>", "t.xml:1:4: bad character reference `&#0;`"),
