@@ -137,8 +137,11 @@ pub struct KeyframeJoint {
     pub times_s: Vec<f64>,
     /// `[value, [type, dt_s, dv], [type, dt_s, dv]]`: the value, then the
     /// left and the right handle (type 0 CONSTANT, 1 LINEAR, 2 BEZIER).
-    pub keys: Vec<(f64, (u8, f64, f64), (u8, f64, f64))>,
+    pub keys: Vec<(f64, HandleReport, HandleReport)>,
 }
+
+/// A handle as `[type, dt_s, dv]`.
+pub type HandleReport = (u8, f64, f64);
 
 impl<'a> CompileReport<'a> {
     /// The report of `compiled`, which `request` asked for.
