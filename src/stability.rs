@@ -73,7 +73,7 @@ pub const ROLLING_EDGE_M: f64 = 0.005;
 pub const ROLLING_TIME_S: f64 = 0.04;
 
 /// Which ZMP the CoP rules judge.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum ZmpModel {
     /// Summed over every link, with its own accelerations and its rate of
@@ -150,7 +150,7 @@ impl Default for CheckOptions {
 }
 
 /// Table 1's regions, plus "outside the support polygon".
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum Region {
     Middle,
@@ -171,7 +171,7 @@ impl Region {
 }
 
 /// The outcome, best first.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum Verdict {
     /// Upright, off the seat, CoP in the Middle region, nothing failed.
@@ -196,7 +196,7 @@ impl Verdict {
 }
 
 /// Which rule a violation breaks.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum Rule {
     UnknownJoint,
@@ -220,7 +220,7 @@ pub enum Rule {
 }
 
 /// One broken rule: where it first broke and how badly it got.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Violation {
     pub rule: Rule,
     /// The joint, for joint rules.
@@ -238,7 +238,7 @@ pub struct Violation {
 }
 
 /// One sample of the analysis, ground frame, metres.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct CheckSample {
     pub time_s: f64,
     /// Whole-body CoM: x forward of the ankles, y left, z above the soles.
@@ -293,7 +293,7 @@ pub struct CheckSample {
 }
 
 /// The closest approach of a robot shell to the chair or the floor.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Closest {
     /// Distance, m (negative: into it).
     pub distance_m: f64,
@@ -305,7 +305,7 @@ pub struct Closest {
 }
 
 /// Minimum and maximum of a quantity, and when they happened.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Extent {
     pub min: f64,
     pub min_s: f64,
@@ -314,7 +314,7 @@ pub struct Extent {
 }
 
 /// One motor's largest torque over the motion against its limit.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct TorqueMargin {
     pub joint: String,
     /// Another joint the same motor drives (NAO's two HipYawPitch joints
@@ -333,7 +333,7 @@ pub struct TorqueMargin {
 }
 
 /// The report of [`check`].
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct StabilityReport {
     pub verdict: Verdict,
     /// Why, in one line.
