@@ -17,6 +17,7 @@ pub mod stability;
 pub mod stages;
 pub mod sweep;
 pub mod timeline;
+pub mod trials;
 
 pub use error::Error;
 

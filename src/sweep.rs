@@ -54,6 +54,42 @@ pub struct Simulated {
     /// When the hips leave the seat for good, s.
     pub seat_off_s: Option<f64>,
     pub reason: String,
+    /// Robustness trials (`stsc sweep --simulate --trials N`).
+    pub trials: Option<TrialsSummary>,
+}
+
+/// Robustness trials at one height ([`crate::trials::TrialsReport`]
+/// without the runs).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TrialsSummary {
+    pub trials: usize,
+    pub successes: usize,
+    pub success_rate: f64,
+    pub interval_95: [f64; 2],
+    pub outcomes: Vec<crate::trials::OutcomeCount>,
+    /// The worst trial's seed (`stsc simulate --trial-seed`).
+    pub worst_seed: Option<u64>,
+}
+
+impl From<&crate::trials::TrialsReport> for TrialsSummary {
+    fn from(r: &crate::trials::TrialsReport) -> TrialsSummary {
+        TrialsSummary {
+            trials: r.trials,
+            successes: r.successes,
+            success_rate: r.success_rate,
+            interval_95: r.interval_95,
+            outcomes: r.outcomes.clone(),
+            worst_seed: r.worst.as_ref().map(|w| w.seed),
+        }
+    }
+}
+
+/// How many robustness trials a sweep runs at each height.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepTrials {
+    pub model: crate::trials::Uncertainty,
+    pub n: usize,
+    pub seed: u64,
 }
 
 /// Parses a chair range `FROM..TO` in centimetres, as `--chair` takes it
@@ -95,15 +131,18 @@ pub fn heights(from_cm: f64, to_cm: f64, step_cm: f64) -> Result<Vec<f64>, Error
 /// called once per finished height (for a progress bar). Rows come back in
 /// the order of `heights_m`.
 pub fn sweep(template: &CompileRequest, heights_m: &[f64], tick: &(dyn Fn() + Sync)) -> Vec<SweepRow> {
-    sweep_with(template, heights_m, None, tick)
+    sweep_with(template, heights_m, None, None, tick)
 }
 
 /// [`sweep`], and with `simulation` also simulates every compiled motion on
-/// the request's chair at each height.
+/// the chair the plan seats NAO on at each height, and with `trials` also
+/// runs that many robustness trials there ([`crate::trials::run`]; `tick`
+/// is then called once per height and trial, else once per height).
 pub fn sweep_with(
     template: &CompileRequest,
     heights_m: &[f64],
     simulation: Option<&crate::simulate::SimOptions>,
+    trials: Option<&SweepTrials>,
     tick: &(dyn Fn() + Sync),
 ) -> Vec<SweepRow> {
     heights_m
@@ -111,15 +150,32 @@ pub fn sweep_with(
         .map(|&h| {
             let mut request = template.clone();
             request.chair = request.chair.with_height(h);
-            let sim = simulation.map(|o| crate::simulate::SimOptions { chair: Some(request.chair), ..o.clone() });
             let result = compile(&request).map(|c| SweepResult {
-                simulated: sim.as_ref().map(|o| match crate::simulate::simulate(&request.robot, &c.timeline, o) {
-                    Ok(r) => Simulated { verdict: r.verdict, seat_off_s: r.seat_off_s, reason: r.reason },
-                    Err(e) => Simulated {
-                        verdict: crate::simulate::SimVerdict::Fell,
-                        seat_off_s: None,
-                        reason: format!("the simulation failed: {e}"),
-                    },
+                simulated: simulation.map(|o| {
+                    let o = crate::simulate::SimOptions { chair: Some(c.chair), ..o.clone() };
+                    let trials = trials.map(|t| {
+                        let success = crate::trials::success_outcome(c.expected);
+                        let report = crate::trials::run(
+                            &request.robot,
+                            &c.timeline,
+                            &o,
+                            &t.model,
+                            t.seed,
+                            t.n,
+                            success,
+                            tick,
+                        );
+                        TrialsSummary::from(&report)
+                    });
+                    match crate::simulate::simulate(&request.robot, &c.timeline, &o) {
+                        Ok(r) => Simulated { verdict: r.verdict, seat_off_s: r.seat_off_s, reason: r.reason, trials },
+                        Err(e) => Simulated {
+                            verdict: crate::simulate::SimVerdict::Fell,
+                            seat_off_s: None,
+                            reason: format!("the simulation failed: {e}"),
+                            trials,
+                        },
+                    }
                 }),
                 seated_knee_rad: c.seated_pose.knee_rad,
                 seated_hip_rad: c.seated_pose.hip_rad,
@@ -133,7 +189,9 @@ pub fn sweep_with(
                 verdict: c.check.verdict,
                 reason: c.check.reason,
             });
-            tick();
+            if trials.is_none() || simulation.is_none() {
+                tick();
+            }
             SweepRow { chair_height_m: h, result: result.map_err(|e| e.to_string()) }
         })
         .collect()
@@ -147,7 +205,7 @@ pub enum TableFormat {
     Json,
 }
 
-const HEADERS: [&str; 12] = [
+const HEADERS: [&str; 13] = [
     "chair (cm)",
     "seated knee (deg)",
     "seated hip (deg)",
@@ -160,6 +218,7 @@ const HEADERS: [&str; 12] = [
     "min margin (mm)",
     "verdict",
     "simulated",
+    "trials: success (95 % interval)",
 ];
 
 /// The table's cells, formatted.
@@ -168,8 +227,9 @@ fn cells(row: &SweepRow) -> Vec<String> {
     match &row.result {
         Err(e) => {
             let mut v = vec![chair];
-            v.extend(std::iter::repeat_n("-".to_string(), HEADERS.len() - 3));
+            v.extend(std::iter::repeat_n("-".to_string(), HEADERS.len() - 4));
             v.push(format!("refused: {e}"));
+            v.push("-".into());
             v.push("-".into());
             v
         }
@@ -186,6 +246,15 @@ fn cells(row: &SweepRow) -> Vec<String> {
             r.min_margin_m.map_or("-".into(), |m| format_fixed(m * 1000.0, 1)),
             r.verdict.name().to_string(),
             r.simulated.as_ref().map_or("-".into(), |s| s.verdict.name().to_string()),
+            r.simulated.as_ref().and_then(|s| s.trials.as_ref()).map_or("-".into(), |t| {
+                format!(
+                    "{} % ({} .. {} %) of {}",
+                    format_fixed(t.success_rate * 100.0, 1),
+                    format_fixed(t.interval_95[0] * 100.0, 1),
+                    format_fixed(t.interval_95[1] * 100.0, 1),
+                    t.trials
+                )
+            }),
         ],
     }
 }
@@ -194,7 +263,8 @@ fn cells(row: &SweepRow) -> Vec<String> {
 pub fn render(rows: &[SweepRow], format: TableFormat) -> String {
     // The simulation column only when something was simulated.
     let simulated = rows.iter().any(|r| r.result.as_ref().is_ok_and(|r| r.simulated.is_some()));
-    let width = if simulated { HEADERS.len() } else { HEADERS.len() - 1 };
+    let trials = rows.iter().any(|r| r.result.as_ref().is_ok_and(|r| r.simulated.as_ref().is_some_and(|s| s.trials.is_some())));
+    let width = HEADERS.len() - usize::from(!trials) - usize::from(!simulated);
     let cells = |row: &SweepRow| cells(row).into_iter().take(width).collect::<Vec<_>>();
     match format {
         TableFormat::Markdown => {

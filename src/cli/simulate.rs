@@ -14,6 +14,7 @@ use crate::number::format_mm;
 use crate::plot::{Phase, PlotData};
 use crate::robot::Robot;
 use crate::simulate::{SimOptions, SimReport, SimVerdict, simulate, trace};
+use crate::trials::{Outcome, TrialsReport, Uncertainty, Variation};
 use crate::stability::{CheckOptions, Extent, check};
 
 pub const EXAMPLES: &str = "\
@@ -24,6 +25,8 @@ Examples:
   stsc simulate stand.py --chair 11 --trace t.csv a motion file; a CSV row per 10 ms
   stsc simulate --chair 9 --require stood         exit status 3 unless it stands up
   stsc simulate --chair 11 --plot sim.svg         CoM, CoP and heights against the check
+  stsc simulate --chair 10 --trials 200 --seed 7  robustness trials: the success rate
+  stsc simulate --chair 10 --trial-seed K --plot worst.svg   replay one trial alone
 
 With FILE the plan options (--motion, --pose, --rise-time, ...) do not apply.
 Exit status: 0 the simulation ran (whatever the verdict), 2 bad input,
@@ -89,9 +92,38 @@ pub struct SimulateArgs {
     #[arg(long, value_enum, value_name = "VERDICT")]
     require: Option<SimRequireArg>,
 
-    /// Print no warnings.
+    /// Robustness trials: simulate the motion this many times, each on a
+    /// robot, chair and floor drawn from the uncertainty model
+    /// (docs/robustness.md), and report the success rate.
+    #[arg(long, value_name = "N", conflicts_with_all = ["trace", "plot", "require", "trial_seed"])]
+    trials: Option<usize>,
+
+    /// Seed of the trials (the same seed, the same numbers on any machine).
+    #[arg(long, value_name = "S", default_value_t = 1, requires = "trials")]
+    seed: u64,
+
+    /// Replay one trial alone: the seed a trials report gives for it (with
+    /// `--trace` and `--plot` as for one simulation).
+    #[arg(long, value_name = "K")]
+    trial_seed: Option<u64>,
+
+    /// Trials file: ranges of the uncertainty model that override the
+    /// robot's `[trials]` (TOML, docs/robustness.md).
+    #[arg(long, value_name = "PATH")]
+    trials_file: Option<PathBuf>,
+
+    /// Print no warnings (and no progress bar).
     #[arg(short, long)]
     quiet: bool,
+}
+
+/// Checks a `--trials` count.
+pub(crate) fn check_trials(n: usize) -> Result<(), Error> {
+    if (1..=100_000).contains(&n) {
+        Ok(())
+    } else {
+        Err(Error::Usage(format!("`--trials` must be 1 to 100000, got `{n}`")))
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -116,6 +148,10 @@ struct SimulateConfig {
     plot: Option<PathBuf>,
     require: Option<SimVerdict>,
     quiet: bool,
+    /// `--trials N` with its seed.
+    trials: Option<(usize, u64)>,
+    trial_seed: Option<u64>,
+    model: Uncertainty,
 }
 
 impl SimulateArgs {
@@ -156,6 +192,13 @@ impl SimulateArgs {
                 (Source::Compiled(Box::new(request)), robot)
             }
         };
+        if let Some(n) = self.trials {
+            check_trials(n)?;
+        }
+        let mut model = robot.trials;
+        if let Some(path) = &self.trials_file {
+            model = model.with_file(path)?;
+        }
         Ok(SimulateConfig {
             source,
             robot,
@@ -165,6 +208,9 @@ impl SimulateArgs {
             plot: self.plot,
             require: self.require.map(|SimRequireArg::Stood| SimVerdict::Stood),
             quiet: self.quiet,
+            trials: self.trials.map(|n| (n, self.seed)),
+            trial_seed: self.trial_seed,
+            model,
         })
     }
 }
@@ -176,7 +222,7 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
     let mut ignored_joints: Vec<String> = Vec::new();
     // The timeline, its kinematic check (for a file, only when plotted) and
     // the plan's phases, what it is, and a title for the picture.
-    let (timeline, check_report, phases, kinematic, what, title) = match &config.source {
+    let (timeline, check_report, phases, kinematic, what, title, chair, success) = match &config.source {
         Source::File(path, check_options) => {
             let read = crate::read::read_file(path)?;
             warnings.extend(read.warnings.iter().cloned());
@@ -193,7 +239,7 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
             let timeline = super::drop_joints(&item.timeline, &ignored_joints);
             let report = config.plot.is_some().then(|| check(&config.robot, &timeline, check_options));
             let what = format!("`{}`", path.display());
-            (timeline, report, Vec::new(), None, what.clone(), what)
+            (timeline, report, Vec::new(), None, what.clone(), what, config.options.chair, Outcome::Stood)
         }
         Source::Compiled(request) => {
             let compiled = compile(request)?;
@@ -206,10 +252,28 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
             });
             let phases = compiled.phase_plan.phases.iter().map(Phase::from).collect();
             let title = super::compile::describe(request);
-            (compiled.timeline, Some(compiled.check), phases, Some(kinematic), "the compiled plan".to_string(), title)
+            let success = crate::trials::success_outcome(compiled.expected);
+            // The chair as the plan seats NAO on it (the search may choose
+            // where).
+            let chair = Some(compiled.chair);
+            let what = "the compiled plan".to_string();
+            (compiled.timeline, Some(compiled.check), phases, Some(kinematic), what, title, chair, success)
         }
     };
-    let report = simulate(&config.robot, &timeline, &config.options)?;
+    let options = SimOptions { chair, ..config.options.clone() };
+    if let Some((n, seed)) = config.trials {
+        return run_trials(&config, &timeline, &options, &what, kinematic.as_ref(), (n, seed), success, &warnings);
+    }
+    // One trial alone, or the nominal robot.
+    let (robot, options, variation) = match config.trial_seed {
+        Some(seed) => {
+            let variation = crate::trials::draw(&config.model, &config.robot, seed);
+            let (robot, options) = variation.apply(&config.robot, &options);
+            (robot, options, Some(variation))
+        }
+        None => (config.robot.clone(), options, None),
+    };
+    let report = simulate(&robot, &timeline, &options)?;
     warnings.extend(report.warnings.iter().cloned());
     if let Some(path) = &config.trace {
         write_file_atomic(path, trace::csv(&report).as_bytes())?;
@@ -226,6 +290,7 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
             "robot": config.robot.name,
             "ignored_joints": ignored_joints,
             "kinematic_check": kinematic,
+            "trial": variation,
             "simulation": report,
         });
         let mut text = serde_json::to_string_pretty(&value)
@@ -233,7 +298,11 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
         text.push('\n');
         text
     } else {
-        describe(&report, &what, kinematic.as_ref())
+        let mut text = describe(&report, &what, kinematic.as_ref());
+        if let Some(v) = &variation {
+            text.push_str(&describe_variation(v));
+        }
+        text
     };
     crate::io::write_output(&crate::io::Destination::Stdout, text.as_bytes())?;
     if !config.quiet {
@@ -348,4 +417,112 @@ fn describe(r: &SimReport, what: &str, kinematic: Option<&serde_json::Value>) ->
     let mut text = out.join("\n");
     text.push('\n');
     text
+}
+
+/// `stsc simulate --trials N`.
+#[allow(clippy::too_many_arguments)]
+fn run_trials(
+    config: &SimulateConfig,
+    timeline: &crate::timeline::Timeline,
+    options: &SimOptions,
+    what: &str,
+    kinematic: Option<&serde_json::Value>,
+    (n, seed): (usize, u64),
+    success: Outcome,
+    warnings: &[String],
+) -> Result<(), Error> {
+    let bar = super::terminal::progress_bar(n as u64, "trials", "runs", config.quiet);
+    let report = crate::trials::run(&config.robot, timeline, options, &config.model, seed, n, success, &|| bar.inc(1));
+    bar.finish_and_clear();
+    let text = if config.format == ReportFormat::Json {
+        let value = json!({
+            "schema": "stsc-simulate-trials/1",
+            "motion": what,
+            "robot": config.robot.name,
+            "chair": options.chair,
+            "kinematic_check": kinematic,
+            "trials": report,
+        });
+        let mut text = serde_json::to_string_pretty(&crate::emit::json::rounded(value))
+            .map_err(|e| Error::Invalid { location: None, message: format!("cannot serialise the report: {e}") })?;
+        text.push('\n');
+        text
+    } else {
+        describe_trials(&report, what, options)
+    };
+    crate::io::write_output(&crate::io::Destination::Stdout, text.as_bytes())?;
+    if !config.quiet {
+        super::print_warnings(warnings.iter().map(String::as_str));
+    }
+    Ok(())
+}
+
+fn percent(v: f64) -> String {
+    crate::number::format_fixed(v * 100.0, 1)
+}
+
+/// The text report of trials.
+fn describe_trials(r: &TrialsReport, what: &str, options: &SimOptions) -> String {
+    let g = |v: f64| crate::number::format_g(v, 6);
+    let chair = options.chair.map_or(String::from("no chair"), |c| {
+        format!(
+            "a {} {} cm high, hips {} cm behind its front edge",
+            c.style.name(),
+            g(c.height_m * 100.0),
+            g(c.hip_behind_edge_m * 100.0)
+        )
+    });
+    let mut out = vec![format!("stsc simulate: {what} on {chair}, {} trials (seed {})", r.trials, r.seed)];
+    out.push(format!(
+        "success ({}): {} of {}, {} % (95 % interval {} .. {} %)",
+        r.success_outcome.name(),
+        r.successes,
+        r.trials,
+        percent(r.success_rate),
+        percent(r.interval_95[0]),
+        percent(r.interval_95[1])
+    ));
+    let counts: Vec<String> = r.outcomes.iter().map(|c| format!("{} {}", c.outcome.name(), c.count)).collect();
+    out.push(format!("outcomes: {}", counts.join(", ")));
+    if let Some(w) = &r.worst {
+        out.push(format!(
+            "worst: trial {}, {} ({}); `--trial-seed {}` replays it",
+            w.index,
+            w.outcome.name(),
+            w.reason,
+            w.seed
+        ));
+    }
+    let ranges: Vec<String> = r.model.ranges().iter().map(|(name, s)| format!("{name} {} .. {}", g(s.lo), g(s.hi))).collect();
+    out.push(format!("model: {}", ranges.join(", ")));
+    let mut text = out.join("\n");
+    text.push('\n');
+    text
+}
+
+/// What a replayed trial varied.
+fn describe_variation(v: &Variation) -> String {
+    let g = |x: f64| crate::number::format_g(x, 4);
+    let signed = |x: f64| if x >= 0.0 { format!("+{}", g(x)) } else { g(x) };
+    let max_abs = |xs: &mut dyn Iterator<Item = f64>| xs.fold(0.0f64, |m, x| m.max(x.abs()));
+    format!(
+        "trial {}: chair height {} mm, hips {} mm further behind the edge, board {} mm, shells x{}, \
+         masses x{} .. x{}, CoM offsets up to {} mm, sole friction {}, seat friction {}, torque x{}, \
+         latency {} ms, seated pose up to {} deg off, floor tilt {} / {} deg\n",
+        v.seed,
+        signed(v.chair_height_offset_m * 1000.0),
+        signed(v.seat_edge_offset_m * 1000.0),
+        g(v.board_thickness_m * 1000.0),
+        g(v.shell_scale),
+        g(v.link_mass_scale.iter().copied().fold(f64::INFINITY, f64::min)),
+        g(v.link_mass_scale.iter().copied().fold(f64::NEG_INFINITY, f64::max)),
+        g(max_abs(&mut v.com_offset_m.iter().flatten().copied()) * 1000.0),
+        g(v.sole_friction),
+        g(v.seat_friction),
+        g(v.motor_torque_scale),
+        g(v.servo_latency_s * 1000.0),
+        g(max_abs(&mut v.seated_pose_offset_rad.iter().copied()).to_degrees()),
+        g(v.floor_tilt_rad[0].to_degrees()),
+        g(v.floor_tilt_rad[1].to_degrees()),
+    )
 }

@@ -5,14 +5,15 @@ use clap::{Args, ValueEnum};
 use super::plan::PlanArgs;
 use crate::error::Error;
 use crate::io::{Destination, write_output};
-use crate::sweep::{TableFormat, heights, parse_range_cm, render, sweep_with};
+use crate::sweep::{SweepTrials, TableFormat, heights, parse_range_cm, render, sweep_with};
 
 pub const EXAMPLES: &str = "\
 Examples:
   stsc sweep --chair 8..14 --step 0.25
   stsc sweep --chair 9.5..11.5 --step 0.5 --model paper --format csv
   stsc sweep --chair 8..14 --format json -o sweep.json
-  stsc sweep --chair 8..14 --step 0.5 --simulate --chair-style box";
+  stsc sweep --chair 8..14 --step 0.5 --simulate --chair-style box
+  stsc sweep --chair 9..12 --step 0.5 --simulate --trials 100 --seed 7";
 
 #[derive(Debug, Args)]
 pub struct SweepArgs {
@@ -40,6 +41,21 @@ pub struct SweepArgs {
     #[arg(long)]
     simulate: bool,
 
+    /// With `--simulate`: also run this many robustness trials at every
+    /// height (`stsc simulate --trials`) and add the success rate as a
+    /// column.
+    #[arg(long, value_name = "N", requires = "simulate")]
+    trials: Option<usize>,
+
+    /// Seed of the trials (the same seed, the same numbers).
+    #[arg(long, value_name = "S", default_value_t = 1, requires = "trials")]
+    seed: u64,
+
+    /// Trials file: ranges of the uncertainty model that override the
+    /// robot's `[trials]` (docs/robustness.md).
+    #[arg(long, value_name = "PATH", requires = "trials")]
+    trials_file: Option<std::path::PathBuf>,
+
     /// No progress bar.
     #[arg(short, long)]
     quiet: bool,
@@ -64,9 +80,23 @@ pub fn run(args: SweepArgs) -> Result<(), Error> {
     let template = args.plan.into_request(Some(heights[0]))?;
     let chair = template.chair;
     let output = Destination::parse(&args.output);
-    let bar = super::terminal::progress_bar(heights.len() as u64, "sweep", "chairs", args.quiet);
+    let trials = match args.trials {
+        Some(n) => {
+            super::simulate::check_trials(n)?;
+            let mut model = template.robot.trials;
+            if let Some(path) = &args.trials_file {
+                model = model.with_file(path)?;
+            }
+            Some(SweepTrials { model, n, seed: args.seed })
+        }
+        None => None,
+    };
+    let bar = match &trials {
+        Some(t) => super::terminal::progress_bar((heights.len() * t.n) as u64, "sweep", "trials", args.quiet),
+        None => super::terminal::progress_bar(heights.len() as u64, "sweep", "chairs", args.quiet),
+    };
     let simulation = args.simulate.then(|| crate::simulate::SimOptions { chair: Some(chair), ..Default::default() });
-    let rows = sweep_with(&template, &heights, simulation.as_ref(), &|| bar.inc(1));
+    let rows = sweep_with(&template, &heights, simulation.as_ref(), trials.as_ref(), &|| bar.inc(1));
     bar.finish_and_clear();
     let format = match args.format {
         TableArg::Md => TableFormat::Markdown,

@@ -76,6 +76,9 @@ pub struct Robot {
     pub postures: BTreeMap<String, Posture>,
     pub estimate: Estimate,
     pub planner: PlannerSettings,
+    /// The uncertainty model of robustness trials (`[trials]`, the
+    /// defaults where it says nothing; docs/robustness.md).
+    pub trials: crate::trials::Uncertainty,
     /// Joint indices, parents before children (forward-kinematics order).
     pub(crate) fk_order: Vec<usize>,
     /// How each joint turns (indexed like `joints`).
@@ -472,6 +475,8 @@ struct RobotFile {
     postures: BTreeMap<String, BTreeMap<String, Spanned<f64>>>,
     estimate: Estimate,
     planner: PlannerSettings,
+    #[serde(default)]
+    trials: Option<crate::trials::UncertaintySpec>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -824,6 +829,10 @@ fn build(file: RobotFile, origin: &str, text: &str) -> Result<Robot, Error> {
         postures,
         estimate: file.estimate,
         planner: file.planner,
+        trials: match &file.trials {
+            Some(spec) => spec.apply(&crate::trials::Uncertainty::default(), origin, text)?,
+            None => crate::trials::Uncertainty::default(),
+        },
         axes: joints_axes(&joints_for_axes),
         fk_order,
         chain,

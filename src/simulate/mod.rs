@@ -41,7 +41,6 @@ mod world;
 use std::collections::BTreeMap;
 
 use nalgebra::{Isometry3, Point3, Translation3, Vector3};
-use rapier3d_f64::math::Vector as RVec;
 use rapier3d_f64::prelude::{IntegrationParameters, PhysicsWorld};
 use serde::Serialize;
 
@@ -81,13 +80,22 @@ pub struct Materials {
     /// Every other robot shape (NAO's plastic shells).
     pub body_friction: f64,
     pub floor_friction: f64,
+    /// The shells NAO sits on (buttocks and thighs, role `seat`): with the
+    /// chair's friction ([`Chair::friction`]) it makes the seat's.
+    pub seat_part_friction: f64,
     /// Restitution of every robot shape (0: no bounce).
     pub restitution: f64,
 }
 
 impl Default for Materials {
     fn default() -> Materials {
-        Materials { sole_friction: 0.8, body_friction: 0.5, floor_friction: 1.0, restitution: 0.0 }
+        Materials {
+            sole_friction: 0.8,
+            body_friction: 0.5,
+            floor_friction: 1.0,
+            seat_part_friction: 0.5,
+            restitution: 0.0,
+        }
     }
 }
 
@@ -131,6 +139,19 @@ pub struct SimOptions {
     /// Gauss-Seidel iterations of rapier's solver per substep: the
     /// closed chain of two planted feet needs many to converge.
     pub solver_iterations: usize,
+    /// Servo latency, s: the motors are commanded the timeline's value this
+    /// long after ALMotion would (a robustness trial's lag).
+    pub latency_s: f64,
+    /// How far each joint (index in `robot.joints`) starts from the
+    /// timeline's value at t = 0, rad (empty: none): NAO seated a little
+    /// differently. The motors hold that pose while settling, and the
+    /// offset fades linearly to nothing by the joint's first key after
+    /// t = 0, as ALMotion moves from wherever the joint is to its first key.
+    pub start_offsets_rad: Vec<f64>,
+    /// The floor's (and so the chair's) tilt, as gravity turned about the
+    /// world's y axis (pitch: positive tilts gravity forward) and then its
+    /// x axis (roll), rad.
+    pub floor_tilt_rad: [f64; 2],
 }
 
 impl Default for SimOptions {
@@ -147,6 +168,9 @@ impl Default for SimOptions {
             fall: FallRule::default(),
             substeps: 1,
             solver_iterations: 16,
+            latency_s: 0.0,
+            start_offsets_rad: Vec::new(),
+            floor_tilt_rad: [0.0; 2],
         }
     }
 }
@@ -476,7 +500,10 @@ fn validate(options: &SimOptions) -> Result<(), SimError> {
         return bad("the servo gains must be positive".into());
     }
     let m = o.materials;
-    if ![m.sole_friction, m.body_friction, m.floor_friction, m.restitution].iter().all(|v| v.is_finite() && *v >= 0.0) {
+    if ![m.sole_friction, m.body_friction, m.floor_friction, m.seat_part_friction, m.restitution]
+        .iter()
+        .all(|v| v.is_finite() && *v >= 0.0)
+    {
         return bad("friction and restitution must be >= 0".into());
     }
     let ratio = o.control_period_s / o.step_s;
@@ -491,6 +518,15 @@ fn validate(options: &SimOptions) -> Result<(), SimError> {
             "the solver needs 1 to 64 substeps and 1 to 256 iterations, got {} and {}",
             o.substeps, o.solver_iterations
         ));
+    }
+    if !(o.latency_s.is_finite() && (0.0..=1.0).contains(&o.latency_s)) {
+        return bad(format!("the servo latency must be 0 to 1 s, got {} s", o.latency_s));
+    }
+    if !o.start_offsets_rad.iter().all(|v| v.is_finite() && v.abs() <= 0.5) {
+        return bad("the start offsets must be finite and at most 0.5 rad".into());
+    }
+    if !o.floor_tilt_rad.iter().all(|v| v.is_finite() && v.abs() <= 0.3) {
+        return bad("the floor tilt must be finite and at most 0.3 rad".into());
     }
     if !(o.fall.max_tilt_rad.is_finite() && o.fall.min_head_fraction.is_finite()) {
         return bad("the fall thresholds must be finite".into());
@@ -537,8 +573,16 @@ pub fn simulate(robot: &Robot, timeline: &Timeline, options: &SimOptions) -> Res
     }
     pose0.set(rhyp, pose0.value(lhyp));
 
+    // NAO as it actually sits: the start pose with the start offsets (the
+    // chair is placed for the pose the timeline starts in).
+    let mut pose_start = pose0.clone();
+    for (j, offset) in options.start_offsets_rad.iter().enumerate().take(robot.joints.len()) {
+        pose_start.set(j, pose0.value(j) + offset);
+    }
+    pose_start.set(rhyp, pose_start.value(lhyp));
+
     // Placement: the start pose's ground frame is the world.
-    let body0 = Body::new(robot, &pose0);
+    let body0 = Body::new(robot, &pose_start);
     let chair = options
         .chair
         .map(|chair| PlacedChair { chair, front_edge_x_m: chair_front_x(robot, &curves, &pose0, duration, &chair) });
@@ -554,7 +598,11 @@ pub fn simulate(robot: &Robot, timeline: &Timeline, options: &SimOptions) -> Res
     let placement = Isometry3::from_parts(Translation3::new(0.0, 0.0, lift), nalgebra::UnitQuaternion::identity());
 
     let mut world = PhysicsWorld::new();
-    world.gravity = RVec::new(0.0, 0.0, -GRAVITY_M_S2);
+    let [pitch, roll] = options.floor_tilt_rad;
+    let gravity = nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), roll)
+        * nalgebra::Rotation3::from_axis_angle(&Vector3::y_axis(), pitch)
+        * Vector3::new(0.0, 0.0, -GRAVITY_M_S2);
+    world.gravity = model::rvec(&gravity);
     world.integration_parameters = IntegrationParameters {
         dt: options.step_s,
         num_solver_iterations: options.substeps,
@@ -573,9 +621,10 @@ pub fn simulate(robot: &Robot, timeline: &Timeline, options: &SimOptions) -> Res
         damping_time_s: options.servo.damping_time_s,
         friction: options.materials.body_friction,
         sole_friction: options.materials.sole_friction,
+        seat_part_friction: options.materials.seat_part_friction,
         restitution: options.materials.restitution,
     };
-    let model = model::build(robot, &pose0, &placement, &tuning, &mut world)?;
+    let model = model::build(robot, &pose_start, &placement, &tuning, &mut world)?;
     world::tag_robot(&mut world, &model);
     let link_ids = model.link_ids(&world);
     let mut runner = Runner::new(robot, &model, &curves, &pose0, options, duration);
@@ -671,13 +720,29 @@ struct Command<'a> {
     rest: f64,
     lower: f64,
     upper: f64,
+    /// The start offset ([`SimOptions::start_offsets_rad`]), rad, and by
+    /// when it has faded, s.
+    offset: f64,
+    fade_s: f64,
 }
 
 impl Command<'_> {
     fn at(&self, t: f64) -> f64 {
         let v = self.curve.map_or(self.rest, |c| c.evaluate(t));
+        let v = if self.offset != 0.0 {
+            let left = if t <= 0.0 { 1.0 } else { (1.0 - t / self.fade_s).max(0.0) };
+            v + self.offset * left
+        } else {
+            v
+        };
         if v.is_finite() { v.clamp(self.lower, self.upper) } else { self.rest }
     }
+}
+
+/// How long a joint's start offset takes to fade: until its curve's first
+/// key after t = 0 (0.5 s without one), s.
+fn fade_time(curve: Option<&Curve>) -> f64 {
+    curve.and_then(|c| c.keys.iter().map(|k| k.time_s).find(|t| *t > 1e-6)).unwrap_or(0.5)
 }
 
 impl<'a> Runner<'a> {
@@ -695,11 +760,14 @@ impl<'a> Runner<'a> {
             .map(|sj| {
                 let j = sj.follows.unwrap_or(sj.joint);
                 let joint = &robot.joints[j];
+                let curve = curves.iter().find(|(i, _)| *i == j).map(|(_, c)| *c);
                 Command {
-                    curve: curves.iter().find(|(i, _)| *i == j).map(|(_, c)| *c),
+                    curve,
                     rest: pose0.value(j),
                     lower: joint.limits.lower,
                     upper: joint.limits.upper,
+                    offset: options.start_offsets_rad.get(j).copied().unwrap_or(0.0),
+                    fade_s: fade_time(curve),
                 }
             })
             .collect();
@@ -744,7 +812,9 @@ impl<'a> Runner<'a> {
         for k in 0..periods {
             let t0 = k as f64 * period - o.settle_s;
             let t1 = t0 + period;
-            let (from, to): (Vec<f64>, Vec<f64>) = self.command.iter().map(|c| (c.at(t0), c.at(t1))).unzip();
+            let lag = o.latency_s;
+            let (from, to): (Vec<f64>, Vec<f64>) =
+                self.command.iter().map(|c| (c.at(t0 - lag), c.at(t1 - lag))).unzip();
             contacts.clear();
             for s in 0..per_period {
                 let frac = (s + 1) as f64 / per_period as f64;

@@ -143,6 +143,7 @@ pub(crate) struct MotorTuning {
     pub damping_time_s: f64,
     pub friction: f64,
     pub sole_friction: f64,
+    pub seat_part_friction: f64,
     pub restitution: f64,
 }
 
@@ -239,7 +240,11 @@ pub(crate) fn build(
     let mut colliders = Vec::new();
     for spec in shapes(robot) {
         let Some(handle) = bodies[spec.link] else { continue };
-        let friction = if matches!(spec.role, Role::Sole(_)) { tuning.sole_friction } else { tuning.friction };
+        let friction = match spec.role {
+            Role::Sole(_) => tuning.sole_friction,
+            Role::Seat => tuning.seat_part_friction,
+            Role::Other => tuning.friction,
+        };
         let collider = ColliderBuilder::new(spec.shape.clone())
             .position(rpose(&spec.local))
             .density(0.0)
