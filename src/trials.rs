@@ -28,7 +28,7 @@ use toml::Spanned;
 
 use crate::chair::ChairStyle;
 use crate::error::{Error, Location};
-use crate::robot::Robot;
+use crate::robot::{Robot, Shape, ShellRole};
 use crate::timeline::CurveUnit;
 use crate::simulate::{FallDirection, SimOptions, SimReport, SimVerdict, simulate};
 use crate::timeline::Timeline;
@@ -67,8 +67,8 @@ pub struct Uncertainty {
     pub seat_edge_m: Span,
     /// A stool's seat board thickness, m (a box has none).
     pub board_thickness_m: Span,
-    /// Scale of the body shells' radii and half extents (not the soles or
-    /// the seat parts; as [`crate::search::enlarged_shells`]).
+    /// Scale of the shells' radii and half extents, the body's and the
+    /// parts NAO sits on (not the soles; centres and axes stay).
     pub shell_scale: Span,
     /// Scale of each link's mass (and inertia), drawn per link.
     pub link_mass_scale: Span,
@@ -79,8 +79,8 @@ pub struct Uncertainty {
     pub sole_friction: Span,
     /// Friction coefficient of the seat against the parts NAO sits on.
     pub seat_friction: Span,
-    /// Scale of every motor's torque cap (worn motors), times the NAOqi
-    /// stiffness.
+    /// Scale of every motor's torque (worn motors): of the joint's
+    /// `effort_n_m`, so of the servo's gain and of its cap alike.
     pub motor_torque_scale: Span,
     /// Servo latency, s ([`SimOptions::latency_s`]).
     pub servo_latency_s: Span,
@@ -305,10 +305,45 @@ pub fn draw(model: &Uncertainty, robot: &Robot, seed: u64) -> Variation {
 }
 
 impl Variation {
+    /// The variation that changes nothing: `options` (and its chair) as
+    /// they are, every scale 1, every offset 0.
+    pub fn nominal(robot: &Robot, options: &SimOptions) -> Variation {
+        let chair = options.chair;
+        Variation {
+            seed: 0,
+            chair_height_offset_m: 0.0,
+            seat_edge_offset_m: 0.0,
+            board_thickness_m: chair.map_or(0.0, |c| c.board_thickness_m),
+            shell_scale: 1.0,
+            link_mass_scale: vec![1.0; robot.links.len()],
+            com_offset_m: vec![[0.0; 3]; robot.links.len()],
+            sole_friction: options.materials.sole_friction,
+            seat_friction: chair.map_or(options.materials.seat_part_friction, |c| c.friction),
+            motor_torque_scale: 1.0,
+            servo_latency_s: options.latency_s,
+            seated_pose_offset_rad: vec![0.0; robot.joints.len()],
+            floor_tilt_rad: options.floor_tilt_rad,
+        }
+    }
+
     /// The robot and the options of this trial: `robot` and `options` (the
     /// nominal ones, with the chair the plan assumes) varied.
     pub fn apply(&self, robot: &Robot, options: &SimOptions) -> (Robot, SimOptions) {
-        let mut robot = crate::search::enlarged_shells(robot, self.shell_scale);
+        let mut robot = robot.clone();
+        for shell in robot.shells.iter_mut().filter(|s| s.role != ShellRole::Sole) {
+            shell.shape = match shell.shape {
+                Shape::Sphere { center_m, radius_m } => Shape::Sphere { center_m, radius_m: radius_m * self.shell_scale },
+                Shape::Capsule { a_m, b_m, radius_m } => {
+                    Shape::Capsule { a_m, b_m, radius_m: radius_m * self.shell_scale }
+                }
+                Shape::Cuboid { center_m, half_m } => Shape::Cuboid { center_m, half_m: half_m * self.shell_scale },
+            };
+        }
+        // A worn motor gives this fraction of the torque for the same
+        // command: its gain and its cap both scale.
+        for joint in &mut robot.joints {
+            joint.effort_n_m *= self.motor_torque_scale;
+        }
         for (k, link) in robot.links.iter_mut().enumerate() {
             let scale = self.link_mass_scale.get(k).copied().unwrap_or(1.0);
             link.mass_kg *= scale;
@@ -332,7 +367,6 @@ impl Variation {
         }
         options.materials.seat_part_friction = self.seat_friction;
         options.materials.sole_friction = self.sole_friction;
-        options.stiffness *= self.motor_torque_scale;
         options.latency_s = self.servo_latency_s;
         options.start_offsets_rad = self.seated_pose_offset_rad.clone();
         options.floor_tilt_rad = self.floor_tilt_rad;
