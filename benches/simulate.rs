@@ -1,9 +1,11 @@
 //! How long `simulate` takes on the default plan for an 11 cm stool: a
-//! 4.6 s motion plus 0.5 s settling and 2 s hold (7.1 s simulated).
+//! 4.6 s motion plus 0.5 s settling and up to 2 s hold (ended once NAO is
+//! at rest), and how long robustness trials take.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use stsc::robot::Robot;
 use stsc::simulate::{ChairStyle, SimOptions, simulate};
+use stsc::trials::Outcome;
 use stsc::{CompileRequest, compile};
 
 fn bench(c: &mut Criterion) {
@@ -23,6 +25,19 @@ fn bench(c: &mut Criterion) {
     let six = compile(&request).expect("the slower plan compiles");
     group.bench_function(format!("{:.1} s plan, 11 cm stool", six.timeline.duration_s()), |b| {
         b.iter(|| simulate(&robot, std::hint::black_box(&six.timeline), &options).expect("simulates"))
+    });
+    group.finish();
+
+    // Robustness trials: 10 trials of the default plan on an 11 cm stool,
+    // rayon on every core (`stsc simulate --trials`).
+    let mut group = c.benchmark_group("trials");
+    group.sample_size(10);
+    let model = robot.trials;
+    let options = SimOptions { chair: Some(compiled.chair), ..options.clone() };
+    group.bench_function("10 trials, default plan, 11 cm stool", |b| {
+        b.iter(|| {
+            stsc::trials::run(&robot, std::hint::black_box(&compiled.timeline), &options, &model, 1, 10, Outcome::Stood, &|| {})
+        })
     });
     group.finish();
 }

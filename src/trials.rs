@@ -28,7 +28,7 @@ use toml::Spanned;
 
 use crate::chair::ChairStyle;
 use crate::error::{Error, Location};
-use crate::robot::{Robot, Shape, ShellRole};
+use crate::robot::Robot;
 use crate::timeline::CurveUnit;
 use crate::simulate::{FallDirection, SimOptions, SimReport, SimVerdict, simulate};
 use crate::timeline::Timeline;
@@ -67,8 +67,9 @@ pub struct Uncertainty {
     pub seat_edge_m: Span,
     /// A stool's seat board thickness, m (a box has none).
     pub board_thickness_m: Span,
-    /// Scale of the shells' radii and half extents, the body's and the
-    /// parts NAO sits on (not the soles; centres and axes stay).
+    /// Scale of the body shells' radii and half extents (not the soles or
+    /// the parts NAO sits on, whose size is the seat height's uncertainty;
+    /// as [`crate::search::enlarged_shells`]).
     pub shell_scale: Span,
     /// Scale of each link's mass (and inertia), drawn per link.
     pub link_mass_scale: Span,
@@ -329,16 +330,7 @@ impl Variation {
     /// The robot and the options of this trial: `robot` and `options` (the
     /// nominal ones, with the chair the plan assumes) varied.
     pub fn apply(&self, robot: &Robot, options: &SimOptions) -> (Robot, SimOptions) {
-        let mut robot = robot.clone();
-        for shell in robot.shells.iter_mut().filter(|s| s.role != ShellRole::Sole) {
-            shell.shape = match shell.shape {
-                Shape::Sphere { center_m, radius_m } => Shape::Sphere { center_m, radius_m: radius_m * self.shell_scale },
-                Shape::Capsule { a_m, b_m, radius_m } => {
-                    Shape::Capsule { a_m, b_m, radius_m: radius_m * self.shell_scale }
-                }
-                Shape::Cuboid { center_m, half_m } => Shape::Cuboid { center_m, half_m: half_m * self.shell_scale },
-            };
-        }
+        let mut robot = crate::search::enlarged_shells(robot, self.shell_scale);
         // A worn motor gives this fraction of the torque for the same
         // command: its gain and its cap both scale.
         for joint in &mut robot.joints {

@@ -115,3 +115,56 @@ fn bad_input_exits_with_status_2() {
         stsc().args(&args).assert().code(2).stderr(predicate::str::is_empty().not());
     }
 }
+
+#[test]
+fn trials_report_a_success_rate_and_a_worst_seed_that_replays() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = ["simulate", "--chair", "11", "--settle", "0.2", "--hold", "0.5", "--quiet"];
+    let run = |extra: &[&str]| {
+        let out = stsc().args(args).args(extra).assert().success();
+        String::from_utf8(out.get_output().stdout.clone()).unwrap()
+    };
+    let json = run(&["--trials", "2", "--seed", "4", "--json"]);
+    let value: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(value["schema"], "stsc-simulate-trials/1");
+    let trials = &value["trials"];
+    assert_eq!(trials["trials"], 2);
+    assert_eq!(trials["runs"].as_array().unwrap().len(), 2);
+    let counted: u64 = trials["outcomes"].as_array().unwrap().iter().map(|c| c["count"].as_u64().unwrap()).sum();
+    assert_eq!(counted, 2, "every trial has one outcome");
+    // The text report says the same, and the worst seed replays it alone.
+    let text = run(&["--trials", "2", "--seed", "4"]);
+    let successes = trials["successes"].as_u64().unwrap();
+    assert!(text.contains(&format!("success (stood): {successes} of 2")), "{text}");
+    let worst = &trials["worst"];
+    let seed = worst["seed"].as_u64().unwrap().to_string();
+    assert!(text.contains(&format!("`--trial-seed {seed}` replays it")), "{text}");
+    let plot = dir.path().join("worst.svg");
+    let replay = run(&["--trial-seed", &seed, "--plot", plot.to_str().unwrap()]);
+    let reason = worst["reason"].as_str().unwrap();
+    assert!(replay.lines().any(|l| l.starts_with("verdict: ") && l.contains(reason)), "{reason}\n{replay}");
+    assert!(replay.contains(&format!("trial {seed}: chair height")), "{replay}");
+    assert!(std::fs::metadata(&plot).unwrap().len() > 0);
+}
+
+#[test]
+fn bad_trials_input_exits_with_status_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("trials.toml");
+    std::fs::write(&file, "servo_latency_s = [0.04, 0.0]\n").unwrap();
+    let out = stsc()
+        .args(["simulate", "--chair", "11", "--trials", "2", "--trials-file", file.to_str().unwrap()])
+        .assert()
+        .code(2);
+    let err = String::from_utf8(out.get_output().stderr.clone()).unwrap();
+    assert!(err.contains("trials.toml:1:19: `servo_latency_s` must be `[lo, hi]`"), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    for args in [
+        vec!["simulate", "--chair", "11", "--trials", "0"],
+        vec!["simulate", "--chair", "11", "--seed", "3"],
+        vec!["simulate", "--chair", "11", "--trials", "2", "--trace", "t.csv"],
+        vec!["simulate", "--chair", "11", "--trials", "2", "--trials-file", "missing.toml"],
+    ] {
+        stsc().args(&args).assert().code(2).stderr(predicate::str::is_empty().not());
+    }
+}

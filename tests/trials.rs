@@ -120,13 +120,13 @@ fn the_drawn_values_reach_the_robot_and_the_options() {
         assert!((a.mass_kg - b.mass_kg * v.link_mass_scale[k]).abs() < 1e-12);
         assert!((a.com_m - b.com_m - nalgebra::Vector3::from(v.com_offset_m[k])).norm() < 1e-12);
     }
-    // Body shells and seat parts scale, the soles do not.
+    // Body shells scale, the soles and the seat parts do not.
     for (a, b) in r.shells.iter().zip(&robot.shells) {
         let radius = |s: &stsc::robot::Shape| match s {
             stsc::robot::Shape::Sphere { radius_m, .. } | stsc::robot::Shape::Capsule { radius_m, .. } => *radius_m,
             stsc::robot::Shape::Cuboid { half_m, .. } => half_m.x,
         };
-        let expected = if b.role == stsc::robot::ShellRole::Sole { 1.0 } else { v.shell_scale };
+        let expected = if b.role == stsc::robot::ShellRole::Body { v.shell_scale } else { 1.0 };
         assert!((radius(&a.shape) - radius(&b.shape) * expected).abs() < 1e-12, "{}", b.name);
     }
     // A box has no board.

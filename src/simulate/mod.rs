@@ -23,7 +23,10 @@
 //!    at the end of the period; within the period the motor reference moves
 //!    there linearly, as the DCM interpolates timed commands, never faster
 //!    than the joint's speed limit.
-//! 5. **Hold** (`hold_s`): the last pose.
+//! 5. **Hold** (`hold_s`): the last pose, until NAO has been at rest for
+//!    0.5 s (its CoM within 0.2 mm and every joint within 1 mrad of where
+//!    they were 0.5 s before): with constant commands nothing changes after
+//!    that, and the hold ends early ([`SimReport::end_s`]).
 //!
 //! Verdicts ([`SimVerdict`]): `fell` as soon as the torso tilts more than
 //! [`FallRule::max_tilt_rad`] from the vertical or the head top drops below
@@ -430,6 +433,12 @@ const COP_FRACTION: f64 = 0.05;
 const TIPPING_M: f64 = 0.002;
 /// How long the simulation goes on after a fall, s.
 const AFTER_FALL_S: f64 = 0.5;
+/// The hold ends once NAO has been at rest this long, s ...
+const REST_S: f64 = 0.5;
+/// ... its CoM within this of where it was, m ...
+const REST_COM_M: f64 = 0.0002;
+/// ... and every joint within this, rad.
+const REST_JOINT_RAD: f64 = 0.001;
 
 /// The pose a timeline starts in: its values at t = 0, with `standinit`
 /// (or 0) for the joints it does not drive.
@@ -844,8 +853,33 @@ impl<'a> Runner<'a> {
             if fall_at.is_some_and(|t| t1 >= t + AFTER_FALL_S) {
                 break;
             }
+            if self.fall.is_none() && t1 > self.duration && self.at_rest(t1) {
+                break;
+            }
         }
         Ok(())
+    }
+
+    /// Whether NAO has been at rest through the last [`REST_S`] of the hold:
+    /// the CoM within [`REST_COM_M`] and every joint within
+    /// [`REST_JOINT_RAD`] of where they were then, the hold begun at least
+    /// that long ago. Nothing changes after that (the commands are
+    /// constant), so the hold may end there.
+    fn at_rest(&self, t: f64) -> bool {
+        if t < self.duration + self.options.latency_s + REST_S {
+            return false;
+        }
+        let n = self.samples.len();
+        let periods = (REST_S / self.options.control_period_s).round() as usize;
+        if n <= periods {
+            return false;
+        }
+        let last = &self.samples[n - 1];
+        self.samples[n - 1 - periods..n - 1].iter().all(|s| {
+            (0..3).all(|k| (s.com_m[k] - last.com_m[k]).abs() <= REST_COM_M)
+                && s.actual_rad.iter().zip(&last.actual_rad).all(|(a, b)| (a - b).abs() <= REST_JOINT_RAD)
+                && s.on_seat == last.on_seat
+        })
     }
 
     fn hardest_pusher(&self, contacts: &Contacts) -> Option<usize> {
