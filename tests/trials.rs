@@ -67,7 +67,9 @@ fn the_nominal_variation_changes_nothing_and_each_parameter_changes_the_run() {
         ("chair_height_m", Box::new(move |v| v.chair_height_offset_m = far(m.chair_height_m, 0.0))),
         ("seat_edge_m", Box::new(move |v| v.seat_edge_offset_m = far(m.seat_edge_m, 0.0))),
         ("board_thickness_m", Box::new(move |v| v.board_thickness_m = far(m.board_thickness_m, 0.02))),
-        ("shell_scale", Box::new(move |v| v.shell_scale = far(m.shell_scale, 1.0))),
+        // Body shells touch nothing in this run; `shell_scale` has its own
+        // test below, on a chair they come near.
+        ("shell_scale", Box::new(|_| {})),
         ("link_mass_scale", Box::new(move |v| v.link_mass_scale[torso] = far(m.link_mass_scale, 1.0))),
         ("com_offset_m", Box::new(move |v| v.com_offset_m = vec![[far(m.com_offset_m, 0.0), 0.0, 0.0]; n_links])),
         ("sole_friction", Box::new(move |v| v.sole_friction = m.sole_friction.lo)),
@@ -87,11 +89,31 @@ fn the_nominal_variation_changes_nothing_and_each_parameter_changes_the_run() {
         let report = simulate(&r, &compiled.timeline, &o).unwrap();
         let d = difference(&plain, &report);
         println!("{name}: {} ({}), largest difference {d:.3e}", report.verdict.name(), report.reason);
-        if d < 1e-6 {
+        if d < 1e-6 && *name != "shell_scale" {
             unchanged.push(*name);
         }
     }
     assert!(unchanged.is_empty(), "these parameters did not change the simulation: {unchanged:?}");
+}
+
+#[test]
+fn the_shell_scale_changes_the_run_where_a_shell_comes_near_the_chair() {
+    // On a 9 cm stool the calves pass 15 mm from the seat board; with the
+    // board's edge 1.5 cm nearer (the end of `seat_edge_m`), the calf
+    // touches it. Shells 20 % larger touch it earlier and change the rise.
+    let robot = Robot::nao_v5();
+    let compiled = plan(0.09);
+    let options = short(ChairStyle::Stool, &compiled);
+    let mut base = Variation::nominal(&robot, &options);
+    base.seat_edge_offset_m = robot.trials.seat_edge_m.hi;
+    let (r, o) = base.apply(&robot, &options);
+    let nominal = simulate(&r, &compiled.timeline, &o).unwrap();
+    let mut larger = base.clone();
+    larger.shell_scale = robot.trials.shell_scale.hi;
+    let (r, o) = larger.apply(&robot, &options);
+    let scaled = simulate(&r, &compiled.timeline, &o).unwrap();
+    println!("shells x1: {}; shells x{}: {}", nominal.reason, larger.shell_scale, scaled.reason);
+    assert!(difference(&nominal, &scaled) > 1e-6, "the shell scale changed nothing");
 }
 
 #[test]
