@@ -67,7 +67,7 @@ pub struct SimulateArgs {
 
     /// Physics time step, seconds (the 10 ms control period must be a whole
     /// number of steps).
-    #[arg(long, value_name = "S", default_value_t = 0.005)]
+    #[arg(long, value_name = "S", default_value_t = 0.01)]
     step: f64,
 
     /// Report format [default: text].
