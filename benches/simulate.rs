@@ -36,7 +36,16 @@ fn bench(c: &mut Criterion) {
     let options = SimOptions { chair: Some(compiled.chair), ..options.clone() };
     group.bench_function("10 trials, default plan, 11 cm stool", |b| {
         b.iter(|| {
-            stsc::trials::run(&robot, std::hint::black_box(&compiled.timeline), &options, &model, 1, 10, Outcome::Stood, &|| {})
+            stsc::trials::run(
+                &robot,
+                std::hint::black_box(&compiled.timeline),
+                &options,
+                &model,
+                1,
+                10,
+                Outcome::Stood,
+                &|| {},
+            )
         })
     });
     group.finish();

@@ -161,16 +161,8 @@ pub fn sweep_with(
                     let o = crate::simulate::SimOptions { chair: Some(c.chair), ..o.clone() };
                     let trials = trials.map(|t| {
                         let success = crate::trials::success_outcome(c.expected);
-                        let report = crate::trials::run(
-                            &request.robot,
-                            &c.timeline,
-                            &o,
-                            &t.model,
-                            t.seed,
-                            t.n,
-                            success,
-                            tick,
-                        );
+                        let report =
+                            crate::trials::run(&request.robot, &c.timeline, &o, &t.model, t.seed, t.n, success, tick);
                         TrialsSummary::from(&report)
                     });
                     match crate::simulate::simulate(&request.robot, &c.timeline, &o) {
@@ -277,7 +269,8 @@ fn cells(row: &SweepRow) -> Vec<String> {
 pub fn render(rows: &[SweepRow], format: TableFormat) -> String {
     // The simulation column only when something was simulated.
     let simulated = rows.iter().any(|r| r.result.as_ref().is_ok_and(|r| r.simulated.is_some()));
-    let trials = rows.iter().any(|r| r.result.as_ref().is_ok_and(|r| r.simulated.as_ref().is_some_and(|s| s.trials.is_some())));
+    let trials =
+        rows.iter().any(|r| r.result.as_ref().is_ok_and(|r| r.simulated.as_ref().is_some_and(|s| s.trials.is_some())));
     let width = HEADERS.len() - usize::from(!trials) - usize::from(!simulated);
     let cells = |row: &SweepRow| cells(row).into_iter().take(width).collect::<Vec<_>>();
     match format {

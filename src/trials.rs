@@ -29,8 +29,8 @@ use toml::Spanned;
 use crate::chair::ChairStyle;
 use crate::error::{Error, Location};
 use crate::robot::Robot;
-use crate::timeline::CurveUnit;
 use crate::simulate::{FallDirection, SimOptions, SimReport, SimVerdict, simulate};
+use crate::timeline::CurveUnit;
 use crate::timeline::Timeline;
 
 /// A closed range `[lo, hi]` a parameter is drawn from, uniformly.
@@ -527,7 +527,8 @@ pub fn run(
             let (_, result) = simulate_trial(robot, timeline, options, model, trial);
             let (outcome, reason, cop_margin_m) = match result {
                 Ok(r) => {
-                    let margin = r.cop_x_unseated_m.map(|e| (e.min + robot.sole.back_m).min(robot.sole.front_m - e.max));
+                    let margin =
+                        r.cop_x_unseated_m.map(|e| (e.min + robot.sole.back_m).min(robot.sole.front_m - e.max));
                     (Outcome::of(&r), r.reason, margin)
                 }
                 Err(e) => (Outcome::Failed, e.to_string(), None),
@@ -542,8 +543,10 @@ pub fn run(
 fn summarise(seed: u64, success: Outcome, model: &Uncertainty, runs: Vec<Trial>) -> TrialsReport {
     let successes = runs.iter().filter(|t| t.success).count();
     let n = runs.len();
-    let outcomes =
-        Outcome::ALL.iter().map(|&o| OutcomeCount { outcome: o, count: runs.iter().filter(|t| t.outcome == o).count() }).collect();
+    let outcomes = Outcome::ALL
+        .iter()
+        .map(|&o| OutcomeCount { outcome: o, count: runs.iter().filter(|t| t.outcome == o).count() })
+        .collect();
     // Worst: failures before successes, then severity, then the smallest
     // CoP margin, then the first.
     let key = |t: &Trial| (!t.success, t.outcome.severity(), -t.cop_margin_m.unwrap_or(f64::INFINITY));

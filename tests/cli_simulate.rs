@@ -46,13 +46,16 @@ fn json_report_and_trace() {
     let motion = value["simulation"]["motion_s"].as_f64().unwrap();
     let settle = value["simulation"]["settle_s"].as_f64().unwrap();
     let hold = value["simulation"]["hold_s"].as_f64().unwrap();
+    // The hold ends early once NAO is at rest, never before 0.5 s of it.
+    let end = value["simulation"]["end_s"].as_f64().unwrap();
+    assert!(end >= motion + 0.5 - 1e-9 && end <= motion + hold + 1e-9, "ended at {end} s");
     let text = std::fs::read_to_string(&trace).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     assert_eq!(header[0], "time_s");
     assert!(header.contains(&"LKneePitch_target_rad") && header.contains(&"LKneePitch_actual_rad"));
     let rows: Vec<&str> = lines.collect();
-    let expected = ((settle + motion + hold) / 0.01).ceil() as usize;
+    let expected = ((settle + end) / 0.01).round() as usize;
     assert_eq!(rows.len(), expected, "one row per 10 ms control period");
     assert!(rows.iter().all(|r| r.split(',').count() == header.len()));
 

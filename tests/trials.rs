@@ -97,22 +97,29 @@ fn the_nominal_variation_changes_nothing_and_each_parameter_changes_the_run() {
 }
 
 #[test]
-fn the_shell_scale_changes_the_run_where_a_shell_comes_near_the_chair() {
-    // On a 9 cm stool the calves pass 15 mm from the seat board; with the
-    // board's edge 1.5 cm nearer (the end of `seat_edge_m`), the calf
-    // touches it. Shells 20 % larger touch it earlier and change the rise.
+fn the_shell_scale_changes_the_run_where_a_body_shell_touches_something() {
+    // No shell but the seat parts and soles touches the chair in the plans'
+    // nominal runs, so the scale is tried where the body does touch: NAO
+    // tipped over onto the floor (StandInit with the ankles pitched 0.6
+    // rad, held; the fall rule off so that the run goes on after it).
     let robot = Robot::nao_v5();
-    let compiled = plan(0.09);
-    let options = short(ChairStyle::Stool, &compiled);
-    let mut base = Variation::nominal(&robot, &options);
-    base.seat_edge_offset_m = robot.trials.seat_edge_m.hi;
+    let mut pose = stsc::pose::Pose::zeros(&robot);
+    pose.apply(robot.posture("standinit").unwrap());
+    for name in ["LAnklePitch", "RAnklePitch"] {
+        pose.set(robot.joint_index(name).unwrap(), 0.6);
+    }
+    let timeline = stsc::simulate::hold_timeline(&robot, &pose, 1.5);
+    let mut options = SimOptions { chair: None, settle_s: 0.0, hold_s: 0.5, ..SimOptions::default() };
+    options.fall.max_tilt_rad = 3.2;
+    options.fall.min_head_fraction = 0.0;
+    let base = Variation::nominal(&robot, &options);
     let (r, o) = base.apply(&robot, &options);
-    let nominal = simulate(&r, &compiled.timeline, &o).unwrap();
+    let nominal = simulate(&r, &timeline, &o).unwrap();
+    assert!(nominal.samples.iter().any(|s| s.floor_other_force_n > 1.0), "the body lands on the floor");
     let mut larger = base.clone();
     larger.shell_scale = robot.trials.shell_scale.hi;
     let (r, o) = larger.apply(&robot, &options);
-    let scaled = simulate(&r, &compiled.timeline, &o).unwrap();
-    println!("shells x1: {}; shells x{}: {}", nominal.reason, larger.shell_scale, scaled.reason);
+    let scaled = simulate(&r, &timeline, &o).unwrap();
     assert!(difference(&nominal, &scaled) > 1e-6, "the shell scale changed nothing");
 }
 

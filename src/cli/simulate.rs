@@ -14,8 +14,8 @@ use crate::number::format_mm;
 use crate::plot::{Phase, PlotData};
 use crate::robot::Robot;
 use crate::simulate::{SimOptions, SimReport, SimVerdict, simulate, trace};
-use crate::trials::{Outcome, TrialsReport, Uncertainty, Variation};
 use crate::stability::{CheckOptions, Extent, check};
+use crate::trials::{Outcome, TrialsReport, Uncertainty, Variation};
 
 pub const EXAMPLES: &str = "\
 Examples:
@@ -493,7 +493,8 @@ fn describe_trials(r: &TrialsReport, what: &str, options: &SimOptions) -> String
             w.seed
         ));
     }
-    let ranges: Vec<String> = r.model.ranges().iter().map(|(name, s)| format!("{name} {} .. {}", g(s.lo), g(s.hi))).collect();
+    let ranges: Vec<String> =
+        r.model.ranges().iter().map(|(name, s)| format!("{name} {} .. {}", g(s.lo), g(s.hi))).collect();
     out.push(format!("model: {}", ranges.join(", ")));
     let mut text = out.join("\n");
     text.push('\n');
