@@ -18,6 +18,7 @@ pub mod stability;
 pub mod stages;
 pub mod sweep;
 pub mod timeline;
+pub mod trials;
 
 pub use error::Error;
 

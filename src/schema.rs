@@ -56,7 +56,25 @@ pub struct SimulateOutput<'a> {
     pub ignored_joints: &'a [String],
     /// The kinematic check of a compiled plan (absent for a file).
     pub kinematic_check: Option<KinematicCheck>,
+    /// With `--trial-seed`: the values that trial drew.
+    pub trial: Option<&'a crate::trials::Variation>,
     pub simulation: &'a SimReport,
+}
+
+/// What `stsc simulate --trials N --format json` writes.
+#[derive(Serialize, JsonSchema)]
+pub struct TrialsOutput<'a> {
+    /// `stsc-simulate-trials/1`.
+    pub schema: &'static str,
+    /// What was simulated: a file in backticks, or `the compiled plan`.
+    pub motion: &'a str,
+    /// The robot description simulated.
+    pub robot: &'a str,
+    /// The nominal chair the trials vary.
+    pub chair: Option<&'a crate::chair::Chair>,
+    /// The kinematic check of a compiled plan (absent for a file).
+    pub kinematic_check: Option<KinematicCheck>,
+    pub trials: &'a crate::trials::TrialsReport,
 }
 
 /// The kinematic check's verdict on a compiled plan, beside the simulation's.
@@ -156,6 +174,7 @@ pub fn schemas() -> Vec<(&'static str, &'static str, String)> {
         ("inspect.schema.json", "stsc inspect --format json", schema_of::<Summary>()),
         ("sweep.schema.json", "stsc sweep --format json", schema_of::<SweepOutput>()),
         ("simulate.schema.json", "stsc simulate --format json", schema_of::<SimulateOutput<'static>>()),
+        ("trials.schema.json", "stsc simulate --trials N --format json", schema_of::<TrialsOutput<'static>>()),
     ];
     entries
         .into_iter()

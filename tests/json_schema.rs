@@ -253,4 +253,7 @@ fn simulate_outputs_match_their_schema() {
     let file = run(&["simulate", Path::new(&xar).to_str().unwrap(), "--chair", "11", "--format", "json", "-q"]);
     let file = assert_valid("simulate.schema.json", "simulate FILE", &file);
     assert!(file.get("kinematic_check").is_none(), "a file has no kinematic check in the report");
+    let trials = run(&["simulate", "--chair", "11", "--trials", "2", "--seed", "3", "--format", "json", "-q"]);
+    let trials = assert_valid("trials.schema.json", "simulate --trials", &trials);
+    assert_eq!(trials["trials"]["trials"], 2);
 }

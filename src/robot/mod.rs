@@ -77,6 +77,9 @@ pub struct Robot {
     pub postures: BTreeMap<String, Posture>,
     pub estimate: Estimate,
     pub planner: PlannerSettings,
+    /// The uncertainty model of robustness trials (`[trials]`, the
+    /// defaults where it says nothing; docs/robustness.md).
+    pub trials: crate::trials::Uncertainty,
     /// Joint indices, parents before children (forward-kinematics order).
     pub(crate) fk_order: Vec<usize>,
     /// Joint indices in the order that computes every link from the left
@@ -493,6 +496,8 @@ struct RobotFile {
     postures: BTreeMap<String, BTreeMap<String, Spanned<f64>>>,
     estimate: Estimate,
     planner: PlannerSettings,
+    #[serde(default)]
+    trials: Option<crate::trials::UncertaintySpec>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -852,6 +857,10 @@ fn build(file: RobotFile, origin: &str, text: &str) -> Result<Robot, Error> {
         postures,
         estimate: file.estimate,
         planner: file.planner,
+        trials: match &file.trials {
+            Some(spec) => spec.apply(&crate::trials::Uncertainty::default(), origin, text)?,
+            None => crate::trials::Uncertainty::default(),
+        },
         axes: joints_axes(&joints_for_axes),
         ground_order,
         fk_order,
