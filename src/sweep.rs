@@ -30,7 +30,7 @@ pub struct SweepRow {
 #[serde(tag = "outcome", rename_all = "kebab-case")]
 pub enum SweepOutcome {
     /// The motion was compiled and checked.
-    Checked(SweepResult),
+    Checked(Box<SweepResult>),
     /// No motion for this height.
     Failed(SweepFailure),
 }
@@ -225,7 +225,7 @@ pub fn sweep_with(
                 tick();
             }
             let outcome = match result {
-                Ok(r) => SweepOutcome::Checked(r),
+                Ok(r) => SweepOutcome::Checked(Box::new(r)),
                 Err(e) => SweepOutcome::Failed(SweepFailure { error: e.to_string(), exit_status: e.exit_status() }),
             };
             SweepRow { chair_height_m: h, outcome }
