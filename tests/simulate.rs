@@ -4,6 +4,8 @@
 //! in the dev profile (whose dependencies, rapier among them, are built at
 //! opt-level 2); `cargo test --release --test simulate` is the quick way.
 
+mod common;
+
 use stsc::pose::Pose;
 use stsc::robot::Robot;
 use stsc::robot::kinematics::Body;
@@ -11,7 +13,6 @@ use stsc::simulate::{
     Chair, ChairStyle, FallDirection, SimOptions, SimReport, SimSample, SimVerdict, hold_timeline, simulate, start_pose,
 };
 use stsc::stability::Verdict;
-use stsc::timeline::{Curve, CurveUnit, Handle, Interpolation, Key, Timeline};
 use stsc::{CompileRequest, compile};
 
 fn standinit(robot: &Robot) -> Pose {
@@ -169,23 +170,6 @@ fn a_com_behind_the_heels_falls_backwards() {
 
 /// A curve through `points` (time, value), one cubic with zero end slopes
 /// per segment (Eq. 9; handles a third of the interval long and flat).
-fn cubic(joint: &str, points: &[(f64, f64)]) -> Curve {
-    let keys = points
-        .iter()
-        .enumerate()
-        .map(|(i, &(t, v))| {
-            let left = if i > 0 { (t - points[i - 1].0) / 3.0 } else { 0.0 };
-            let right = if i + 1 < points.len() { (points[i + 1].0 - t) / 3.0 } else { 0.0 };
-            Key {
-                time_s: t,
-                value: v,
-                left: Handle::flat(Interpolation::Bezier, -left),
-                right: Handle::flat(Interpolation::Bezier, right),
-            }
-        })
-        .collect();
-    Curve { joint: joint.into(), unit: CurveUnit::Radian, muted: false, keys }
-}
 
 #[test]
 fn a_naive_lean_then_extend_motion_falls_back_onto_the_seat() {
@@ -195,25 +179,7 @@ fn a_naive_lean_then_extend_motion_falls_back_onto_the_seat() {
     let h = 0.10;
     let compiled = compile(&CompileRequest::new(Robot::nao_v5(), h)).unwrap();
     let seated = &compiled.seated_pose.pose;
-    let [hip_limits, _, _] = robot.leg_pitch_limits(robot.planner.limit_margin_rad);
-    let stand = standinit(&robot);
-    let (t0, t1, t2) = (0.8, 1.8, 3.4);
-    let mut curves = Vec::new();
-    for (i, joint) in robot.joints.iter().enumerate() {
-        if joint.unit == CurveUnit::Ratio {
-            continue;
-        }
-        let from = seated.value(i);
-        let points = match joint.name.as_str() {
-            "LHipPitch" | "RHipPitch" => vec![(t0, from), (t1, hip_limits.lower), (t2, stand.value(i))],
-            "LKneePitch" | "RKneePitch" | "LAnklePitch" | "RAnklePitch" => {
-                vec![(t0, from), (t1, from), (t2, stand.value(i))]
-            }
-            _ => vec![(t0, from), (t2, from)],
-        };
-        curves.push(cubic(&joint.name, &points));
-    }
-    let timeline = Timeline { fps: 25, start_frame: 0, curves };
+    let (timeline, t1) = common::naive_lean_then_extend(&robot, seated);
     let report = simulate(&robot, &timeline, &SimOptions::with_chair(ChairStyle::Stool, h)).unwrap();
     println!("naive motion on a {h} m seat: {} ({}), CoM x {:?}", report.verdict.name(), report.reason, report.com_x_m);
     assert_ne!(report.verdict, SimVerdict::Stood, "{}", report.reason);

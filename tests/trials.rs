@@ -5,9 +5,10 @@
 //! Each simulation takes a few seconds in the dev profile; the trials here
 //! are short (0.2 s settling, 0.3 s hold) and few.
 
+mod common;
+
 use stsc::robot::Robot;
 use stsc::simulate::{ChairStyle, SimOptions, SimReport, simulate};
-use stsc::timeline::{Curve, CurveUnit, Handle, Interpolation, Key, Timeline};
 use stsc::trials::{Outcome, Uncertainty, Variation, draw, run, trial_seed};
 use stsc::{CompileRequest, Compiled, compile};
 
@@ -191,23 +192,6 @@ fn trials_are_deterministic_for_a_seed_whatever_the_threads() {
 
 /// A curve through `points` (time, value), one cubic with zero end slopes
 /// per segment.
-fn cubic(joint: &str, points: &[(f64, f64)]) -> Curve {
-    let keys = points
-        .iter()
-        .enumerate()
-        .map(|(i, &(t, v))| {
-            let left = if i > 0 { (t - points[i - 1].0) / 3.0 } else { 0.0 };
-            let right = if i + 1 < points.len() { (points[i + 1].0 - t) / 3.0 } else { 0.0 };
-            Key {
-                time_s: t,
-                value: v,
-                left: Handle::flat(Interpolation::Bezier, -left),
-                right: Handle::flat(Interpolation::Bezier, right),
-            }
-        })
-        .collect();
-    Curve { joint: joint.into(), unit: CurveUnit::Radian, muted: false, keys }
-}
 
 #[test]
 fn a_naive_lean_then_extend_motion_at_10_cm_rarely_stands() {
@@ -216,26 +200,7 @@ fn a_naive_lean_then_extend_motion_at_10_cm_rarely_stands() {
     let robot = Robot::nao_v5();
     let compiled = plan(0.10);
     let seated = &compiled.seated_pose.pose;
-    let [hip_limits, _, _] = robot.leg_pitch_limits(robot.planner.limit_margin_rad);
-    let stand = robot.posture("standinit").unwrap();
-    let stand_value = |i: usize| stand.values.iter().find(|(j, _)| *j == i).map_or(0.0, |(_, v)| *v);
-    let (t0, t1, t2) = (0.8, 1.8, 3.4);
-    let mut curves = Vec::new();
-    for (i, joint) in robot.joints.iter().enumerate() {
-        if joint.unit == CurveUnit::Ratio {
-            continue;
-        }
-        let from = seated.value(i);
-        let points = match joint.name.as_str() {
-            "LHipPitch" | "RHipPitch" => vec![(t0, from), (t1, hip_limits.lower), (t2, stand_value(i))],
-            "LKneePitch" | "RKneePitch" | "LAnklePitch" | "RAnklePitch" => {
-                vec![(t0, from), (t1, from), (t2, stand_value(i))]
-            }
-            _ => vec![(t0, from), (t2, from)],
-        };
-        curves.push(cubic(&joint.name, &points));
-    }
-    let timeline = Timeline { fps: 25, start_frame: 0, curves };
+    let (timeline, _) = common::naive_lean_then_extend(&robot, seated);
     let options = short(ChairStyle::Stool, &compiled);
     let report = run(&robot, &timeline, &options, &robot.trials, 11, 6, Outcome::Stood, &|| {});
     println!("naive motion, 10 cm: {} of {} stood, outcomes {:?}", report.successes, report.trials, report.outcomes);

@@ -189,3 +189,51 @@ pub fn assert_quiet_around(log: &[Value]) -> Vec<&str> {
     }
     names[first + QUIET.len()..restore].iter().copied().filter(|c| !c.starts_with("logger.")).collect()
 }
+
+/// A cubic through `points` (time s, angle rad) with flat Bezier handles a
+/// third of the way to each neighbour.
+pub fn cubic(joint: &str, points: &[(f64, f64)]) -> stsc::timeline::Curve {
+    use stsc::timeline::{Curve, Handle, Interpolation, Key};
+    let keys = points
+        .iter()
+        .enumerate()
+        .map(|(i, &(t, v))| {
+            let left = if i > 0 { (t - points[i - 1].0) / 3.0 } else { 0.0 };
+            let right = if i + 1 < points.len() { (points[i + 1].0 - t) / 3.0 } else { 0.0 };
+            Key {
+                time_s: t,
+                value: v,
+                left: Handle::flat(Interpolation::Bezier, -left),
+                right: Handle::flat(Interpolation::Bezier, right),
+            }
+        })
+        .collect();
+    Curve { joint: joint.into(), unit: CurveUnit::Radian, muted: false, keys }
+}
+
+/// The naive sit-to-stand the paper's planner improves on: from `seated`,
+/// lean the hips forward to their limit (0.8-1.8 s), then extend hip, knee
+/// and ankle to StandInit (to 3.4 s) with one cubic each; no foot tuck, the
+/// arms held. Returns the timeline and the end of the lean, s.
+pub fn naive_lean_then_extend(robot: &Robot, seated: &stsc::pose::Pose) -> (Timeline, f64) {
+    let [hip_limits, _, _] = robot.leg_pitch_limits(robot.planner.limit_margin_rad);
+    let mut stand = stsc::pose::Pose::zeros(robot);
+    stand.apply(robot.posture("standinit").expect("the robot has standinit"));
+    let (t0, t1, t2) = (0.8, 1.8, 3.4);
+    let mut curves = Vec::new();
+    for (i, joint) in robot.joints.iter().enumerate() {
+        if joint.unit == CurveUnit::Ratio {
+            continue;
+        }
+        let from = seated.value(i);
+        let points = match joint.name.as_str() {
+            "LHipPitch" | "RHipPitch" => vec![(t0, from), (t1, hip_limits.lower), (t2, stand.value(i))],
+            "LKneePitch" | "RKneePitch" | "LAnklePitch" | "RAnklePitch" => {
+                vec![(t0, from), (t1, from), (t2, stand.value(i))]
+            }
+            _ => vec![(t0, from), (t2, from)],
+        };
+        curves.push(cubic(&joint.name, &points));
+    }
+    (Timeline { fps: 25, start_frame: 0, curves }, t1)
+}
