@@ -160,6 +160,21 @@ pub enum Region {
 }
 
 impl Region {
+    /// Table 1's region of a CoP at `x_m` in front of the ankles whose
+    /// signed distance inside the support polygon is `margin_m` (negative:
+    /// outside), with the Back/Middle and Middle/Front boundaries `regions_m`.
+    pub fn of(x_m: f64, margin_m: f64, regions_m: (f64, f64)) -> Region {
+        if margin_m < 0.0 {
+            Region::Outside
+        } else if x_m < regions_m.0 {
+            Region::Back
+        } else if x_m > regions_m.1 {
+            Region::Front
+        } else {
+            Region::Middle
+        }
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Region::Middle => "Middle",
@@ -669,15 +684,7 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
         let support_x = x_extent(polygon);
         // Standing, the CoP is the judged ZMP, whose margin is known.
         let margin = if standing && zmp.is_some() { zmp_margin[k] } else { signed_distance(polygon, cop) };
-        let region = if margin < 0.0 {
-            Region::Outside
-        } else if cop[0] < options.regions_m.0 {
-            Region::Back
-        } else if cop[0] > options.regions_m.1 {
-            Region::Front
-        } else {
-            Region::Middle
-        };
+        let region = Region::of(cop[0], margin, options.regions_m);
         let foot_edge = standing.then(|| {
             let (shares, cops) = support::feet_cops(&support_feet, cop);
             (0..2)
@@ -879,15 +886,7 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
         let b = bodies.last().expect("at least one sample");
         signed_distance(polygons.feet(robot, &b.left_sole, &b.right_sole), final_cop)
     };
-    let final_region = if final_margin < 0.0 {
-        Region::Outside
-    } else if final_cop[0] < options.regions_m.0 {
-        Region::Back
-    } else if final_cop[0] > options.regions_m.1 {
-        Region::Front
-    } else {
-        Region::Middle
-    };
+    let final_region = Region::of(final_cop[0], final_margin, options.regions_m);
     let upright = last.hip_floor_m >= 0.8 * straight_hip;
     let (verdict, reason) = if let Some(v) = violations.first() {
         (Verdict::Infeasible, v.message.clone())
