@@ -61,3 +61,31 @@ fn shins_against_the_board_fail_the_check_and_lean_on_the_chair_in_simulation() 
     assert_eq!(sim["verdict"], "supported", "{:#}", sim["reason"]);
     assert!(sim["reason"].as_str().unwrap().contains("Tibia (calf)` pushed on the chair"), "{:#}", sim["reason"]);
 }
+
+#[test]
+fn a_placement_given_is_kept_and_a_missing_one_is_searched() {
+    let dir = tempfile::tempdir().unwrap();
+    let compile = |file: &str| {
+        let path = dir.path().join("chair.toml");
+        std::fs::write(&path, file).unwrap();
+        json(
+            &stsc()
+                .args(["compile", "--format", "json", "-q", "-o", "-", "--chair-file"])
+                .arg(&path)
+                .assert()
+                .success(),
+        )
+    };
+    // The file says where the hips sit: the search keeps it (and chooses
+    // only the seat-off target).
+    let given = compile("style = \"box\"\nseat_height_cm = 11\nhip_behind_edge_cm = 2.5\n");
+    assert_eq!(given["placement"]["hip_behind_edge_m"], 0.025);
+    let tried = given["search"]["candidates"].as_array().expect("the seat-off target is still searched");
+    assert!(tried.iter().all(|c| c["hip_behind_edge_m"] == 0.025), "{tried:#?}");
+    // It does not: the search chooses among the robot's setbacks.
+    let searched = compile("style = \"box\"\nseat_height_cm = 11\n");
+    let candidates = searched["search"]["candidates"].as_array().expect("a search");
+    let chosen = &candidates[searched["search"]["chosen"].as_u64().unwrap() as usize];
+    assert_eq!(searched["placement"]["hip_behind_edge_m"], chosen["hip_behind_edge_m"]);
+    assert!(candidates.len() > 1);
+}

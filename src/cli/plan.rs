@@ -156,8 +156,7 @@ impl PlanArgs {
     /// Checks every value, loads every file, and returns the request for a
     /// chair `chair_m` high (metres; `None`: the chair file's height).
     pub fn into_request(self, chair_m: Option<f64>) -> Result<CompileRequest, Error> {
-        let chair = self.chair(chair_m)?;
-        let placement_given = self.placement_given()?;
+        let (chair, placement_given) = self.chair_and_placement(chair_m)?;
         if !(1..=1000).contains(&self.fps) {
             return Err(Error::Usage(format!("`--fps` must be between 1 and 1000, got `{}`", self.fps)));
         }
@@ -274,16 +273,6 @@ impl PlanArgs {
         self.chair_file.is_some()
     }
 
-    /// Whether the command line or the chair file says where the hips sit
-    /// (otherwise the planner chooses).
-    fn placement_given(&self) -> Result<bool, Error> {
-        Ok(self.hip_behind_edge.is_some()
-            || match &self.chair_file {
-                Some(path) => Chair::from_file(path)?.1,
-                None => false,
-            })
-    }
-
     /// The robot to plan for and check on, and the model to plan with:
     /// `--model` alone picks both when it is a whole-body description
     /// (`--model nao-v6` plans for NAO V6 and checks on it); a `paper-hat`
@@ -328,21 +317,28 @@ impl PlanArgs {
     /// The chair `--chair-file`, `--chair-style` and `--hip-behind-edge`
     /// describe, `chair_m` high (metres; `None`: the file's height).
     pub fn chair(&self, chair_m: Option<f64>) -> Result<Chair, Error> {
+        Ok(self.chair_and_placement(chair_m)?.0)
+    }
+
+    /// [`PlanArgs::chair`], and whether the command line or the chair file
+    /// says where the hips sit (otherwise the planner's search chooses).
+    fn chair_and_placement(&self, chair_m: Option<f64>) -> Result<(Chair, bool), Error> {
         match self.chair_or_template(chair_m)? {
-            (Some(h), chair) => Ok(chair.with_height(h)),
-            (None, _) => Err(Error::Usage("give the seat height with `--chair CM` or `--chair-file`".into())),
+            (Some(h), chair, placement_given) => Ok((chair.with_height(h), placement_given)),
+            (None, _, _) => Err(Error::Usage("give the seat height with `--chair CM` or `--chair-file`".into())),
         }
     }
 
     /// The chair's seat height, if `--chair` or the chair file gives one,
-    /// and the chair (with a placeholder height when neither does).
-    fn chair_or_template(&self, chair_m: Option<f64>) -> Result<(Option<f64>, Chair), Error> {
-        let (height, mut chair) = match (&self.chair_file, chair_m) {
+    /// the chair (with a placeholder height when neither does), and whether
+    /// the hips' place on it is given.
+    fn chair_or_template(&self, chair_m: Option<f64>) -> Result<(Option<f64>, Chair, bool), Error> {
+        let (height, mut chair, mut placement_given) = match (&self.chair_file, chair_m) {
             (Some(path), h) => {
-                let (chair, _) = Chair::from_file(path)?;
-                (Some(h.unwrap_or(chair.height_m)), chair)
+                let (chair, placed) = Chair::from_file(path)?;
+                (Some(h.unwrap_or(chair.height_m)), chair, placed)
             }
-            (None, h) => (h, Chair::new(ChairStyle::Stool, h.unwrap_or(0.10))),
+            (None, h) => (h, Chair::new(ChairStyle::Stool, h.unwrap_or(0.10)), false),
         };
         if let Some(style) = self.chair_style {
             chair.style = match style {
@@ -357,9 +353,10 @@ impl PlanArgs {
                 )));
             }
             chair.hip_behind_edge_m = cm / 100.0;
+            placement_given = true;
         }
         chair.validate().map_err(|m| Error::Usage(format!("the chair: {m}")))?;
-        Ok((height, chair))
+        Ok((height, chair, placement_given))
     }
 
     /// The robot to check on (`--robot`, or a whole-body `--model`, or the
@@ -369,7 +366,7 @@ impl PlanArgs {
     /// options do not apply there).
     pub fn check_setup(self, chair_m: Option<f64>) -> Result<(Robot, crate::stability::CheckOptions), Error> {
         let (robot, _) = self.robot_and_model()?;
-        let (height, chair) = self.chair_or_template(chair_m)?;
+        let (height, chair, _) = self.chair_or_template(chair_m)?;
         let options = crate::stability::CheckOptions { chair_height_m: height, chair, ..self.check.into_options()? };
         Ok((robot, options))
     }
