@@ -57,8 +57,13 @@ pub struct Backrest {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Chair {
     pub style: ChairStyle,
-    /// Seat surface above the floor.
+    /// Seat surface above the floor, as measured.
     pub height_m: f64,
+    /// How far the real seat may be from `height_m`, either way: how well it
+    /// was measured. Plans are made and motions checked for the lowest seat
+    /// it allows, [`Chair::lowest`] (docs/algorithm.md, "The seat height's
+    /// tolerance").
+    pub height_tolerance_m: f64,
     /// Seat depth, front edge to back edge.
     pub depth_m: f64,
     /// Seat width (across the robot).
@@ -75,11 +80,13 @@ pub struct Chair {
     pub friction: f64,
 }
 
-/// Defaults of a chair: a 20 x 30 cm seat, the hips 1 cm behind the front
-/// edge, a 2 cm board on 2 cm legs, no backrest, friction 0.5 (lacquered
+/// Defaults of a chair: a 20 x 30 cm seat measured to 0.5 cm, the hips 1 cm
+/// behind the front edge, a 2 cm board on 2 cm legs, no backrest, friction 0.5 (lacquered
 /// wood against NAO's plastic shells).
 pub mod defaults {
     pub const DEPTH_M: f64 = 0.20;
+    /// A seat height measured to half a centimetre.
+    pub const HEIGHT_TOLERANCE_M: f64 = 0.005;
     pub const WIDTH_M: f64 = 0.30;
     pub const HIP_BEHIND_EDGE_M: f64 = 0.01;
     pub const BOARD_THICKNESS_M: f64 = 0.02;
@@ -118,6 +125,7 @@ impl Chair {
         Chair {
             style,
             height_m,
+            height_tolerance_m: defaults::HEIGHT_TOLERANCE_M,
             depth_m: defaults::DEPTH_M,
             width_m: defaults::WIDTH_M,
             hip_behind_edge_m: defaults::HIP_BEHIND_EDGE_M,
@@ -133,6 +141,19 @@ impl Chair {
         Chair { height_m, ..self }
     }
 
+    /// The chair with its seat as low as its tolerance allows, and exact:
+    /// the chair plans are made and motions checked for. A position-
+    /// controlled NAO whose seat is lower than its joint angles assume
+    /// rests its hips on the seat only by rocking back onto its heels, which
+    /// carries the CoM backwards (2-3 mm lower already tips the 11 cm plan
+    /// over in simulation); on a higher seat it sits tilted forward with its
+    /// feet pressed to the floor, and rises the same (docs/algorithm.md,
+    /// "The seat height's tolerance").
+    pub fn lowest(self) -> Chair {
+        let height_m = self.height_m - self.height_tolerance_m;
+        Chair { height_m, height_tolerance_m: 0.0, board_thickness_m: self.board_thickness_m.min(height_m), ..self }
+    }
+
     /// Checks every dimension; the message names the field (in the file's
     /// centimetres) and says what is expected.
     pub fn validate(&self) -> Result<(), String> {
@@ -145,6 +166,14 @@ impl Chair {
             }
         };
         positive("seat_height_cm", self.height_m, 1.0)?;
+        let tolerance = self.height_tolerance_m;
+        if !(tolerance.is_finite() && (0.0..=0.02).contains(&tolerance) && tolerance < 0.5 * self.height_m) {
+            return Err(format!(
+                "`height_tolerance_cm` must be 0 to 2 cm and less than half the seat height ({} cm), got {}",
+                cm(self.height_m),
+                cm(tolerance)
+            ));
+        }
         positive("seat_depth_cm", self.depth_m, 2.0)?;
         positive("seat_width_cm", self.width_m, 2.0)?;
         positive("leg_side_cm", self.leg_side_m, 0.5 * self.width_m.min(self.depth_m))?;
@@ -273,6 +302,17 @@ impl Chair {
     }
 }
 
+/// What a seat height's tolerance means for a plan, for people: ` (planned
+/// for its lowest, 10.5 cm: measured to +/- 0.5 cm)`, nothing for an exact
+/// height.
+pub fn tolerance_words(height_m: f64, tolerance_m: f64) -> String {
+    if tolerance_m <= 0.0 {
+        return String::new();
+    }
+    let cm = |m: f64| crate::number::format_g(m * 100.0, 6);
+    format!(" (planned for its lowest, {} cm: measured to +/- {} cm)", cm(height_m - tolerance_m), cm(tolerance_m))
+}
+
 /// How high above its seated height (level thighs on the seat) a hip axis
 /// may be and still count as sitting, m: a standing robot's hips are 5 cm
 /// or more above it, a seated one's within 2 cm even with sloping thighs.
@@ -319,6 +359,8 @@ fn field_location(text: &str, origin: &str, message: &str) -> Location {
 struct ChairFile {
     style: ChairStyle,
     seat_height_cm: f64,
+    #[serde(default = "default_cm::height_tolerance")]
+    height_tolerance_cm: f64,
     #[serde(default = "default_cm::depth")]
     seat_depth_cm: f64,
     #[serde(default = "default_cm::width")]
@@ -343,6 +385,9 @@ struct BackrestFile {
 
 mod default_cm {
     use super::defaults;
+    pub fn height_tolerance() -> f64 {
+        defaults::HEIGHT_TOLERANCE_M * 100.0
+    }
     pub fn depth() -> f64 {
         defaults::DEPTH_M * 100.0
     }
@@ -370,6 +415,7 @@ impl ChairFile {
         Chair {
             style: self.style,
             height_m: m(self.seat_height_cm),
+            height_tolerance_m: m(self.height_tolerance_cm),
             depth_m: m(self.seat_depth_cm),
             width_m: m(self.seat_width_cm),
             hip_behind_edge_m: m(self.hip_behind_edge_cm.unwrap_or(default_cm::hip_behind_edge())),
@@ -459,5 +505,22 @@ mod tests {
         let e = err("style = \"bench\"\nseat_height_cm = 10\n");
         assert!(e.contains("bench"), "{e}");
         assert!(!e.contains('\n'), "one line: {e}");
+        let e = err("style = \"stool\"\nseat_height_cm = 10\nheight_tolerance_cm = 6\n");
+        assert!(e.contains("chair.toml:3:1") && e.contains("`height_tolerance_cm`"), "{e}");
+    }
+
+    #[test]
+    fn plans_take_the_lowest_seat_the_tolerance_allows() {
+        let (chair, _) =
+            Chair::from_toml("style = \"stool\"\nseat_height_cm = 11\nheight_tolerance_cm = 0.3\n", "c.toml").unwrap();
+        assert!((chair.height_tolerance_m - 0.003).abs() < 1e-12);
+        let low = chair.lowest();
+        assert!((low.height_m - 0.107).abs() < 1e-12 && low.height_tolerance_m == 0.0);
+        assert_eq!(low.lowest(), low, "the lowest seat is exact");
+        let (default, _) = Chair::from_toml("style = \"box\"\nseat_height_cm = 10\n", "c.toml").unwrap();
+        assert_eq!(default.height_tolerance_m, defaults::HEIGHT_TOLERANCE_M);
+        // A board never ends up thicker than the lowered seat is high.
+        let thin = Chair { board_thickness_m: 0.02, ..Chair::new(ChairStyle::Stool, 0.022) };
+        assert!((thin.lowest().board_thickness_m - 0.017).abs() < 1e-12);
     }
 }

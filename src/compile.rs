@@ -82,8 +82,10 @@ pub struct Compiled {
 pub struct Placement {
     pub motion: Motion,
     pub chair_style: ChairStyle,
-    /// Seat height, m.
+    /// Seat height as measured, m.
     pub chair_height_m: f64,
+    /// Its tolerance, m: the plan is for a seat this much lower.
+    pub chair_height_tolerance_m: f64,
     /// Hip pitch axes behind the seat's front edge, m.
     pub hip_behind_edge_m: f64,
     /// Ankle axes in front of the hip axes, seated at the start (standing
@@ -101,8 +103,12 @@ impl Placement {
     /// One line for people: how to seat (or stand) NAO.
     pub fn describe(&self) -> String {
         let cm = |m: f64| crate::number::format_fixed(m * 100.0, 1);
-        let chair =
-            format!("the {} cm {}", crate::number::format_g(self.chair_height_m * 100.0, 6), self.chair_style.name());
+        let chair = format!(
+            "the {} cm {}{}",
+            crate::number::format_g(self.chair_height_m * 100.0, 6),
+            self.chair_style.name(),
+            crate::chair::tolerance_words(self.chair_height_m, self.chair_height_tolerance_m)
+        );
         match self.motion {
             Motion::Stand => format!(
                 "seat NAO on {chair} with its hip joints {} cm behind the seat's front edge and its ankles {} cm in front of the hips, arms in the `{}` posture",
@@ -126,6 +132,7 @@ impl Compiled {
             motion: request.motion,
             chair_style: self.chair.style,
             chair_height_m: self.chair.height_m,
+            chair_height_tolerance_m: self.chair.height_tolerance_m,
             hip_behind_edge_m: self.chair.hip_behind_edge_m,
             seated_ankle_ahead_of_hip_m: p.ankle_ahead_of_hip_before_m,
             standing_ankle_ahead_of_edge_m: p.ankle_ahead_of_hip_m - self.chair.hip_behind_edge_m,
@@ -158,7 +165,22 @@ fn pipeline(request: &CompileRequest) -> Result<Compiled, Error> {
     let model = &request.model;
     let planner = &request.planner;
     let mut warnings = Vec::new();
-    let chair = &request.chair;
+    // The stages plan for the lowest seat the measurement allows; the check
+    // lowers the measured chair the same way.
+    let chair = &request.chair.lowest();
+    let tolerance_m = request.chair.height_tolerance_m;
+    let (low, high) = crate::stages::seated_pose::reachable_chair_heights(model, planner);
+    if tolerance_m > 0.0 && (chair.height_m < low || chair.height_m > high) {
+        return Err(Error::Usage(format!(
+            "a {:.2} cm chair is planned for its lowest, {:.2} cm (`--chair-tolerance` {:.2} cm), which is outside what `{}` can sit on: {:.2} to {:.2} cm (knee limits and thigh length)",
+            request.chair.height_m * 100.0,
+            chair.height_m * 100.0,
+            tolerance_m * 100.0,
+            model.name,
+            low * 100.0,
+            high * 100.0
+        )));
+    }
     let seated = seated_pose(model, planner, chair, &request.pose_overrides, &mut warnings)?;
     let standing = standing_pose(model, planner, &seated.pose, &mut warnings);
     let prepared = prepare(model, planner, &seated, chair, request.check.clearance_m, &standing, &mut warnings);
@@ -178,7 +200,8 @@ fn pipeline(request: &CompileRequest) -> Result<Compiled, Error> {
     let trajectories = trajectories(&plan);
     let timeline =
         sample(model, &trajectories, SamplingOptions { fps: request.fps, key_every_frames: request.key_every_frames });
-    let check_options = CheckOptions { chair_height_m: Some(chair.height_m), chair: *chair, ..request.check.clone() };
+    let check_options =
+        CheckOptions { chair_height_m: Some(request.chair.height_m), chair: request.chair, ..request.check.clone() };
     let check = check(&request.robot, &timeline, &check_options);
     // The planner's torque reserve (a torque beyond the limit is the
     // check's own failure).

@@ -91,6 +91,13 @@ pub fn write_file_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     if path.is_dir() {
         return Err(Error::Write { path: path.display().to_string(), reason: "it is a folder".into() });
     }
+    // A device or a pipe (`-o /dev/null`, a FIFO) is written as it is:
+    // renaming a file over it would replace it, and there is nothing
+    // half-written to avoid.
+    if std::fs::metadata(path).is_ok_and(|m| !m.is_file()) {
+        let mut target = std::fs::OpenOptions::new().write(true).open(path).map_err(write_err)?;
+        return target.write_all(bytes).and_then(|()| target.flush()).map_err(write_err);
+    }
     let folder = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
@@ -244,6 +251,18 @@ pub fn describe_io(err: &std::io::Error) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[cfg(unix)]
+    #[test]
+    fn a_device_is_written_to_not_replaced() {
+        // `-o /dev/null` must leave the device a device.
+        let null = Path::new("/dev/null");
+        write_file_atomic(null, b"discarded").unwrap();
+        let meta = std::fs::metadata(null).unwrap();
+        assert!(!meta.is_file(), "/dev/null became a regular file");
+        use std::os::unix::fs::FileTypeExt;
+        assert!(meta.file_type().is_char_device());
+    }
 
     #[test]
     fn atomic_write_replaces_whole_files_only() {

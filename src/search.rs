@@ -18,7 +18,9 @@
 //! smaller of its worst-case chair clearance and CoP margin. The candidate
 //! chosen is the best-scoring one among those whose nominal check gives the
 //! verdict the request asks for (if none does, the best-scoring of all, and
-//! the compile warns); a tie within half a millimetre goes to the larger of
+//! the compile warns), and among those the ones whose motors keep the
+//! planner's torque reserve (`[planner] torque_margin`: the check's inverse
+//! dynamics needs at most 70 % of any motor's limit) before the others; a tie within half a millimetre goes to the larger of
 //! the other worst-case margin, then to the larger seat setback (a safer
 //! seat), then to the seat-off CoM nearer the middle of the feet.
 
@@ -73,6 +75,12 @@ pub struct Candidate {
     pub score_m: f64,
     /// The larger of the two, m: what decides between equal scores.
     pub other_m: f64,
+    /// The largest share of a motor's torque limit the nominal check's
+    /// inverse dynamics needs (`None`: no dynamics).
+    pub torque_ratio: Option<f64>,
+    /// Whether that leaves the planner's torque reserve
+    /// (`[planner] torque_margin`) unused.
+    pub torque_reserve_kept: bool,
 }
 
 /// What the search tried and chose.
@@ -192,6 +200,8 @@ fn score(request: &CompileRequest, compiled: &Compiled, worst_robot: &Robot, val
     let cop_margin_worst_m = cop_margin_m.map(|m| m - WORST_CASE.com_shift_m);
     let margins = [clearance_worst_m, cop_margin_worst_m].into_iter().flatten();
     let score_m = margins.clone().fold(f64::INFINITY, f64::min);
+    let torque_ratio = nominal.torques.iter().map(|t| t.ratio).reduce(f64::max);
+    let torque_reserve_kept = torque_ratio.is_none_or(|r| r <= 1.0 - request.planner.torque_margin);
     let other_m = margins.fold(f64::NEG_INFINITY, f64::max);
     Candidate {
         hip_behind_edge_m: values.0,
@@ -204,6 +214,8 @@ fn score(request: &CompileRequest, compiled: &Compiled, worst_robot: &Robot, val
         cop_margin_worst_m,
         score_m,
         other_m,
+        torque_ratio,
+        torque_reserve_kept,
     }
 }
 
@@ -217,6 +229,9 @@ fn beats(a: &Candidate, b: &Candidate, expected: Verdict) -> bool {
     let (a_ok, b_ok) = (a.verdict <= expected, b.verdict <= expected);
     if a_ok != b_ok {
         return a_ok;
+    }
+    if a.torque_reserve_kept != b.torque_reserve_kept {
+        return a.torque_reserve_kept;
     }
     const TIE_M: f64 = 0.0005;
     if (a.score_m - b.score_m).abs() > TIE_M {

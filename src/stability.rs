@@ -347,15 +347,33 @@ pub struct TorqueMargin {
     pub ratio: f64,
 }
 
+/// The seat a report judged, in words, its centimetres formatted by `cm`:
+/// `10.50 cm (the lowest of 11.00 +/- 0.50 cm)`, `11.00 cm (inferred from
+/// the first pose)`, `None` without a chair.
+pub fn chair_words(report: &StabilityReport, cm: &dyn Fn(f64) -> String) -> Option<String> {
+    let h = report.chair_height_m?;
+    let tolerance = report.chair_height_tolerance_m;
+    Some(if report.chair_inferred {
+        format!("{} cm (inferred from the first pose)", cm(h * 100.0))
+    } else if tolerance > 0.0 {
+        format!("{} cm (the lowest of {} +/- {} cm)", cm(h * 100.0), cm((h + tolerance) * 100.0), cm(tolerance * 100.0))
+    } else {
+        format!("{} cm", cm(h * 100.0))
+    })
+}
+
 /// The report of [`check`].
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct StabilityReport {
     pub verdict: Verdict,
     /// Why, in one line.
     pub reason: String,
-    /// The seat height used, m, and whether it was inferred.
+    /// The seat height judged, m, and whether it was inferred.
     pub chair_height_m: Option<f64>,
     pub chair_inferred: bool,
+    /// The given height's tolerance, m: the seat judged is this much below
+    /// the height given (0 for an inferred height).
+    pub chair_height_tolerance_m: f64,
     pub step_s: f64,
     pub duration_s: f64,
     pub margin_m: f64,
@@ -527,8 +545,11 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
     let shells = robot.shells.len();
     let shells_at = |k: usize| &placed[k * shells..(k + 1) * shells];
     let first_hip = bodies.first().map_or(straight_hip, |b| b.hip.z);
+    // A given height is judged at the lowest its tolerance allows
+    // ([`Chair::lowest`]); an inferred one is where the pose sits, exactly.
+    let tolerance = options.chair_height_m.map_or(0.0, |_| options.chair.height_tolerance_m);
     let (chair, inferred) = match options.chair_height_m {
-        Some(h) => (Some(h), false),
+        Some(h) => (Some(h - tolerance), false),
         // A first pose with the hips well below standing height is seated,
         // on a seat where its shells rest (or its hips' clearance below).
         None if first_hip < 0.75 * straight_hip => {
@@ -540,7 +561,7 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
     };
     // The hips' height on the seat with level thighs.
     let seat_hip = chair.map(|h| h + clearance);
-    let placed_chair = chair.map(|h| options.chair.with_height(h));
+    let placed_chair = chair.map(|h| Chair { height_tolerance_m: 0.0, ..options.chair.with_height(h) }.lowest());
     // The chair stands still in the world, not in the ground frame of the
     // feet: where it is in each sample's frame, and whether the hips rest
     // on it, follow from [`seat_states`].
@@ -923,6 +944,7 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
         reason,
         chair_height_m: chair,
         chair_inferred: inferred,
+        chair_height_tolerance_m: tolerance,
         step_s: step,
         duration_s: duration,
         margin_m: options.margin_m,

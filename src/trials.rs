@@ -442,6 +442,8 @@ pub struct Trial {
     /// The smallest distance of the CoP from the heel or toe edge once off
     /// the seat, m (how close a trial that stood came to tipping).
     pub cop_margin_m: Option<f64>,
+    /// The world this trial drew from the model.
+    pub variation: Variation,
 }
 
 /// A count of one outcome.
@@ -524,7 +526,7 @@ pub fn run(
         .into_par_iter()
         .map(|index| {
             let trial = trial_seed(seed, index);
-            let (_, result) = simulate_trial(robot, timeline, options, model, trial);
+            let (variation, result) = simulate_trial(robot, timeline, options, model, trial);
             let (outcome, reason, cop_margin_m) = match result {
                 Ok(r) => {
                     let margin =
@@ -534,7 +536,7 @@ pub fn run(
                 Err(e) => (Outcome::Failed, e.to_string(), None),
             };
             tick();
-            Trial { index, seed: trial, outcome, success: outcome == success, reason, cop_margin_m }
+            Trial { index, seed: trial, outcome, success: outcome == success, reason, cop_margin_m, variation }
         })
         .collect();
     summarise(seed, success, model, runs)
@@ -661,6 +663,8 @@ mod tests {
 
     #[test]
     fn the_worst_trial_is_a_fall_before_a_lean_before_a_near_tip() {
+        let robot = Robot::nao_v5();
+        let model = Uncertainty::default();
         let t = |index, outcome, margin: Option<f64>| Trial {
             index,
             seed: index * 10,
@@ -668,8 +672,8 @@ mod tests {
             success: outcome == Outcome::Stood,
             reason: String::new(),
             cop_margin_m: margin,
+            variation: draw(&model, &robot, index),
         };
-        let model = Uncertainty::default();
         let runs = vec![
             t(0, Outcome::Stood, Some(0.01)),
             t(1, Outcome::Stood, Some(0.002)),

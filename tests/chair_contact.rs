@@ -20,10 +20,18 @@ fn json(out: &assert_cmd::assert::Assert) -> Value {
 fn shins_against_the_board_fail_the_check_and_lean_on_the_chair_in_simulation() {
     let dir = tempfile::tempdir().unwrap();
     let plan = dir.path().join("stand.py");
-    stsc().args(["compile", "--chair", "11", "--hip-behind-edge", "1", "-q", "-o"]).arg(&plan).assert().success();
+    // A chair measured exactly (no tolerance): the plan is for the seat the
+    // simulation builds, and only the setback differs.
+    stsc()
+        .args(["compile", "--chair", "11", "--chair-tolerance", "0", "--hip-behind-edge", "1", "-q", "-o"])
+        .arg(&plan)
+        .assert()
+        .success();
     let chair = |cm: f64| {
         let path = dir.path().join(format!("chair-{cm}.toml"));
-        std::fs::write(&path, format!("style = \"stool\"\nseat_height_cm = 11\nhip_behind_edge_cm = {cm}\n")).unwrap();
+        let text =
+            format!("style = \"stool\"\nseat_height_cm = 11\nheight_tolerance_cm = 0\nhip_behind_edge_cm = {cm}\n");
+        std::fs::write(&path, text).unwrap();
         path
     };
     let (planned, too_far_back) = (chair(1.0), chair(6.0));

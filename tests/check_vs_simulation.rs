@@ -167,10 +167,21 @@ fn time_scaled_plans_never_stand_in_the_check_where_they_fall() {
 /// ankles' midpoint) over the samples where the feet alone carry NAO in
 /// both: (mean |difference|, largest |difference|, the point-mass
 /// estimate's mean |difference|), mm, and how many samples.
-fn floor_agreement(check: &StabilityReport, sim: &SimReport) -> (f64, f64, f64, usize) {
-    let (mut sum, mut largest, mut sum_pm, mut n) = (0.0, 0.0_f64, 0.0, 0usize);
+///
+/// Only where the feet are flat: a floor CoP within 2 mm of the heel or
+/// toe edge means the feet roll on it, the body turns about the edge with
+/// a rotation the joint angles do not hold, and the ZMP of a flat-footed
+/// body is not the floor's CoP; those samples are counted apart (the fourth
+/// number).
+fn floor_agreement(check: &StabilityReport, sim: &SimReport) -> (f64, f64, f64, usize, usize) {
+    let sole = Robot::nao_v5().sole;
+    let (mut sum, mut largest, mut sum_pm, mut n, mut rolling) = (0.0, 0.0_f64, 0.0, 0usize, 0usize);
     for s in sim.samples.iter().filter(|s| s.time_s >= 0.0 && s.seat_force_n == 0.0 && !s.on_seat) {
         let Some(cop) = s.cop_x_feet_m else { continue };
+        if cop < -sole.back_m + 0.002 || cop > sole.front_m - 0.002 {
+            rolling += 1;
+            continue;
+        }
         let Some(c) = check.samples.iter().find(|c| (c.time_s - s.time_s).abs() < 1e-6) else { continue };
         if c.seated {
             continue;
@@ -181,7 +192,7 @@ fn floor_agreement(check: &StabilityReport, sim: &SimReport) -> (f64, f64, f64, 
         sum_pm += (c.zmp_point_mass_m[0] - cop).abs() * 1000.0;
         n += 1;
     }
-    (sum / n as f64, largest, sum_pm / n as f64, n)
+    (sum / n as f64, largest, sum_pm / n as f64, n, rolling)
 }
 
 /// The motion the simulation played: every simulated joint's measured
@@ -228,22 +239,27 @@ fn the_exact_zmp_follows_the_simulated_floor_cop() {
     // (its measured joint angles: the servos lag the commands) against the
     // simulation's floor CoP, where the feet alone carry NAO; and the same
     // for the point-mass estimate.
+    // On the seat the plan was made for (its lowest within the tolerance):
+    // a seat of another height changes how the feet land, not how well the
+    // ZMP is modelled.
     let c11 = plan(11.0);
+    let seat = c11.chair.lowest();
     let robot = Robot::nao_v5();
     for (name, timeline, bound_mm) in
         [("slow (the default plan)", c11.timeline.clone(), 2.0), ("fast (50 %)", time_scaled(&c11.timeline, 0.5), 2.0)]
     {
-        let sim = simulate(&robot, &timeline, &SimOptions { chair: Some(c11.chair), ..SimOptions::default() }).unwrap();
+        let sim = simulate(&robot, &timeline, &SimOptions { chair: Some(seat), ..SimOptions::default() }).unwrap();
         assert_eq!(sim.verdict, SimVerdict::Stood, "{name}: {}", sim.reason);
-        let options = CheckOptions { chair_height_m: Some(0.11), chair: c11.chair, ..CheckOptions::default() };
+        let options = CheckOptions { chair_height_m: Some(seat.height_m), chair: seat, ..CheckOptions::default() };
         let commanded = check(&robot, &timeline, &options);
         let measured = check(&robot, &played(&sim), &options);
-        let (mean_c, largest_c, _, _) = floor_agreement(&commanded, &sim);
-        let (mean, largest, mean_pm, n) = floor_agreement(&measured, &sim);
+        let (mean_c, largest_c, _, _, _) = floor_agreement(&commanded, &sim);
+        let (mean, largest, mean_pm, n, rolling) = floor_agreement(&measured, &sim);
         println!(
-            "{name}: over {n} standing samples the exact ZMP of the played motion is {mean:.1} mm from the simulated CoP on average ({largest:.1} mm at most), the point-mass estimate {mean_pm:.1} mm; of the commanded motion {mean_c:.1} mm ({largest_c:.1} mm at most)"
+            "{name}: over {n} standing samples with the feet flat the exact ZMP of the played motion is {mean:.1} mm from the simulated CoP on average ({largest:.1} mm at most), the point-mass estimate {mean_pm:.1} mm; of the commanded motion {mean_c:.1} mm ({largest_c:.1} mm at most); {rolling} samples with the feet rolling left out"
         );
         assert!(n > 50, "{name}: {n} samples");
+        assert!(rolling * 10 < n, "{name}: the feet roll in {rolling} of {} samples", n + rolling);
         assert!(mean < bound_mm, "{name}: {mean} mm");
         assert!(mean < mean_pm, "{name}: the exact ZMP ({mean} mm) is nearer than the estimate ({mean_pm} mm)");
     }

@@ -30,10 +30,12 @@ fn a_written_export_checks_as_its_compile_did() {
     // one 10 ms check step, no more.
     let (a, b) = (checked["seat_off_s"].as_f64().unwrap(), planned["check"]["seat_off_s"].as_f64().unwrap());
     assert!((a - b).abs() <= 0.01 + 1e-9, "seat-off {a} s after reading back, {b} s planned");
-    // Without --chair the seat is inferred from the seated first pose.
+    // Without --chair the seat is inferred from the seated first pose: the
+    // seat the plan was made for, the lowest of 11 +/- 0.5 cm.
     assert_eq!(checked["chair_inferred"], true);
+    assert_eq!(checked["chair_height_tolerance_m"], 0.0);
     let chair = checked["chair_height_m"].as_f64().unwrap();
-    assert!((chair - 0.11).abs() < 0.001, "inferred chair {chair} m");
+    assert!((chair - 0.105).abs() < 0.001, "inferred chair {chair} m");
 
     // The text report says the same.
     let mut cmd = stsc();
@@ -42,6 +44,8 @@ fn a_written_export_checks_as_its_compile_did() {
     let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
     let verdict = text.lines().find(|l| l.starts_with("verdict")).expect("a verdict line");
     assert!(verdict.contains(planned["check"]["verdict"].as_str().unwrap()), "{verdict}");
+    let chair = text.lines().find(|l| l.starts_with("chair")).expect("a chair line");
+    assert!(chair.ends_with("10.50 cm (the lowest of 11.00 +/- 0.50 cm)"), "{chair}");
 }
 
 #[test]

@@ -84,11 +84,13 @@ fn json_report_and_trace() {
 
 #[test]
 fn a_box_chair_keeps_the_feet_in_front_and_require_stood_fails_low_chairs() {
-    // A box leaves no room for the feet: from 9 cm the robot falls back.
+    // A box leaves no room for the feet: a plan made for exactly 9 cm (no
+    // tolerance) never gets the CoM over them, and the robot falls back.
     let dir = tempfile::tempdir().unwrap();
     let plot = dir.path().join("fall.svg");
     stsc()
-        .args(["simulate", "--chair", "9", "--chair-style", "box", "--require", "stood", "--quiet", "--plot"])
+        .args(["simulate", "--chair", "9", "--chair-style", "box", "--chair-tolerance", "0"])
+        .args(["--require", "stood", "--quiet", "--plot"])
         .arg(&plot)
         .assert()
         .code(3)

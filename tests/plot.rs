@@ -261,7 +261,10 @@ fn figures_stand_at_the_phase_boundaries_sitting_first_and_upright_last() {
     assert!(s.seated);
     assert!((height_of(first, hip_of(first).1) - s.hip_floor_m).abs() < 2e-4, "hip height");
     let seat = elements(first, "rect", "seat")[0];
-    assert!((height_of(first, num(seat, "y")) - 0.11).abs() < 1e-4, "seat top at 11 cm");
+    // The seat the check judged: the lowest of 11 +/- 0.5 cm.
+    let judged = compiled.check.chair_height_m.unwrap();
+    assert!((judged - 0.105).abs() < 1e-12, "{judged}");
+    assert!((height_of(first, num(seat, "y")) - judged).abs() < 1e-4, "seat top at 10.5 cm");
     let clearance = height_of(first, hip_of(first).1) - height_of(first, num(seat, "y"));
     assert!((clearance - robot.seat.hip_above_seat_m).abs() < 0.003, "hips {clearance} m above the seat");
     // Upright at the end: hips high, head well above them.

@@ -49,7 +49,9 @@ proptest! {
         req.key_every_frames = key_every;
         req.fps = fps;
         let robot = Robot::nao_v5();
+        // Plans are for the lowest seat the height's tolerance allows.
         let (low, high) = reachable_chair_heights(&req.model, &req.planner);
+        let (low, high) = (low + req.chair.height_tolerance_m, high + req.chair.height_tolerance_m);
         let compiled = match compile(&req) {
             Ok(c) => c,
             Err(Error::Usage(msg)) => {

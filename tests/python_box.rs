@@ -158,13 +158,13 @@ fn the_readme_command_writes_both_boxes_with_every_plan() {
     let names: Vec<&str> = boxes.iter().map(|b| b.name.as_str()).collect();
     assert_eq!(names, ["Stand up from chair", "Sit down on chair"]);
     assert!(stderr.contains("check: Stand up from chair: 11 of 11 plans `stands`"), "{stderr}");
-    // Sitting down on a 9 cm stool keeps only 3.7 mm of the 10 mm CoP margin,
-    // on a 12 cm one 7.1 mm (the exact ZMP of the hips' deceleration onto
-    // the seat, 46 and 43 mm behind the ankles): the box keeps the plans and
-    // names them.
+    // Sitting down (planned for the lowest seat of each height's +/- 0.5 cm)
+    // on a 9 or 9.5 cm stool keeps -0.1 and 6.8 mm of the 10 mm CoP margin,
+    // on a 12.5 cm one 7.1 mm (the exact ZMP of the hips' deceleration onto
+    // the seat): the box keeps the plans and names them.
     assert!(
         stderr.contains(
-            "check: Sit down on chair: 9 of 11 plans `seated`; failed: 9 cm (infeasible), 12 cm (infeasible)"
+            "check: Sit down on chair: 8 of 11 plans `seated`; failed: 9 cm (infeasible), 9.5 cm (infeasible), 12.5 cm (infeasible)"
         ),
         "{stderr}"
     );
@@ -206,7 +206,13 @@ fn the_readme_command_writes_both_boxes_with_every_plan() {
         }
         // The plans' notes are the header lines stsc writes into scripts.
         assert!(b.script.contains("# check: stands (") == (motion == Motion::Stand));
-        assert!(b.script.contains("# placement: stool 9 cm high, its front edge "), "{}", &b.script[..600]);
+        assert!(
+            b.script.contains(
+                "# placement: stool 9 cm high (planned for its lowest, 8.5 cm: measured to +/- 0.5 cm), its front edge "
+            ),
+            "{}",
+            &b.script[..600]
+        );
     }
 }
 
@@ -370,28 +376,29 @@ fn on_stop_stops_the_motion_and_reports_it() {
 #[test]
 fn plans_that_fail_their_check_are_kept_and_named() {
     let dir = tempfile::tempdir().unwrap();
-    // On a box chair NAO V5 stands from 9.5 cm: 8.5 and 9 cm fail.
-    let (boxes, stderr) = library(dir.path(), &["--chair", "8.5..9.5", "--step", "0.5", "--chair-style", "box"]);
+    // On a box chair measured to +/- 0.5 cm NAO V5 stands from 10 cm: 9 and
+    // 9.5 cm fail.
+    let (boxes, stderr) = library(dir.path(), &["--chair", "9..10", "--step", "0.5", "--chair-style", "box"]);
     let b = &boxes[0];
-    assert!(stderr.contains("warning: Stand up from chair 8.5 cm: the check says `infeasible`"), "{stderr}");
+    assert!(stderr.contains("warning: Stand up from chair 9 cm: the check says `infeasible`"), "{stderr}");
     assert!(
         stderr.contains(
-            "check: Stand up from chair: 1 of 3 plans `stands`; failed: 8.5 cm (infeasible), 9 cm (infeasible)"
+            "check: Stand up from chair: 1 of 3 plans `stands`; failed: 9 cm (infeasible), 9.5 cm (infeasible)"
         )
     );
     assert!(
-        b.tooltip.contains("Plans that failed stsc's check: 8.5 cm (infeasible), 9 cm (infeasible)."),
+        b.tooltip.contains("Plans that failed stsc's check: 9 cm (infeasible), 9.5 cm (infeasible)."),
         "{}",
         b.tooltip
     );
-    assert!(b.script.contains("# Plans that failed stsc's check: 8.5 cm (infeasible), 9 cm (infeasible)."));
+    assert!(b.script.contains("# Plans that failed stsc's check: 9 cm (infeasible), 9.5 cm (infeasible)."));
     let sandbox = Sandbox::new();
     let all = plans(&sandbox, &b.script);
     assert!(all[0][4].as_str().unwrap().starts_with("infeasible: "), "{}", all[0][4]);
     assert_eq!(all[2][4], Value::Null);
     // Played with a warning in the robot's log.
     let angles = start(9.0, &[]);
-    let (_, log) = run_box(b, &[("Chair height (cm)", json!(8.9))], &[("STSC_FAKE_ANGLES", &angles)], false);
+    let (_, log) = run_box(b, &[("Chair height (cm)", json!(9.1))], &[("STSC_FAKE_ANGLES", &angles)], false);
     assert_eq!(outputs(&log), [("success".to_string(), Value::Null)]);
     assert!(log.iter().any(|e| {
         e["call"] == "logger.warning"
@@ -403,7 +410,7 @@ fn plans_that_fail_their_check_are_kept_and_named() {
         .args([
             "compile",
             "--chair",
-            "8.5..9.5",
+            "9..10",
             "--step",
             "0.5",
             "--chair-style",
@@ -418,8 +425,8 @@ fn plans_that_fail_their_check_are_kept_and_named() {
     let err = String::from_utf8_lossy(&out.get_output().stderr).to_string();
     assert!(
         err.contains(
-            "error: `--require stands`: 5 of 6 plans fail the check: Stand up from chair 8.5 cm (`infeasible`), \
-                      Stand up from chair 9 cm (`infeasible`), Sit down on chair 8.5 cm"
+            "error: `--require stands`: 5 of 6 plans fail the check: Stand up from chair 9 cm (`infeasible`), \
+                      Stand up from chair 9.5 cm (`infeasible`), Sit down on chair 9 cm"
         ),
         "{err}"
     );

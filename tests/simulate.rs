@@ -73,7 +73,9 @@ fn the_multibody_starts_in_the_first_pose() {
     let robot = Robot::nao_v5();
     let compiled = compile(&CompileRequest::new(Robot::nao_v5(), 0.105)).unwrap();
     let timeline = hold_timeline(&robot, &compiled.seated_pose.pose, 0.5);
-    let options = SimOptions { settle_s: 0.0, hold_s: 0.0, ..SimOptions::with_chair(ChairStyle::Stool, 0.105) };
+    // On the seat the pose was derived for (the lowest the tolerance allows).
+    let seat = compiled.seated_pose.chair_height_m;
+    let options = SimOptions { settle_s: 0.0, hold_s: 0.0, ..SimOptions::with_chair(ChairStyle::Stool, seat) };
     let report = simulate(&robot, &timeline, &options).unwrap();
     let body = Body::new(&robot, &start_pose(&robot, &timeline));
     let first = &report.samples[0];
@@ -92,7 +94,8 @@ fn the_seated_pose_stays_put_for_two_seconds() {
     for h in [0.10, 0.11] {
         let compiled = compile(&CompileRequest::new(Robot::nao_v5(), h)).unwrap();
         let timeline = hold_timeline(&robot, &compiled.seated_pose.pose, 2.0);
-        let options = SimOptions { settle_s: 0.0, hold_s: 0.0, ..SimOptions::with_chair(ChairStyle::Stool, h) };
+        let seat = compiled.seated_pose.chair_height_m;
+        let options = SimOptions { settle_s: 0.0, hold_s: 0.0, ..SimOptions::with_chair(ChairStyle::Stool, seat) };
         let report = simulate(&robot, &timeline, &options).unwrap();
         assert_eq!(report.verdict, SimVerdict::StillSeated, "{h}: {}", report.reason);
         assert!(

@@ -89,15 +89,17 @@ fn cli_sweep_writes_csv_without_a_progress_bar_off_a_terminal() {
 fn sweep_simulate_adds_the_physics_verdict() {
     let out = Command::cargo_bin("stsc")
         .unwrap()
-        .args(["sweep", "--chair", "8..11", "--step", "3", "--chair-style", "box", "--simulate", "--format", "csv"])
+        .args(["sweep", "--chair", "8..11", "--step", "3", "--chair-style", "box", "--chair-tolerance", "0"])
+        .args(["--simulate", "--format", "csv"])
         .assert()
         .success();
     let stdout = String::from_utf8(out.get_output().stdout.clone()).unwrap();
     let lines: Vec<&str> = stdout.lines().collect();
     assert!(lines[0].ends_with(",verdict,simulated"), "{}", lines[0]);
     assert_eq!(lines.len(), 3);
-    // A box chair 8 cm high: the feet cannot go under the seat, the plan is
-    // infeasible and the simulated robot falls back; 11 cm: both stand.
+    // A box chair exactly 8 cm high: the feet cannot go under the seat, the
+    // plan is infeasible and the simulated robot falls back; 11 cm: both
+    // stand.
     assert!(lines[1].starts_with("8.00,") && lines[1].ends_with(",infeasible,fell"), "{}", lines[1]);
     assert!(lines[2].starts_with("11.00,") && lines[2].ends_with(",stands,stood"), "{}", lines[2]);
 }

@@ -194,14 +194,8 @@ pub fn text_report(title: &str, robot: &Robot, r: &StabilityReport) -> String {
     line(
         &mut out,
         "chair",
-        match r.chair_height_m {
-            Some(h) => format!(
-                "{} cm{}",
-                format_fixed(h * 100.0, 2),
-                if r.chair_inferred { " (inferred from the first pose)" } else { "" }
-            ),
-            None => "none (the motion starts standing)".into(),
-        },
+        crate::stability::chair_words(r, &|cm| format_fixed(cm, 2))
+            .unwrap_or_else(|| "none (the motion starts standing)".into()),
     );
     line(&mut out, "verdict", format!("{} ({})", r.verdict.name(), r.reason));
     let t = |x: Option<f64>| x.map_or("-".to_string(), |t| format!("{} s", format_fixed(t, 2)));

@@ -31,6 +31,13 @@ pub struct PlanArgs {
     #[arg(long, value_name = "CM", allow_negative_numbers = true)]
     hip_behind_edge: Option<f64>,
 
+    /// How well the seat height is known, centimetres either way: plans are
+    /// made and motions checked for the lowest seat it allows (NAO rises
+    /// from a higher seat the same way, but rocks back on its heels on a
+    /// lower one) [default: 0.5, or the chair file's].
+    #[arg(long, value_name = "CM")]
+    chair_tolerance: Option<f64>,
+
     /// Stand up from the chair, or sit down on it.
     #[arg(long, value_enum, default_value_t = MotionArg::Stand)]
     motion: MotionArg,
@@ -354,6 +361,21 @@ impl PlanArgs {
             }
             chair.hip_behind_edge_m = cm / 100.0;
             placement_given = true;
+        }
+        if let Some(cm) = self.chair_tolerance {
+            if !cm.is_finite() || !(0.0..=2.0).contains(&cm) {
+                return Err(Error::Usage(format!("`--chair-tolerance` must be 0 to 2 cm, got `{cm}`")));
+            }
+            chair.height_tolerance_m = cm / 100.0;
+        }
+        if let Some(h) = height {
+            if chair.height_tolerance_m >= 0.5 * h {
+                return Err(Error::Usage(format!(
+                    "the seat height's tolerance ({} cm) must be less than half the seat height ({} cm)",
+                    crate::number::format_trimmed(chair.height_tolerance_m * 100.0, 3),
+                    crate::number::format_trimmed(h * 100.0, 3)
+                )));
+            }
         }
         chair.validate().map_err(|m| Error::Usage(format!("the chair: {m}")))?;
         Ok((height, chair, placement_given))

@@ -232,9 +232,14 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
             let hint = "`stsc convert --drop-unknown-joints` writes it without them";
             warnings.extend(super::ignored_joints_warning(&config.robot, &ignored_joints, hint));
             let timeline = super::drop_joints(&item.timeline, &ignored_joints);
-            let report = config.plot.is_some().then(|| check(&config.robot, &timeline, check_options));
+            let needs_check = config.plot.is_some() || config.trials.is_some();
+            let report = needs_check.then(|| check(&config.robot, &timeline, check_options));
+            // A motion that brings the hips down on the seat is a sit-down:
+            // it succeeds by ending seated.
+            let sits = report.as_ref().is_some_and(|r| r.seat_on_s.is_some());
+            let success = if sits { Outcome::StillSeated } else { Outcome::Stood };
             let what = format!("`{}`", path.display());
-            (timeline, report, Vec::new(), None, what.clone(), what, config.options.chair, Outcome::Stood)
+            (timeline, report, Vec::new(), None, what.clone(), what, config.options.chair, success)
         }
         Source::Compiled(request) => {
             let compiled = compile(request)?;

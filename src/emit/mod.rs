@@ -164,9 +164,10 @@ pub fn plan_notes(compiled: &Compiled) -> Vec<String> {
     let prepared = &compiled.prepared_pose;
     let cm = |m: f64| format_fixed(m * 100.0, 1);
     let chair = format!(
-        "{} {} cm high, its front edge {} cm ahead of the hip axes",
+        "{} {} cm high{}, its front edge {} cm ahead of the hip axes",
         compiled.chair.style.name(),
-        format_g(compiled.seated_pose.chair_height_m * 100.0, 6),
+        format_g(compiled.chair.height_m * 100.0, 6),
+        crate::chair::tolerance_words(compiled.chair.height_m, compiled.chair.height_tolerance_m),
         cm(compiled.chair.hip_behind_edge_m)
     );
     let feet = match (compiled.phase_plan.motion, prepared.tucked) {
@@ -217,7 +218,7 @@ mod tests {
         let after = format_fixed(c.prepared_pose.ankle_ahead_of_hip_m * 100.0, 1);
         assert!(
             notes[2].starts_with(&format!(
-                "placement: stool 11 cm high, its front edge {} cm ahead of the hip axes, NAO seated with its ankle axes ",
+                "placement: stool 11 cm high (planned for its lowest, 10.5 cm: measured to +/- 0.5 cm), its front edge {} cm ahead of the hip axes, NAO seated with its ankle axes ",
                 format_fixed(c.chair.hip_behind_edge_m * 100.0, 1)
             ))
                 && notes[2].contains(&format!(

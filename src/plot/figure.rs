@@ -331,13 +331,8 @@ pub(crate) fn panel(data: &PlotData<'_>) -> Panel {
         .collect();
     let chairs = chairs(data, &times);
 
-    let chair_text = match data.report.chair_height_m {
-        Some(h) if data.report.chair_inferred => {
-            format!("chair seat at {} cm (inferred from the first pose)", centimetres(h))
-        }
-        Some(h) => format!("chair seat at {} cm", centimetres(h)),
-        None => "no chair".to_string(),
-    };
+    let chair_text = crate::stability::chair_words(data.report, &|cm| centimetres(cm / 100.0))
+        .map_or_else(|| "no chair".to_string(), |w| format!("chair seat at {w}"));
     let subtitle = vec![
         format!(
             "NAO seen from its right at {} instants, one scale, x forward to the right, z up; {chair_text}.",

@@ -62,11 +62,7 @@ fn summary_table(report: &StabilityReport) -> String {
     let verdict = report.verdict.name();
     rows.push(("Verdict", escape(verdict), Some(format!("verdict-{verdict}"))));
     rows.push(("Why", escape(&report.reason), None));
-    let chair = match report.chair_height_m {
-        Some(h) if report.chair_inferred => format!("{} cm (inferred from the first pose)", centimetres(h)),
-        Some(h) => format!("{} cm", centimetres(h)),
-        None => "none".to_string(),
-    };
+    let chair = crate::stability::chair_words(report, &|cm| centimetres(cm / 100.0)).unwrap_or_else(|| "none".into());
     rows.push(("Chair", chair, None));
     rows.push(("Duration", format!("{} s", seconds(report.duration_s)), None));
     rows.push(("Seat-off", report.seat_off_s.map_or("none".to_string(), |t| format!("{} s", seconds(t))), None));

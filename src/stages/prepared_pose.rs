@@ -27,6 +27,12 @@ use crate::pose::{LegAngles, Pose};
 use crate::robot::kinematics::{hip_from_ankle, leg_ik};
 use crate::robot::{PlannerSettings, Robot};
 
+/// How much more than the clearance the tuck keeps, m: the check of a
+/// written file, whose angles are rounded to six significant digits, must
+/// not find the feet a hair too close (0.1 mm is a few hundred times the
+/// rounding's effect).
+pub const CLEARANCE_SLACK_M: f64 = 0.0001;
+
 /// What stage 2 reports.
 #[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct PreparedPose {
@@ -142,8 +148,8 @@ pub fn prepare(
         let front = -ahead + chair.hip_behind_edge_m;
         for (when, p) in [("seated", pose.with_legs(model, legs)), ("standing", standing.clone())] {
             if let Some((d, shell, part)) = pose_chair_clearance(model, &p, chair, front) {
-                if d < clearance_m {
-                    return Err(Stop::Chair { when, shell, part, distance_m: d });
+                if d < clearance_m + CLEARANCE_SLACK_M {
+                    return Err(Stop::Chair { when, shell, part, clearance_m });
                 }
             }
         }
@@ -218,7 +224,13 @@ pub fn prepare(
 #[derive(Debug, Clone)]
 enum Stop {
     Limit(&'static str),
-    Chair { when: &'static str, shell: usize, part: &'static str, distance_m: f64 },
+    /// A shell would come within `clearance_m` of a chair part.
+    Chair {
+        when: &'static str,
+        shell: usize,
+        part: &'static str,
+        clearance_m: f64,
+    },
 }
 
 impl Stop {
@@ -232,10 +244,10 @@ impl Stop {
     fn describe(&self, model: &Robot) -> String {
         match self {
             Stop::Limit(code) => format!("the {}", code.replace('-', " ")),
-            Stop::Chair { when, shell, part, distance_m } => format!(
+            Stop::Chair { when, shell, part, clearance_m } => format!(
                 "`{}` would come within {} mm of the chair's {part} ({when})",
                 model.shells[*shell].name,
-                crate::number::format_mm(*distance_m)
+                crate::number::format_mm(*clearance_m)
             ),
         }
     }
@@ -291,19 +303,22 @@ mod tests {
     #[test]
     fn the_feet_stop_where_a_shell_would_come_closer_to_the_chair_than_the_clearance() {
         let nao = Robot::nao_v5();
-        // A box: the heels stop 15 mm in front of its face, 3 cm ahead of the
-        // hips: the ankle 3 + 5 (heel) + 1.5 cm ahead of them.
+        // A box: the heels stop 15 mm (and the slack) in front of its face,
+        // 3 cm ahead of the hips: the ankle 3 + 5 (heel) + 1.5 cm ahead of
+        // them.
         let chair = Chair { hip_behind_edge_m: 0.03, ..Chair::new(ChairStyle::Box, 0.11) };
         let (_, p) = run(&nao, &nao.planner, &chair);
         assert_eq!(p.tuck_stopped_by, Some("chair-clearance"), "{p:?}");
         assert!(p.tuck_stopped_at.as_deref().is_some_and(|w| w.contains("(sole)") && w.contains("box")), "{p:?}");
-        assert!((p.ankle_ahead_of_hip_m - 0.095).abs() < 1e-6, "{}", p.ankle_ahead_of_hip_m);
+        let expected = 0.095 + CLEARANCE_SLACK_M;
+        assert!((p.ankle_ahead_of_hip_m - expected).abs() < 1e-6, "{}", p.ankle_ahead_of_hip_m);
         // A stool with the hips 3 cm behind the edge: the calf, standing up
         // with the feet there, would come within 15 mm of the board.
         let (_, p) = run(&nao, &nao.planner, &stool(0.10, 0.03));
         assert_eq!(p.tuck_stopped_by, Some("chair-clearance"), "{p:?}");
         assert!(p.tuck_stopped_at.as_deref().is_some_and(|w| w.contains("calf") && w.contains("seat board")), "{p:?}");
-        // There, seated or standing, the closest shell is 15 mm away.
+        // There, seated or standing, the closest shell is 15 mm (and the
+        // slack) away.
         let standing = standing_pose(&nao, &nao.planner, &p.pose, &mut Vec::new());
         let chair = stool(0.10, 0.03);
         let front = -p.ankle_ahead_of_hip_m + chair.hip_behind_edge_m;
@@ -311,7 +326,7 @@ mod tests {
             .iter()
             .map(|pose| pose_chair_clearance(&nao, pose, &chair, front).unwrap().0)
             .fold(f64::INFINITY, f64::min);
-        assert!((closest - 0.015).abs() < 1e-6, "{closest}");
+        assert!((closest - 0.015 - CLEARANCE_SLACK_M).abs() < 1e-6, "{closest}");
     }
 
     #[test]
