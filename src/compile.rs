@@ -95,6 +95,11 @@ pub struct Placement {
     pub standing_ankle_ahead_of_edge_m: f64,
     /// The posture the arms hold seated.
     pub seated_arms: String,
+    /// Ankle axes in front of the seat's front edge, seated, m (negative:
+    /// under the seat), when the plan placed the feet by it
+    /// (`--ankle-from-edge`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub seated_ankle_from_edge_m: Option<f64>,
 }
 
 impl Placement {
@@ -105,9 +110,11 @@ impl Placement {
             format!("the {} cm {}", crate::number::format_g(self.chair_height_m * 100.0, 6), self.chair_style.name());
         match self.motion {
             Motion::Stand => format!(
-                "seat NAO on {chair} with its hip joints {} cm behind the seat's front edge and its ankles {} cm in front of the hips, arms in the `{}` posture",
+                "seat NAO on {chair} with its hip joints {} cm behind the seat's front edge and its ankles {} cm in front of the hips{}, arms in the `{}` posture",
                 cm(self.hip_behind_edge_m),
                 cm(self.seated_ankle_ahead_of_hip_m),
+                self.seated_ankle_from_edge_m
+                    .map_or(String::new(), |m| format!(" ({} cm in front of the edge)", cm(m))),
                 self.seated_arms
             ),
             Motion::Sit => format!(
@@ -130,6 +137,7 @@ impl Compiled {
             seated_ankle_ahead_of_hip_m: p.ankle_ahead_of_hip_before_m,
             standing_ankle_ahead_of_edge_m: p.ankle_ahead_of_hip_m - self.chair.hip_behind_edge_m,
             seated_arms: request.planner.seated_posture.clone(),
+            seated_ankle_from_edge_m: self.seated_pose.ankle_from_edge_m,
         }
     }
 

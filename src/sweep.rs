@@ -1,6 +1,11 @@
 //! Chair-height sweeps: compile and check a motion for many chair heights
 //! (in parallel) and tabulate what each stage did and what the check says.
 //!
+//! With a second axis, the distance of the ankles in front of the seat's
+//! front edge (`--ankle-from-edge FROM..TO`), a sweep is the map humanoid
+//! sit-to-stand benchmarks draw (REEM-C's protocol): a grid of chair height
+//! by foot placement, one row per cell ([`render_map`] tabulates it).
+//!
 //! The paper's result, "halfway standing and sitting down from chairs having
 //! heights between 9.5 and 11.5 cm", is one such table; `docs/sweep.md`
 //! shows it for both models.
@@ -21,6 +26,15 @@ use crate::stability::{Region, Verdict};
 pub struct SweepRow {
     /// Seat height, m.
     pub chair_height_m: f64,
+    /// Where the feet were placed seated: the ankle axes this far in front
+    /// of the seat's front edge, m (`--ankle-from-edge`); absent for the
+    /// derived pose (shanks vertical).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ankle_from_edge_m: Option<f64>,
+    /// The chair's build (the sweep's `--chair-style`).
+    pub chair_style: crate::chair::ChairStyle,
+    /// Which way the motion goes (the sweep's `--motion`).
+    pub motion: crate::stages::phase_plan::Motion,
     #[serde(flatten)]
     pub outcome: SweepOutcome,
 }
@@ -140,6 +154,47 @@ pub fn parse_range_cm(flag: &str, text: &str) -> Result<(f64, f64), Error> {
     Ok((a, b))
 }
 
+/// Ankle-to-edge distances from `from_cm` to `to_cm` inclusive every
+/// `step_cm` (`--ankle-from-edge FROM..TO --ankle-step CM`), in metres; the
+/// end is kept when the step does not divide the range.
+pub fn distances(from_cm: f64, to_cm: f64, step_cm: f64) -> Result<Vec<f64>, Error> {
+    if !(from_cm.is_finite() && to_cm.is_finite() && step_cm.is_finite()) || to_cm < from_cm || step_cm <= 0.0 {
+        return Err(Error::Usage(format!(
+            "the ankle-from-edge range must be increasing with a positive `--ankle-step`, got {from_cm}..{to_cm} step {step_cm}"
+        )));
+    }
+    let n = ((to_cm - from_cm) / step_cm + 1e-9).floor() as usize;
+    if n > 1000 {
+        return Err(Error::Usage(format!("{} ankle distances are too many; use a larger `--ankle-step`", n + 1)));
+    }
+    let mut out: Vec<f64> = (0..=n).map(|i| round_significant(from_cm + i as f64 * step_cm, 12) / 100.0).collect();
+    if (out.last().copied().unwrap_or(0.0) * 100.0 - to_cm).abs() > 1e-9 {
+        out.push(to_cm / 100.0);
+    }
+    Ok(out)
+}
+
+/// One cell of a sweep: a chair height, m, and (on a map) where the feet
+/// are placed, the ankle axes this far in front of the seat's front edge, m.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SweepPoint {
+    pub chair_height_m: f64,
+    /// `None`: the template's placement.
+    pub ankle_from_edge_m: Option<f64>,
+}
+
+/// The cells of a sweep, chair height by chair height (and, with
+/// `distances_m`, every distance at each height, in order).
+pub fn grid(heights_m: &[f64], distances_m: Option<&[f64]>) -> Vec<SweepPoint> {
+    match distances_m {
+        None => heights_m.iter().map(|&h| SweepPoint { chair_height_m: h, ankle_from_edge_m: None }).collect(),
+        Some(ds) => heights_m
+            .iter()
+            .flat_map(|&h| ds.iter().map(move |&d| SweepPoint { chair_height_m: h, ankle_from_edge_m: Some(d) }))
+            .collect(),
+    }
+}
+
 /// Chair heights from `from_cm` to `to_cm` inclusive every `step_cm`, in
 /// metres; the end is kept when the step does not divide the range.
 pub fn heights(from_cm: f64, to_cm: f64, step_cm: f64) -> Result<Vec<f64>, Error> {
@@ -169,25 +224,29 @@ pub fn heights(from_cm: f64, to_cm: f64, step_cm: f64) -> Result<Vec<f64>, Error
 /// called once per finished height (for a progress bar). Rows come back in
 /// the order of `heights_m`.
 pub fn sweep(template: &CompileRequest, heights_m: &[f64], tick: &(dyn Fn() + Sync)) -> Vec<SweepRow> {
-    sweep_with(template, heights_m, None, None, tick)
+    sweep_with(template, &grid(heights_m, None), None, None, tick)
 }
 
-/// [`sweep`], and with `simulation` also simulates every compiled motion on
+/// [`sweep`] over any cells ([`grid`]), and with `simulation` also simulates every compiled motion on
 /// the chair the plan seats NAO on at each height, and with `trials` also
 /// runs that many robustness trials there ([`crate::trials::run`]; `tick`
 /// is then called once per height and trial, else once per height).
 pub fn sweep_with(
     template: &CompileRequest,
-    heights_m: &[f64],
+    points: &[SweepPoint],
     simulation: Option<&crate::simulate::SimOptions>,
     trials: Option<&SweepTrials>,
     tick: &(dyn Fn() + Sync),
 ) -> Vec<SweepRow> {
-    heights_m
+    points
         .par_iter()
-        .map(|&h| {
+        .map(|point| {
+            let h = point.chair_height_m;
             let mut request = template.clone();
             request.chair = request.chair.with_height(h);
+            if let Some(d) = point.ankle_from_edge_m {
+                request.planner.seated_ankle_from_edge_m = Some(d);
+            }
             let result = compile(&request).map(|c| SweepResult {
                 simulated: simulation.map(|o| {
                     let o = crate::simulate::SimOptions { chair: Some(c.chair), ..o.clone() };
@@ -228,7 +287,13 @@ pub fn sweep_with(
                 Ok(r) => SweepOutcome::Checked(Box::new(r)),
                 Err(e) => SweepOutcome::Failed(SweepFailure { error: e.to_string(), exit_status: e.exit_status() }),
             };
-            SweepRow { chair_height_m: h, outcome }
+            SweepRow {
+                chair_height_m: h,
+                ankle_from_edge_m: request.planner.seated_ankle_from_edge_m,
+                chair_style: request.chair.style,
+                motion: request.motion,
+                outcome,
+            }
         })
         .collect()
 }
@@ -322,6 +387,77 @@ pub fn render(rows: &[SweepRow], format: TableFormat) -> String {
             out.push('\n');
             for row in rows {
                 out.push_str(&cells(row).iter().map(|c| csv_field(c)).collect::<Vec<_>>().join(","));
+                out.push('\n');
+            }
+            out
+        }
+        TableFormat::Json => crate::schema::to_json(&rows),
+    }
+}
+
+/// What a map's cell says: the trials' success rate with its 95 % Wilson
+/// interval, else the check's verdict (and the simulation's, if simulated),
+/// or `refused` where no motion was compiled (out of reach).
+fn map_cell(row: &SweepRow) -> String {
+    match row.result() {
+        Err(_) => "refused".into(),
+        Ok(r) => match r.simulated.as_ref() {
+            Some(Simulated { trials: Some(t), .. }) => format!(
+                "{} % ({} .. {}) of {}",
+                format_fixed(t.success_rate * 100.0, 1),
+                format_fixed(t.interval_95[0] * 100.0, 1),
+                format_fixed(t.interval_95[1] * 100.0, 1),
+                t.trials
+            ),
+            Some(s) => format!("{} / {}", r.verdict.name(), s.verdict.name()),
+            None => r.verdict.name().to_string(),
+        },
+    }
+}
+
+/// Renders a map's rows (a sweep over [`grid`] with distances) as a table:
+/// a row per chair height, a column per ankle-to-edge distance, each cell
+/// [`map_cell`] (`-` where the rows hold no such cell). JSON is the rows,
+/// as [`render`] writes them.
+pub fn render_map(rows: &[SweepRow], format: TableFormat) -> String {
+    let mut heights: Vec<f64> = Vec::new();
+    let mut distances: Vec<f64> = Vec::new();
+    for row in rows {
+        if !heights.contains(&row.chair_height_m) {
+            heights.push(row.chair_height_m);
+        }
+        if let Some(d) = row.ankle_from_edge_m.filter(|d| !distances.contains(d)) {
+            distances.push(d);
+        }
+    }
+    distances.sort_by(f64::total_cmp);
+    let corner = "chair (cm) \\ ankle from edge (cm)".to_string();
+    let header: Vec<String> =
+        std::iter::once(corner).chain(distances.iter().map(|d| format_fixed(d * 100.0, 1))).collect();
+    let lines: Vec<Vec<String>> = heights
+        .iter()
+        .map(|&h| {
+            std::iter::once(format_fixed(h * 100.0, 2))
+                .chain(distances.iter().map(|&d| {
+                    rows.iter()
+                        .find(|r| r.chair_height_m == h && r.ankle_from_edge_m == Some(d))
+                        .map_or("-".to_string(), map_cell)
+                }))
+                .collect()
+        })
+        .collect();
+    match format {
+        TableFormat::Markdown => {
+            let mut out = format!("| {} |\n|{}\n", header.join(" | "), "---|".repeat(header.len()));
+            for line in &lines {
+                out.push_str(&format!("| {} |\n", line.join(" | ")));
+            }
+            out
+        }
+        TableFormat::Csv => {
+            let mut out = String::new();
+            for line in std::iter::once(&header).chain(&lines) {
+                out.push_str(&line.iter().map(|c| csv_field(c)).collect::<Vec<_>>().join(","));
                 out.push('\n');
             }
             out

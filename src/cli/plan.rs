@@ -31,6 +31,15 @@ pub struct PlanArgs {
     #[arg(long, value_name = "CM", allow_negative_numbers = true)]
     hip_behind_edge: Option<f64>,
 
+    /// Place the feet by their distance from the seat: the ankle axes this
+    /// many centimetres in front of the seat's front edge while seated
+    /// (negative: under the seat), the knees and ankles by leg IK with the
+    /// hips on the seat and the feet flat (the REEM-C protocol; the feet
+    /// then stay where they are unless `--tuck` says) [default: shanks
+    /// vertical]. `stsc sweep` also takes `FROM..TO`, a second axis.
+    #[arg(long, value_name = "CM", allow_hyphen_values = true)]
+    ankle_from_edge: Option<String>,
+
     /// Stand up from the chair, or sit down on it.
     #[arg(long, value_enum, default_value_t = MotionArg::Stand)]
     motion: MotionArg,
@@ -171,6 +180,7 @@ impl PlanArgs {
             )));
         }
         let (robot, model) = self.robot_and_model()?;
+        let ankle_from_edge_cm = self.ankle_from_edge_cm()?;
         let mut planner = model.planner.clone();
         if let Some(name) = self.final_posture {
             if model.posture(&name).is_none() {
@@ -186,6 +196,11 @@ impl PlanArgs {
             } else {
                 planner.arms_posture = arms;
             }
+        }
+        if let Some(cm) = ankle_from_edge_cm {
+            planner.seated_ankle_from_edge_m = Some(cm / 100.0);
+            // The protocol: the feet stay where they were placed.
+            planner.tuck_feet = false;
         }
         if let Some(tuck) = self.tuck {
             planner.tuck_feet = tuck;
@@ -267,7 +282,57 @@ impl PlanArgs {
     }
 }
 
+/// The distances `--ankle-from-edge` may ask for, cm: beyond these no leg
+/// of NAO's size reaches (the error then says what does).
+const ANKLE_FROM_EDGE_CM: (f64, f64) = (-30.0, 30.0);
+
+/// Parses one `--ankle-from-edge` distance, cm.
+fn ankle_from_edge_value(text: &str) -> Result<f64, Error> {
+    let (lo, hi) = ANKLE_FROM_EDGE_CM;
+    match text.trim().parse::<f64>() {
+        Ok(cm) if cm.is_finite() && (lo..=hi).contains(&cm) => Ok(cm),
+        _ => Err(Error::Usage(format!(
+            "`--ankle-from-edge` takes centimetres from {lo} to {hi} (negative: under the seat), got `{text}`"
+        ))),
+    }
+}
+
 impl PlanArgs {
+    /// `--ankle-from-edge` as one distance, cm; a range is an error here
+    /// (only `stsc sweep` takes one, through
+    /// [`PlanArgs::take_ankle_from_edge_range`]).
+    fn ankle_from_edge_cm(&self) -> Result<Option<f64>, Error> {
+        match self.ankle_from_edge.as_deref() {
+            None => Ok(None),
+            Some(text) if text.contains("..") => Err(Error::Usage(format!(
+                "`--ankle-from-edge` takes one distance in centimetres here, got the range `{text}`; ranges are for `stsc sweep`"
+            ))),
+            Some(text) => ankle_from_edge_value(text).map(Some),
+        }
+    }
+
+    /// `stsc sweep`'s second axis: `--ankle-from-edge FROM..TO` (cm),
+    /// checked and taken out of the plan options (each cell then sets its
+    /// own distance); `None` when the option is absent or one distance.
+    pub fn take_ankle_from_edge_range(&mut self) -> Result<Option<(f64, f64)>, Error> {
+        let Some(text) = self.ankle_from_edge.as_deref().filter(|t| t.contains("..")) else {
+            return Ok(None);
+        };
+        let (a, b) = text.split_once("..").unwrap_or((text, ""));
+        let bad = || {
+            Error::Usage(format!(
+                "`--ankle-from-edge` takes a range of centimetres like `-4..10` (increasing), got `{text}`"
+            ))
+        };
+        let (a, b) = (ankle_from_edge_value(a).map_err(|_| bad())?, ankle_from_edge_value(b).map_err(|_| bad())?);
+        if b < a {
+            return Err(bad());
+        }
+        // Any one distance stands for the axis while the options are checked.
+        self.ankle_from_edge = Some(a.to_string());
+        Ok(Some((a, b)))
+    }
+
     /// Whether `--chair-file` gives the chair.
     pub fn has_chair_file(&self) -> bool {
         self.chair_file.is_some()

@@ -5,7 +5,9 @@ use clap::{Args, ValueEnum};
 use super::plan::PlanArgs;
 use crate::error::Error;
 use crate::io::{Destination, write_output};
-use crate::sweep::{SweepTrials, TableFormat, heights, parse_range_cm, render, sweep_with};
+use crate::sweep::{
+    SweepTrials, TableFormat, distances, grid, heights, parse_range_cm, render, render_map, sweep_with,
+};
 
 pub const EXAMPLES: &str = "\
 Examples:
@@ -13,7 +15,9 @@ Examples:
   stsc sweep --chair 9.5..11.5 --step 0.5 --model paper --format csv
   stsc sweep --chair 8..14 --format json -o sweep.json
   stsc sweep --chair 8..14 --step 0.5 --simulate --chair-style box
-  stsc sweep --chair 9..12 --step 0.5 --simulate --trials 100 --seed 7";
+  stsc sweep --chair 9..12 --step 0.5 --simulate --trials 100 --seed 7
+  stsc sweep --chair 8..14 --step 1 --ankle-from-edge 0..10 --ankle-step 2
+  stsc sweep --chair 8..14 --step 1 --ankle-from-edge 0..10 --simulate --trials 20 --format json -o map.json";
 
 #[derive(Debug, Args)]
 pub struct SweepArgs {
@@ -25,7 +29,14 @@ pub struct SweepArgs {
     #[arg(long, value_name = "CM", default_value_t = 0.25)]
     step: f64,
 
-    /// Table layout.
+    /// With `--ankle-from-edge FROM..TO`: the step between ankle-to-edge
+    /// distances, centimetres (the map's second axis).
+    #[arg(long, value_name = "CM", default_value_t = 1.0)]
+    ankle_step: f64,
+
+    /// Table layout (with an `--ankle-from-edge` range, `md` and `csv` are
+    /// the map: a row per chair height, a column per distance).
+
     #[arg(long, value_enum, default_value_t = TableArg::Md)]
     format: TableArg,
 
@@ -73,9 +84,17 @@ enum TableArg {
 }
 
 /// Runs `stsc sweep`.
-pub fn run(args: SweepArgs) -> Result<(), Error> {
+pub fn run(mut args: SweepArgs) -> Result<(), Error> {
     let (from, to) = parse_range_cm("--chair", &args.chair)?;
     let heights = heights(from, to, args.step)?;
+    let distances = match args.plan.take_ankle_from_edge_range()? {
+        Some((a, b)) => Some(distances(a, b, args.ankle_step)?),
+        None if args.ankle_step != 1.0 => {
+            return Err(Error::Usage("`--ankle-step` needs `--ankle-from-edge FROM..TO`".into()));
+        }
+        None => None,
+    };
+    let points = grid(&heights, distances.as_deref());
     // Any reachable height validates the options; each row compiles its own.
     let template = args.plan.into_request(Some(heights[0]))?;
     let chair = template.chair;
@@ -92,16 +111,17 @@ pub fn run(args: SweepArgs) -> Result<(), Error> {
         None => None,
     };
     let bar = match &trials {
-        Some(t) => super::terminal::progress_bar((heights.len() * t.n) as u64, "sweep", "trials", args.quiet),
-        None => super::terminal::progress_bar(heights.len() as u64, "sweep", "chairs", args.quiet),
+        Some(t) => super::terminal::progress_bar((points.len() * t.n) as u64, "sweep", "trials", args.quiet),
+        None => super::terminal::progress_bar(points.len() as u64, "sweep", "chairs", args.quiet),
     };
     let simulation = args.simulate.then(|| crate::simulate::SimOptions { chair: Some(chair), ..Default::default() });
-    let rows = sweep_with(&template, &heights, simulation.as_ref(), trials.as_ref(), &|| bar.inc(1));
+    let rows = sweep_with(&template, &points, simulation.as_ref(), trials.as_ref(), &|| bar.inc(1));
     bar.finish_and_clear();
     let format = match args.format {
         TableArg::Md => TableFormat::Markdown,
         TableArg::Csv => TableFormat::Csv,
         TableArg::Json => TableFormat::Json,
     };
-    write_output(&output, render(&rows, format).as_bytes())
+    let text = if distances.is_some() { render_map(&rows, format) } else { render(&rows, format) };
+    write_output(&output, text.as_bytes())
 }

@@ -175,9 +175,17 @@ pub fn plan_notes(compiled: &Compiled) -> Vec<String> {
             cm(prepared.ankle_ahead_of_hip_before_m),
             cm(prepared.ankle_ahead_of_hip_m)
         ),
-        (Motion::Stand, false) => {
-            format!("NAO seated with its ankle axes {} cm in front of its hip axes", cm(prepared.ankle_ahead_of_hip_m))
-        }
+        (Motion::Stand, false) => match compiled.seated_pose.ankle_from_edge_m {
+            Some(edge) => format!(
+                "NAO seated with its ankle axes {} cm in front of its hip axes ({} cm in front of the seat's front edge)",
+                cm(prepared.ankle_ahead_of_hip_m),
+                cm(edge)
+            ),
+            None => format!(
+                "NAO seated with its ankle axes {} cm in front of its hip axes",
+                cm(prepared.ankle_ahead_of_hip_m)
+            ),
+        },
         (Motion::Sit, _) => format!(
             "NAO standing with its ankle axes {} cm in front of where its hip axes come down on the seat",
             cm(prepared.ankle_ahead_of_hip_m)

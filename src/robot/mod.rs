@@ -328,6 +328,14 @@ pub struct PlannerSettings {
     /// Optional in a file; 0.3 when left out.
     #[serde(default = "default_torque_margin")]
     pub torque_margin: f64,
+    /// Where the feet are placed seated, m: the ankle axes this far in front
+    /// of the seat's front edge (negative: under the seat), the knees and
+    /// ankles by leg IK with the hips on the seat and the feet flat
+    /// (`--ankle-from-edge`; the REEM-C protocol's foot placement). `None`:
+    /// the shanks vertical (stage 1's derived pose). Not read from a
+    /// description: it is where NAO sits, not a property of the robot.
+    #[serde(skip)]
+    pub seated_ankle_from_edge_m: Option<f64>,
 }
 
 impl PlannerSettings {

@@ -50,6 +50,10 @@ pub struct SeatedPose {
     pub hip_clamped: bool,
     /// Derived ankle angle, rad (0: shank vertical).
     pub ankle_rad: f64,
+    /// The ankle axes' distance in front of the seat's front edge the feet
+    /// were placed at (`--ankle-from-edge`), m; absent for the derived pose.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ankle_from_edge_m: Option<f64>,
     /// Joints the user's pose set, by name.
     pub overridden: Vec<String>,
     /// The final pose's hip axis height above the floor by forward
@@ -92,7 +96,7 @@ pub fn seated_pose(
         )));
     }
     let (low, high) = reachable_chair_heights(model, planner);
-    if chair_height_m < low || chair_height_m > high {
+    if planner.seated_ankle_from_edge_m.is_none() && (chair_height_m < low || chair_height_m > high) {
         return Err(Error::Usage(format!(
             "a {:.2} cm chair is outside what `{}` can sit on: {:.2} to {:.2} cm (knee limits and thigh length)",
             chair_height_m * 100.0,
@@ -129,7 +133,16 @@ pub fn seated_pose(
         }
         _ => nominal,
     };
-    let (thigh_slope_rad, hip_unclamped_rad, legs) = legs_at(hip_height_m);
+    let (hip_height_m, (thigh_slope_rad, hip_unclamped_rad, legs)) = match planner.seated_ankle_from_edge_m {
+        None => (hip_height_m, legs_at(hip_height_m)),
+        Some(from_edge_m) => {
+            let placed = FootPlacement::new(model, planner, chair, &base);
+            match placed.legs(from_edge_m) {
+                Ok(found) => found,
+                Err(why) => return Err(placed.out_of_reach(from_edge_m, why)),
+            }
+        }
+    };
     let LegAngles { hip_rad, knee_rad, ankle_rad } = legs;
     let hip_clamped = hip_rad != hip_unclamped_rad;
     let mut pose = base.with_legs(model, legs);
@@ -174,10 +187,170 @@ pub fn seated_pose(
         hip_rad,
         hip_clamped,
         ankle_rad,
+        ankle_from_edge_m: planner.seated_ankle_from_edge_m,
         overridden,
         seat_gap_m,
         pose,
     })
+}
+
+/// Stage 1 with the feet placed by their distance from the seat's front
+/// edge (`--ankle-from-edge`, the REEM-C protocol): the ankle axes a given
+/// distance in front of the edge, the feet flat, the hips resting on the
+/// seat (raised where the thigh shells would sink into its front edge), the
+/// torso at the reference attitude unless the hip limit stops it, and the
+/// knee and ankle from the leg's inverse kinematics.
+struct FootPlacement<'a> {
+    model: &'a Robot,
+    chair: &'a Chair,
+    base: &'a Pose,
+    limits: [crate::robot::Limits; 3],
+    /// The reference pose's torso pitch, rad.
+    torso_rad: f64,
+    /// The ankle axes' height above the floor with the foot flat, m.
+    ankle_height_m: f64,
+}
+
+/// Why a foot placement is out of reach.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Unreachable {
+    /// The leg is too short (or too folded) for the hip-to-ankle distance.
+    Leg,
+    Knee,
+    Ankle,
+    /// A shell other than the ones NAO sits on would be inside the chair.
+    Chair,
+}
+
+impl Unreachable {
+    fn describe(self) -> &'static str {
+        match self {
+            Unreachable::Leg => "the leg cannot reach",
+            Unreachable::Knee => "the knee limit",
+            Unreachable::Ankle => "the ankle limit",
+            Unreachable::Chair => "a leg shell would be inside the chair",
+        }
+    }
+}
+
+/// The distances the error's reachable range is looked for in, m, and the
+/// scan's step.
+const FROM_EDGE_SCAN_M: (f64, f64, f64) = (-0.20, 0.30, 0.002);
+
+impl<'a> FootPlacement<'a> {
+    fn new(model: &'a Robot, planner: &PlannerSettings, chair: &'a Chair, base: &'a Pose) -> FootPlacement<'a> {
+        let reference = LegAngles {
+            hip_rad: model.seat.reference_hip_rad,
+            knee_rad: model.seat.reference_knee_rad,
+            ankle_rad: 0.0,
+        };
+        FootPlacement {
+            model,
+            chair,
+            base,
+            limits: limits(model, planner),
+            torso_rad: reference.torso_rad(),
+            ankle_height_m: Body::new(model, &Pose::zeros(model)).ankle_m(model).z,
+        }
+    }
+
+    /// Legs with the hip axes `hip_height_m` above the floor and the ankle
+    /// axes `ahead_m` in front of them; `None` out of the leg's reach.
+    fn legs_at(&self, ahead_m: f64, hip_height_m: f64) -> Option<(f64, LegAngles)> {
+        let [hip_limits, _, _] = self.limits;
+        let l = kinematics::leg_ik(self.model, -ahead_m, hip_height_m - self.ankle_height_m, self.torso_rad)?;
+        Some((l.hip_rad, LegAngles { hip_rad: hip_limits.clamp(l.hip_rad), ..l }))
+    }
+
+    /// The hip height, the thigh slope, Eq. (3)'s unclamped hip (here: the
+    /// IK's hip for the reference torso) and the legs for the ankle axes
+    /// `from_edge_m` in front of the seat's front edge.
+    fn legs(&self, from_edge_m: f64) -> Result<(f64, (f64, f64, LegAngles)), Unreachable> {
+        let (model, chair) = (self.model, self.chair);
+        let ahead = chair.hip_behind_edge_m + from_edge_m;
+        let nominal = chair.height_m + model.seat.hip_above_seat_m;
+        let gap = |z: f64| {
+            self.legs_at(ahead, z)
+                .and_then(|(_, l)| crate::clearance::pose_seat_gap(model, &self.base.with_legs(model, l), chair))
+        };
+        let hip_height_m = match gap(nominal) {
+            Some(g) if g < -1e-9 => {
+                super::first_root(nominal, nominal + 0.05, 100, |z| gap(z).unwrap_or(1.0)).unwrap_or(nominal)
+            }
+            _ => nominal,
+        };
+        let (unclamped, legs) = self.legs_at(ahead, hip_height_m).ok_or(Unreachable::Leg)?;
+        let [_, knee_limits, ankle_limits] = self.limits;
+        if !knee_limits.contains(legs.knee_rad) {
+            return Err(Unreachable::Knee);
+        }
+        if !ankle_limits.contains(legs.ankle_rad) {
+            return Err(Unreachable::Ankle);
+        }
+        let pose = self.base.with_legs(model, legs);
+        let body = Body::new(model, &pose);
+        let front = body.hip_m(model).x + chair.hip_behind_edge_m;
+        if crate::clearance::pose_chair_clearance(model, &pose, chair, front).is_some_and(|(d, _, _)| d < 0.0) {
+            return Err(Unreachable::Chair);
+        }
+        let (hip, knee) = (body.hip_m(model), body.knee_m(model));
+        let (thigh, _) = kinematics::leg_lengths(model);
+        let slope = ((hip.z - knee.z) / thigh).clamp(-1.0, 1.0).asin();
+        Ok((hip_height_m, (slope, unclamped, legs)))
+    }
+
+    /// The error for an out-of-reach `from_edge_m`, with the reachable
+    /// distances around it (the widest run of a scan, refined).
+    fn out_of_reach(&self, from_edge_m: f64, why: Unreachable) -> Error {
+        let (from, to, step) = FROM_EDGE_SCAN_M;
+        let ok = |d: f64| self.legs(d).is_ok();
+        let n = ((to - from) / step).round() as usize;
+        let mut best: Option<(usize, usize)> = None;
+        let mut start = None;
+        for i in 0..=n + 1 {
+            match (i <= n && ok(from + i as f64 * step), start) {
+                (true, None) => start = Some(i),
+                (false, Some(s)) => {
+                    if best.is_none_or(|(a, b)| i - s > b - a) {
+                        best = Some((s, i));
+                    }
+                    start = None;
+                }
+                _ => {}
+            }
+        }
+        let chair = format!(
+            "the {} cm {} with the hips {} cm behind its front edge",
+            crate::number::format_g(self.chair.height_m * 100.0, 6),
+            self.chair.style.name(),
+            crate::number::format_fixed(self.chair.hip_behind_edge_m * 100.0, 1)
+        );
+        let reach = match best {
+            None => format!("no distance from {} to {} cm is", from * 100.0, to * 100.0),
+            Some((s, e)) => {
+                // Refine both ends between the last good and first bad points.
+                let refine = |mut good: f64, mut bad: f64| {
+                    for _ in 0..30 {
+                        let mid = 0.5 * (good + bad);
+                        if ok(mid) { good = mid } else { bad = mid }
+                    }
+                    good
+                };
+                let lo = if s == 0 { from } else { refine(from + s as f64 * step, from + (s - 1) as f64 * step) };
+                let hi = if e > n { to } else { refine(from + (e - 1) as f64 * step, from + e as f64 * step) };
+                format!(
+                    "from {} to {} cm is",
+                    crate::number::format_fixed(lo * 100.0, 1),
+                    crate::number::format_fixed(hi * 100.0, 1)
+                )
+            }
+        };
+        Error::Usage(format!(
+            "ankle axes {} cm in front of the seat's front edge are out of reach on {chair} ({}); {reach} reachable (knee and ankle limits, the chair)",
+            crate::number::format_fixed(from_edge_m * 100.0, 1),
+            why.describe()
+        ))
+    }
 }
 
 #[cfg(test)]
