@@ -192,3 +192,52 @@ fn help_shows_examples_and_version_prints() {
         .stdout(predicate::str::contains("--chair <CM>").and(predicate::str::contains("Examples:")));
     stsc().arg("--version").assert().success().stdout(predicate::str::starts_with("stsc "));
 }
+
+/// `--ankle-from-edge`: the feet where the REEM-C protocol puts them, kept
+/// there (no tuck unless asked), reported in the placement line and JSON;
+/// out of reach, one line with the reachable range.
+#[test]
+fn ankle_from_edge_places_the_feet_and_keeps_them() {
+    let out = Command::cargo_bin("stsc")
+        .unwrap()
+        .args(["compile", "--chair", "11", "--hip-behind-edge", "1", "--ankle-from-edge", "6", "--format", "json"])
+        .args(["-o", "-"])
+        .assert()
+        .success();
+    let stderr = String::from_utf8(out.get_output().stderr.clone()).unwrap();
+    assert!(stderr.contains("its ankles 7.0 cm in front of the hips (6.0 cm in front of the edge)"), "{stderr}");
+    let json: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    assert_eq!(json["placement"]["seated_ankle_from_edge_m"], 0.06);
+    assert!((json["placement"]["seated_ankle_ahead_of_hip_m"].as_f64().unwrap() - 0.07).abs() < 1e-9);
+    assert_eq!(json["stages"]["prepared_pose"]["tucked"], false, "the feet stay where they were placed");
+    assert_eq!(json["stages"]["seated_pose"]["ankle_from_edge_m"], 0.06);
+    // Without the option the JSON has no such fields.
+    let plain = Command::cargo_bin("stsc")
+        .unwrap()
+        .args(["compile", "--chair", "11", "--format", "json", "-o", "-"])
+        .assert()
+        .success();
+    let plain: serde_json::Value = serde_json::from_slice(&plain.get_output().stdout).unwrap();
+    assert!(plain["placement"].get("seated_ankle_from_edge_m").is_none());
+    // `--tuck` still pulls them back when asked.
+    let tucked = Command::cargo_bin("stsc")
+        .unwrap()
+        .args(["compile", "--chair", "11", "--ankle-from-edge", "10", "--tuck", "--format", "json", "-o", "-"])
+        .assert()
+        .success();
+    let tucked: serde_json::Value = serde_json::from_slice(&tucked.get_output().stdout).unwrap();
+    assert_eq!(tucked["stages"]["prepared_pose"]["tucked"], true);
+    // Out of reach: exit 2, one line, the reachable range.
+    let out = Command::cargo_bin("stsc")
+        .unwrap()
+        .args(["compile", "--chair", "11", "--hip-behind-edge", "1", "--ankle-from-edge", "25", "-o", "-"])
+        .assert()
+        .code(2);
+    let stderr = String::from_utf8(out.get_output().stderr.clone()).unwrap();
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.starts_with("error: ankle axes 25.0 cm in front of the seat's front edge are out of reach"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("cm is reachable"), "{stderr}");
+}

@@ -98,3 +98,58 @@ fn a_failed_plot_leaves_the_old_file_alone() {
     stsc().args(["plot", "--chair", "11", "-q", "-o"]).arg(&missing).assert().code(4);
     assert!(!missing.exists());
 }
+
+#[test]
+fn sweep_json_files_plot_and_other_json_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = dir.path().join("sweep.json");
+    stsc()
+        .args(["sweep", "--chair", "10..11", "--step", "1", "--ankle-from-edge", "4..6", "--ankle-step", "2"])
+        .args(["--format", "json", "-o"])
+        .arg(&sweep)
+        .assert()
+        .success();
+    // Without trials: the map of the check's verdicts, no rate.
+    let out = dir.path().join("map.svg");
+    stsc()
+        .arg("plot")
+        .arg(&sweep)
+        .arg("-o")
+        .arg(&out)
+        .assert()
+        .success()
+        .stderr(predicate::str::contains("SVG plot of sweep"));
+    assert_eq!(panels(&std::fs::read_to_string(&out).unwrap()), ["header", "sweep-map"]);
+    let html = dir.path().join("map.html");
+    stsc().arg("plot").arg(&sweep).args(["--view", "map", "-q", "-o"]).arg(&html).assert().success();
+    assert!(std::fs::read_to_string(&html).unwrap().starts_with("<!DOCTYPE html>"));
+    stsc()
+        .arg("plot")
+        .arg(&sweep)
+        .args(["--view", "rate", "-o", "-"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("holds no trials' success rates"));
+    // A JSON that is not a sweep: one line, exit 2, nothing written.
+    let report = dir.path().join("plan.json");
+    stsc().args(["compile", "--chair", "11", "-q", "-o"]).arg(&report).assert().success();
+    let bad = dir.path().join("bad.svg");
+    let got = stsc().arg("plot").arg(&report).arg("-o").arg(&bad).assert().code(2);
+    let stderr = String::from_utf8(got.get_output().stderr.clone()).unwrap();
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("not a sweep: the top level is an object"), "{stderr}");
+    assert!(!bad.exists());
+    // Motion views are for motions.
+    stsc()
+        .arg("plot")
+        .arg(&sweep)
+        .args(["--view", "balance", "-o", "-"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("a sweep's views are `all`, `rate` and `map`"));
+    stsc()
+        .args(["plot", "--chair", "11", "--view", "rate", "-o", "-"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("draw a sweep"));
+}

@@ -500,3 +500,149 @@ fn rendering_with_chromium_gives_a_png() {
     let width = u32::from_be_bytes([bytes[16], bytes[17], bytes[18], bytes[19]]);
     assert_eq!(width, 1200);
 }
+
+/// A tiny real map (2 heights x 2 distances, 2 trials per cell), through
+/// the JSON `stsc sweep --format json` writes, back into the sweep plots.
+fn tiny_map() -> &'static (Vec<stsc::sweep::SweepRow>, String) {
+    static MAP: OnceLock<(Vec<stsc::sweep::SweepRow>, String)> = OnceLock::new();
+    MAP.get_or_init(|| {
+        use stsc::sweep::{SweepTrials, TableFormat, grid, render_map, sweep_with};
+        let robot = Robot::nao_v5();
+        let mut template = CompileRequest::new(robot.clone(), 0.11);
+        template.planner.tuck_feet = false;
+        let trials = SweepTrials { model: robot.trials.clone(), n: 2, seed: 3 };
+        let sim = stsc::simulate::SimOptions { chair: Some(template.chair), ..Default::default() };
+        let points = grid(&[0.10, 0.11], Some(&[0.0, 0.06]));
+        let rows = sweep_with(&template, &points, Some(&sim), Some(&trials), &|| {});
+        let json = render_map(&rows, TableFormat::Json);
+        (rows, json)
+    })
+}
+
+fn tick_at(root: Node<'_, '_>, axis: &str, value: &str) -> f64 {
+    let coord = if axis == "x" { "x1" } else { "y1" };
+    let found: Vec<f64> = elements(root, "line", "tick")
+        .into_iter()
+        .filter(|n| n.attribute("data-axis") == Some(axis) && n.attribute("data-value") == Some(value))
+        .map(|n| num(n, coord))
+        .collect();
+    assert_eq!(found.len(), 1, "one {axis} tick `{value}`");
+    found[0]
+}
+
+#[test]
+fn the_sweep_map_puts_every_cell_where_its_coordinates_are() {
+    use stsc::plot::sweep::{SweepView, parse_sweep, sweep_svg};
+    let (rows, json) = tiny_map();
+    let file = parse_sweep("map.json", json).unwrap();
+    let text = sweep_svg(std::slice::from_ref(&file), SweepView::Map).unwrap();
+    assert_eq!(text, sweep_svg(std::slice::from_ref(&file), SweepView::Map).unwrap(), "deterministic");
+    let doc = parse(&text);
+    let map = panel(&doc, "sweep-map");
+    let cells = elements(map, "rect", "map-cell");
+    assert_eq!(cells.len(), rows.len());
+    let mut refused = 0;
+    for row in rows {
+        let chair = format!("{:.2}", row.chair_height_m * 100.0);
+        let ankle = format!("{:.2}", row.ankle_from_edge_m.unwrap() * 100.0);
+        let cell = cells
+            .iter()
+            .find(|c| c.attribute("data-chair-cm") == Some(&chair) && c.attribute("data-ankle-cm") == Some(&ankle))
+            .unwrap_or_else(|| panic!("no cell for {chair} x {ankle}"));
+        let (cx, cy) = (num(*cell, "x") + num(*cell, "width") / 2.0, num(*cell, "y") + num(*cell, "height") / 2.0);
+        assert!((cx - tick_at(map, "x", &format!("{:.1}", row.ankle_from_edge_m.unwrap() * 100.0))).abs() < 0.02);
+        assert!((cy - tick_at(map, "y", &chair)).abs() < 0.02);
+        match row.result() {
+            Err(_) => {
+                refused += 1;
+                assert_eq!(cell.attribute("data-value"), Some("refused"));
+            }
+            Ok(r) => {
+                let t = r.simulated.as_ref().unwrap().trials.as_ref().unwrap();
+                assert!((num(*cell, "data-value") - t.success_rate).abs() < 1e-4, "{chair} x {ankle}");
+                assert_eq!(cell.attribute("data-trials"), Some("2"));
+                assert_eq!(cell.attribute("data-successes"), Some(t.successes.to_string().as_str()));
+            }
+        }
+    }
+    assert!(refused >= 1 && refused < rows.len(), "the tiny map has both kinds of cell: {refused} refused");
+    // Each cell's number is printed inside it.
+    let labels: Vec<&str> = elements(map, "text", "map-label").iter().filter_map(|t| t.text()).map(str::trim).collect();
+    assert_eq!(labels.len(), rows.len());
+    assert!(labels.iter().all(|l| *l == "refused" || l.ends_with(" %")), "{labels:?}");
+    // The highest chair is the top row.
+    assert!(tick_at(map, "y", "11.00") < tick_at(map, "y", "10.00"));
+}
+
+#[test]
+fn the_success_rate_points_and_intervals_sit_on_the_axes() {
+    use stsc::plot::sweep::{SweepView, parse_sweep, sweep_svg};
+    let (rows, json) = tiny_map();
+    let file = parse_sweep("map.json", json).unwrap();
+    let doc_text = sweep_svg(std::slice::from_ref(&file), SweepView::All).unwrap();
+    let doc = parse(&doc_text);
+    assert_eq!(
+        doc.descendants().filter_map(|n| n.attribute("data-panel")).collect::<Vec<_>>(),
+        ["header", "sweep-rate", "sweep-map"]
+    );
+    let rate = panel(&doc, "sweep-rate");
+    let (x, y) = (axis_map(rate, "x"), axis_map(rate, "y"));
+    let series = elements(rate, "g", "rate-series");
+    // One series per ankle distance that has trials (the refused column has none).
+    let with_trials: BTreeSet<u64> =
+        rows.iter().filter(|r| r.result().is_ok()).map(|r| r.ankle_from_edge_m.unwrap().to_bits()).collect();
+    assert_eq!(series.len(), with_trials.len());
+    let points = elements(rate, "circle", "rate-point");
+    let intervals = elements(rate, "line", "rate-interval");
+    let checked: Vec<_> = rows.iter().filter_map(|r| r.result().ok().map(|res| (r, res))).collect();
+    assert_eq!(points.len(), checked.len());
+    for (p, i) in points.iter().zip(&intervals) {
+        let h: f64 = num(*p, "data-chair-cm");
+        let (row, res) = checked
+            .iter()
+            .find(|(r, res)| {
+                (r.chair_height_m * 100.0 - h).abs() < 1e-9
+                    && (res.simulated.as_ref().unwrap().trials.as_ref().unwrap().success_rate * 100.0
+                        - num(*p, "data-rate"))
+                    .abs()
+                        < 1e-6
+            })
+            .expect("a point per checked cell");
+        let t = res.simulated.as_ref().unwrap().trials.as_ref().unwrap();
+        assert!((num(*p, "cx") - x(row.chair_height_m * 100.0)).abs() < 0.02);
+        assert!((num(*p, "cy") - y(t.success_rate * 100.0)).abs() < 0.02);
+        assert!((num(*i, "x1") - num(*p, "cx")).abs() < 0.02);
+        assert!((num(*i, "y1") - y(t.interval_95[0] * 100.0)).abs() < 0.02);
+        assert!((num(*i, "y2") - y(t.interval_95[1] * 100.0)).abs() < 0.02);
+    }
+}
+
+#[test]
+fn a_json_that_is_not_a_sweep_is_one_line_naming_what_is_wrong() {
+    use stsc::plot::sweep::parse_sweep;
+    for (text, want) in [
+        ("{\"a\": 1}", "bad.json: not a sweep: the top level is an object, not an array of rows"),
+        ("[]", "the sweep has no rows"),
+        ("[3]", "row 1 is not a sweep row: it is a number, not an object"),
+        ("[{\"outcome\": \"checked\"}]", "row 1 is not a sweep row: no positive number `chair_height_m`"),
+        ("[{\"chair_height_m\": 0.1, \"outcome\": \"walked\"}]", "no `outcome` `checked` or `failed`"),
+        (
+            "[{\"chair_height_m\": 0.1, \"outcome\": \"checked\", \"verdict\": \"stands\", \"simulated\": {\"verdict\": \"stood\", \"trials\": {\"trials\": 2, \"successes\": 3, \"success_rate\": 1.5, \"interval_95\": [0, 1]}}}]",
+            "`simulated.trials` needs",
+        ),
+        ("[1,", "bad.json:1:3: EOF while parsing"),
+    ] {
+        let err = parse_sweep("bad.json", text).unwrap_err();
+        let msg = err.to_string();
+        assert_eq!(err.exit_status(), 2);
+        assert!(msg.contains(want), "{text}: {msg}");
+        assert_eq!(msg.lines().count(), 1, "{msg}");
+    }
+    // A sweep without trials has no rate to plot, and a 1-D sweep no map.
+    let one_d = "[{\"chair_height_m\": 0.1, \"outcome\": \"checked\", \"verdict\": \"stands\"}]";
+    let file = parse_sweep("one.json", one_d).unwrap();
+    let rate = stsc::plot::sweep::sweep_svg(std::slice::from_ref(&file), stsc::plot::sweep::SweepView::Rate);
+    assert!(rate.unwrap_err().to_string().contains("holds no trials' success rates"));
+    let map = stsc::plot::sweep::sweep_svg(std::slice::from_ref(&file), stsc::plot::sweep::SweepView::Map);
+    assert!(map.unwrap_err().to_string().contains("is not a map"));
+}

@@ -101,3 +101,75 @@ fn sweep_simulate_adds_the_physics_verdict() {
     assert!(lines[1].starts_with("8.00,") && lines[1].ends_with(",infeasible,fell"), "{}", lines[1]);
     assert!(lines[2].starts_with("11.00,") && lines[2].ends_with(",stands,stood"), "{}", lines[2]);
 }
+
+/// The map: `--ankle-from-edge FROM..TO` is a second axis; every cell is
+/// compiled with the feet at its distance and left where they are placed.
+#[test]
+fn the_map_has_a_row_per_height_and_a_column_per_distance() {
+    let out = Command::cargo_bin("stsc")
+        .unwrap()
+        .args(["sweep", "--chair", "10..11", "--step", "1", "--ankle-from-edge", "-2..6", "--ankle-step", "4"])
+        .assert()
+        .success();
+    let stdout = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert_eq!(lines[0], "| chair (cm) \\ ankle from edge (cm) | -2.0 | 2.0 | 6.0 |", "{stdout}");
+    assert_eq!(lines.len(), 4, "{stdout}");
+    assert!(lines[2].starts_with("| 10.00 | ") && lines[3].starts_with("| 11.00 | "), "{stdout}");
+    // The same cells as single compiles: under the seat edge is out of
+    // reach (refused), and 6 cm out on an 11 cm stool is the kinematic
+    // check's verdict there.
+    let cell = |h: &str, d: &str| {
+        let mut template = stsc::CompileRequest::new(Robot::nao_v5(), 0.11);
+        template.planner.tuck_feet = false;
+        template.planner.seated_ankle_from_edge_m = Some(d.parse::<f64>().unwrap() / 100.0);
+        let rows = sweep(&template, &[h.parse::<f64>().unwrap() / 100.0], &|| {});
+        match rows[0].result() {
+            Ok(r) => r.verdict.name().to_string(),
+            Err(_) => "refused".to_string(),
+        }
+    };
+    for (line, h) in [(lines[2], "10"), (lines[3], "11")] {
+        let cells: Vec<&str> = line.trim_matches('|').split(" | ").map(str::trim).collect();
+        assert_eq!(&cells[1..], [cell(h, "-2"), cell(h, "2"), cell(h, "6")], "{line}");
+    }
+    assert_eq!(cell("11", "-2"), "refused");
+
+    // JSON: a row per cell with both coordinates, heights outer.
+    let out = Command::cargo_bin("stsc")
+        .unwrap()
+        .args(["sweep", "--chair", "10..11", "--step", "1", "--ankle-from-edge", "2..6", "--ankle-step", "4"])
+        .args(["--format", "json"])
+        .assert()
+        .success();
+    let rows: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    let coords: Vec<(f64, f64)> = rows
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| (r["chair_height_m"].as_f64().unwrap(), r["ankle_from_edge_m"].as_f64().unwrap()))
+        .collect();
+    assert_eq!(coords, [(0.10, 0.02), (0.10, 0.06), (0.11, 0.02), (0.11, 0.06)]);
+    assert!(rows.as_array().unwrap().iter().all(|r| r["chair_style"] == "stool" && r["motion"] == "stand"));
+}
+
+#[test]
+fn map_options_are_checked() {
+    let run = |args: &[&str]| {
+        let out = Command::cargo_bin("stsc").unwrap().args(args).assert().code(2);
+        String::from_utf8(out.get_output().stderr.clone()).unwrap()
+    };
+    let err = run(&["sweep", "--chair", "10..11", "--ankle-step", "2"]);
+    assert!(err.contains("`--ankle-step` needs `--ankle-from-edge FROM..TO`"), "{err}");
+    let err = run(&["sweep", "--chair", "10..11", "--ankle-from-edge", "6..2"]);
+    assert!(err.contains("`--ankle-from-edge` takes a range of centimetres like `-4..10` (increasing)"), "{err}");
+    let err = run(&["sweep", "--chair", "10..11", "--ankle-from-edge", "0..4", "--ankle-step", "0"]);
+    assert!(err.contains("positive `--ankle-step`"), "{err}");
+    let err = run(&["compile", "--chair", "11", "--ankle-from-edge", "2..6", "-o", "-"]);
+    assert!(err.contains("ranges are for `stsc sweep`"), "{err}");
+    let err = run(&["compile", "--chair", "11", "--ankle-from-edge", "far", "-o", "-"]);
+    assert!(err.contains("`--ankle-from-edge` takes centimetres from -30 to 30"), "{err}");
+    for e in [err] {
+        assert_eq!(e.lines().count(), 1, "{e}");
+    }
+}

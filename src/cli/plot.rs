@@ -19,15 +19,19 @@ Examples:
   stsc plot --chair 11 --motion sit --model paper -o sit.svg
   stsc plot stand.py -o stand.svg                     a motion file (the chair is inferred)
   stsc plot library.cbl --item StandUp --chair 11 -o stand.html
+  stsc plot sweep.json -o rate.svg                    a sweep's JSON: success rate, map
+  stsc plot stool.json box.json --view rate -o rate.svg   one series per file
 
 Render a picture to PNG with scripts/render-plots.sh (headless Chromium).";
 
 #[derive(Debug, Args)]
 pub struct PlotArgs {
-    /// A motion file to plot (any format stsc reads); without it, `--chair`
-    /// compiles the motion to plot.
+    /// A motion file to plot (any format stsc reads), or one or more sweep
+    /// results (`stsc sweep --format json`, `.json`): the success rate
+    /// against chair height and the chair height x ankle-to-edge map;
+    /// without FILE, `--chair` compiles the motion to plot.
     #[arg(value_name = "FILE")]
-    file: Option<PathBuf>,
+    files: Vec<PathBuf>,
 
     /// Seat height above the floor, centimetres: the chair to compile for
     /// (without FILE), or the chair FILE's motion uses [default with FILE:
@@ -48,7 +52,7 @@ pub struct PlotArgs {
     #[arg(long, value_enum, value_name = "FORMAT")]
     format: Option<FormatArg>,
 
-    /// Which picture: all three stacked, or one.
+    /// Which picture: all stacked, or one (`rate` and `map` for sweeps).
     #[arg(long, value_enum, default_value_t = ViewArg::All)]
     view: ViewArg,
 
@@ -80,6 +84,10 @@ enum ViewArg {
     Balance,
     /// Side view of NAO at several instants.
     Figure,
+    /// A sweep's success rate (95 % Wilson interval) against chair height.
+    Rate,
+    /// A sweep's chair height x ankle-to-edge map, as a heat map.
+    Map,
 }
 
 fn format_from_extension(path: &Path) -> Result<PlotFormat, Error> {
@@ -102,16 +110,31 @@ pub fn run(args: PlotArgs) -> Result<(), Error> {
         (Some(FormatArg::Html), _) => PlotFormat::Html,
         (None, Some(path)) => format_from_extension(path)?,
     };
+    if is_sweep(&args.files) {
+        return run_sweep(&args, &output, format);
+    }
     let view = match args.view {
         ViewArg::All => View::All,
         ViewArg::Curves => View::Curves,
         ViewArg::Balance => View::Balance,
         ViewArg::Figure => View::Figure,
+        ViewArg::Rate | ViewArg::Map => {
+            return Err(Error::Usage(
+                "`--view rate` and `--view map` draw a sweep: give its JSON (`stsc sweep --format json -o sweep.json`)"
+                    .into(),
+            ));
+        }
     };
+    if args.files.len() > 1 {
+        return Err(Error::Usage(format!(
+            "`stsc plot` draws one motion FILE (or several sweep `.json` files), got {}",
+            args.files.len()
+        )));
+    }
     let chair = args.chair.map(|cm| chair_m("--chair", cm)).transpose()?;
     // Printed once the plot is written: a plot that fails says only its error.
     let mut warnings: Vec<String> = Vec::new();
-    let (text, what, verdict) = match (&args.file, chair) {
+    let (text, what, verdict) = match (args.files.first(), chair) {
         (None, None) if !args.plan.has_chair_file() => {
             return Err(Error::Usage("`stsc plot` needs a motion FILE or `--chair CM` to compile one".into()));
         }
@@ -153,6 +176,59 @@ pub fn run(args: PlotArgs) -> Result<(), Error> {
             PlotFormat::Html => "HTML",
         };
         eprintln!("stsc: wrote {target}: {kind} plot of {what} (check: {})", verdict.name());
+    }
+    Ok(())
+}
+
+/// Whether the FILEs are sweep results: a `.json` extension (no motion
+/// format stsc reads is JSON).
+fn is_sweep(files: &[PathBuf]) -> bool {
+    files.iter().any(|f| f.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("json")))
+}
+
+/// `stsc plot sweep.json ...`: the sweep pictures.
+fn run_sweep(args: &PlotArgs, output: &Destination, format: PlotFormat) -> Result<(), Error> {
+    use crate::plot::sweep::{SweepView, parse_sweep, sweep_html, sweep_svg};
+    if args.chair.is_some() || args.item.is_some() {
+        return Err(Error::Usage("a sweep's plot takes no `--chair` or `--item`: the sweep says what it holds".into()));
+    }
+    let view = match args.view {
+        ViewArg::All => SweepView::All,
+        ViewArg::Rate => SweepView::Rate,
+        ViewArg::Map => SweepView::Map,
+        other => {
+            return Err(Error::Usage(format!(
+                "`--view {}` draws a motion; a sweep's views are `all`, `rate` and `map`",
+                other.to_possible_value().map_or(String::new(), |v| v.get_name().to_string())
+            )));
+        }
+    };
+    let mut files = Vec::with_capacity(args.files.len());
+    for path in &args.files {
+        let name = path.display().to_string();
+        if !is_sweep(std::slice::from_ref(path)) {
+            return Err(Error::Usage(format!(
+                "`{name}` is not a sweep's `.json`; plot a motion file alone, or sweeps together"
+            )));
+        }
+        let text = crate::io::read_text(path, crate::io::MAX_MOTION_BYTES)?;
+        files.push(parse_sweep(&name, &text)?);
+    }
+    let text = match format {
+        PlotFormat::Svg => sweep_svg(&files, view)?,
+        PlotFormat::Html => sweep_html(&files, view)?,
+    };
+    write_output(output, text.as_bytes())?;
+    if !args.quiet {
+        let target = match output.path() {
+            Some(p) => format!("`{}`", p.display()),
+            None => "standard output".into(),
+        };
+        let kind = match format {
+            PlotFormat::Svg => "SVG",
+            PlotFormat::Html => "HTML",
+        };
+        eprintln!("stsc: wrote {target}: {kind} plot of {}", crate::plot::sweep::describe(&files));
     }
     Ok(())
 }

@@ -16,6 +16,7 @@ pub mod curves;
 pub mod figure;
 mod html;
 pub mod simulation;
+pub mod sweep;
 
 use svg::Document;
 use svg::node::element::{Group, Rectangle};

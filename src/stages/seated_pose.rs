@@ -425,6 +425,63 @@ mod tests {
     }
 
     #[test]
+    fn feet_placed_by_their_distance_from_the_edge() {
+        let nao = Robot::nao_v5();
+        let mut planner = nao.planner.clone();
+        let chair = Chair { hip_behind_edge_m: 0.01, ..stool(0.11) };
+        for d in [0.03, 0.06, 0.10] {
+            planner.seated_ankle_from_edge_m = Some(d);
+            let s = seated_pose(&nao, &planner, &chair, &[], &mut Vec::new()).unwrap();
+            assert_eq!(s.ankle_from_edge_m, Some(d));
+            let body = Body::new(&nao, &s.pose);
+            let (hip, ankle) = (body.hip_m(&nao), body.ankle_m(&nao));
+            // The ankle axes `d` in front of the edge, the edge 1 cm in front
+            // of the hips.
+            assert!((ankle.x - hip.x - (0.01 + d)).abs() < 1e-9, "{d}: {}", ankle.x - hip.x);
+            // The hips rest on the seat (the thighs touch it or sit at the
+            // clearance), the feet flat on the floor.
+            let gap = crate::clearance::pose_seat_gap(&nao, &s.pose, &chair).unwrap();
+            assert!(gap > -1e-6, "{d}: the thighs are {gap} m into the seat");
+            assert!(s.hip_height_m >= 0.11 + nao.seat.hip_above_seat_m - 1e-12);
+            assert!(s.seat_gap_m.abs() < 1e-9, "{d}: {}", s.seat_gap_m);
+            let legs = s.pose.legs(&nao);
+            assert!((legs.knee_rad - s.knee_rad).abs() < 1e-12 && (legs.ankle_rad - s.ankle_rad).abs() < 1e-12);
+            let zero = Body::new(&nao, &Pose::zeros(&nao)).ankle_m(&nao).z;
+            assert!((ankle.z - zero).abs() < 1e-9, "the ankle stays at its flat-foot height");
+        }
+        // Farther out the knee opens, the shank tilts forward less.
+        planner.seated_ankle_from_edge_m = Some(0.03);
+        let near = seated_pose(&nao, &planner, &chair, &[], &mut Vec::new()).unwrap();
+        planner.seated_ankle_from_edge_m = Some(0.10);
+        let far = seated_pose(&nao, &planner, &chair, &[], &mut Vec::new()).unwrap();
+        assert!(far.knee_rad < near.knee_rad, "{} {}", far.knee_rad, near.knee_rad);
+    }
+
+    #[test]
+    fn out_of_reach_placements_say_the_reachable_range() {
+        let nao = Robot::nao_v5();
+        let mut planner = nao.planner.clone();
+        let chair = Chair { hip_behind_edge_m: 0.01, ..stool(0.11) };
+        let at = |planner: &mut PlannerSettings, d: f64| {
+            planner.seated_ankle_from_edge_m = Some(d);
+            seated_pose(&nao, planner, &chair, &[], &mut Vec::new())
+        };
+        for (d, why) in [(0.28, "the leg cannot reach"), (-0.05, "limit"), (0.0, "inside the chair")] {
+            let err = at(&mut planner, d).unwrap_err().to_string();
+            assert!(err.contains("out of reach on the 11 cm stool with the hips 1.0 cm behind"), "{err}");
+            assert!(err.contains(why), "{d}: {err}");
+            // The range the message gives: its ends are reachable, a
+            // millimetre beyond them is not.
+            let range = err.split("); from ").nth(1).and_then(|r| r.split(" cm is reachable").next()).unwrap();
+            let (lo, hi) = range.split_once(" to ").unwrap();
+            let (lo, hi): (f64, f64) = (lo.parse::<f64>().unwrap() / 100.0, hi.parse::<f64>().unwrap() / 100.0);
+            assert!(lo < hi && lo > -0.05 && hi < 0.28, "{err}");
+            assert!(at(&mut planner, lo + 0.0006).is_ok() && at(&mut planner, hi - 0.0006).is_ok(), "{err}");
+            assert!(at(&mut planner, lo - 0.001).is_err() && at(&mut planner, hi + 0.001).is_err(), "{err}");
+        }
+    }
+
+    #[test]
     fn overrides_win_and_report_the_seat_gap() {
         let nao = Robot::nao_v5();
         let mut w = Vec::new();
