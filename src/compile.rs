@@ -151,6 +151,21 @@ impl Compiled {
 /// Runs the pipeline (see the crate documentation), with the search for
 /// margin over whatever the request leaves open.
 pub fn compile(request: &CompileRequest) -> Result<Compiled, Error> {
+    // Feet placed by their distance from the edge: search only the seat
+    // setbacks that reach it (none reaching: the first one's error).
+    let edges = &request.search.hip_behind_edge_m;
+    let reachable =
+        crate::stages::seated_pose::reachable_setbacks(&request.model, &request.planner, &request.chair, edges);
+    let restricted;
+    let request = if reachable.len() < edges.len() && !reachable.is_empty() {
+        restricted = CompileRequest {
+            search: SearchSpace { hip_behind_edge_m: reachable, ..request.search.clone() },
+            ..request.clone()
+        };
+        &restricted
+    } else {
+        request
+    };
     if crate::search::candidates(request).len() <= 1 {
         return pipeline(request);
     }

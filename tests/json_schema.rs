@@ -237,6 +237,13 @@ fn sweep_outputs_match_their_schema() {
     let simulated = run(&["sweep", "--chair", "11..11", "--format", "json", "--simulate"]);
     let rows = assert_valid("sweep.schema.json", "sweep --simulate", &simulated);
     assert!(rows[0]["simulated"]["verdict"].is_string(), "{}", rows[0]);
+    // The map: both coordinates in every row, refused cells among them.
+    let map =
+        run(&["sweep", "--chair", "11..11", "--ankle-from-edge", "-2..6", "--ankle-step", "8", "--format", "json"]);
+    let rows = assert_valid("sweep.schema.json", "sweep --ankle-from-edge", &map);
+    assert_eq!(rows[0]["ankle_from_edge_m"], -0.02);
+    assert_eq!(rows[0]["outcome"], "failed");
+    assert_eq!(rows[1]["ankle_from_edge_m"], 0.06);
 }
 
 #[test]

@@ -194,6 +194,29 @@ pub fn seated_pose(
     })
 }
 
+/// The hip setbacks (m behind the seat's front edge) of `setbacks_m` at
+/// which the feet can be placed where `planner.seated_ankle_from_edge_m`
+/// says on `chair` (all of them without a foot placement): the planner's
+/// search chooses only among these, so that a distance reachable from some
+/// setbacks is not refused for the others.
+pub fn reachable_setbacks(model: &Robot, planner: &PlannerSettings, chair: &Chair, setbacks_m: &[f64]) -> Vec<f64> {
+    let Some(from_edge_m) = planner.seated_ankle_from_edge_m else {
+        return setbacks_m.to_vec();
+    };
+    let mut base = Pose::zeros(model);
+    if let Some(p) = model.posture(&planner.seated_posture) {
+        base.apply(p);
+    }
+    setbacks_m
+        .iter()
+        .copied()
+        .filter(|&b| {
+            let chair = Chair { hip_behind_edge_m: b, ..*chair };
+            FootPlacement::new(model, planner, &chair, &base).legs(from_edge_m).is_ok()
+        })
+        .collect()
+}
+
 /// Stage 1 with the feet placed by their distance from the seat's front
 /// edge (`--ankle-from-edge`, the REEM-C protocol): the ankle axes a given
 /// distance in front of the edge, the feet flat, the hips resting on the
@@ -479,6 +502,28 @@ mod tests {
             assert!(at(&mut planner, lo + 0.0006).is_ok() && at(&mut planner, hi - 0.0006).is_ok(), "{err}");
             assert!(at(&mut planner, lo - 0.001).is_err() && at(&mut planner, hi + 0.001).is_err(), "{err}");
         }
+    }
+
+    #[test]
+    fn the_search_keeps_the_setbacks_that_reach_the_placement() {
+        let nao = Robot::nao_v5();
+        let mut planner = nao.planner.clone();
+        let chair = stool(0.13);
+        let setbacks = [0.01, 0.02, 0.03];
+        assert_eq!(reachable_setbacks(&nao, &planner, &chair, &setbacks), setbacks, "no placement: all");
+        planner.seated_ankle_from_edge_m = Some(0.08);
+        let kept = reachable_setbacks(&nao, &planner, &chair, &setbacks);
+        assert!(!kept.is_empty() && kept.len() < 3, "{kept:?}");
+        for b in setbacks {
+            let c = Chair { hip_behind_edge_m: b, ..chair };
+            let ok = seated_pose(&nao, &planner, &c, &[], &mut Vec::new()).is_ok();
+            assert_eq!(ok, kept.contains(&b), "{b}");
+        }
+        // compile searches only those.
+        let mut request = crate::compile::CompileRequest::new(nao.clone(), 0.13);
+        request.planner = planner;
+        let compiled = crate::compile::compile(&request).unwrap();
+        assert!(kept.contains(&compiled.chair.hip_behind_edge_m));
     }
 
     #[test]
