@@ -609,7 +609,10 @@ fn the_success_rate_points_and_intervals_sit_on_the_axes() {
             })
             .expect("a point per checked cell");
         let t = res.simulated.as_ref().unwrap().trials.as_ref().unwrap();
-        assert!((num(*p, "cx") - x(row.chair_height_m * 100.0)).abs() < 0.02);
+        // Series sit side by side (`data-dodge-px`) around the height.
+        let dodge = num(*p, "data-dodge-px");
+        assert!(dodge.abs() <= 3.0 * series.len() as f64, "{dodge}");
+        assert!((num(*p, "cx") - dodge - x(row.chair_height_m * 100.0)).abs() < 0.02);
         assert!((num(*p, "cy") - y(t.success_rate * 100.0)).abs() < 0.02);
         assert!((num(*i, "x1") - num(*p, "cx")).abs() < 0.02);
         assert!((num(*i, "y1") - y(t.interval_95[0] * 100.0)).abs() < 0.02);

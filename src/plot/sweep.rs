@@ -262,12 +262,12 @@ fn panels(files: &[SweepFile], view: SweepView) -> Result<Vec<Panel>, Error> {
     let names = || files.iter().map(|f| format!("`{}`", f.name)).collect::<Vec<_>>().join(", ");
     let is_map = |f: &SweepFile| f.cells.iter().any(|c| c.ankle_from_edge_m.is_some());
     let series = series(files);
+    let all: Vec<&SweepCell> = files.iter().flat_map(|f| f.cells.iter()).collect();
+    let with_trials = all.iter().filter(|c| c.rate().is_some()).count();
+    let refused = all.iter().filter(|c| c.outcome == CellOutcome::Refused).count();
     let mut out = vec![header_panel(
         &format!("stsc: {}", describe(files)),
-        &format!(
-            "{} cells; robustness trials with 95 % Wilson intervals",
-            files.iter().map(|f| f.cells.len()).sum::<usize>()
-        ),
+        &format!("{} cells, {with_trials} with robustness trials, {refused} out of reach", all.len()),
     )];
     let want_rate = matches!(view, SweepView::Rate) || (view == SweepView::All && !series.is_empty());
     if want_rate {
@@ -333,7 +333,10 @@ fn rate_panel(series: &[Series]) -> Panel {
         .add(frame.outline());
     for (i, s) in series.iter().enumerate() {
         let colour = PALETTE[i % PALETTE.len()];
-        let at = |(h, r): &(f64, Rate)| (x.scale.map(h * 100.0), y.scale.map(r.success_rate * 100.0));
+        // Series side by side at a height, 6 px apart, so that equal rates
+        // do not hide each other.
+        let dodge = 6.0 * (i as f64 - (series.len() as f64 - 1.0) / 2.0);
+        let at = |(h, r): &(f64, Rate)| (x.scale.map(h * 100.0) + dodge, y.scale.map(r.success_rate * 100.0));
         let mut sg = Group::new().set("class", "rate-series").set("data-series", s.label.clone());
         let line: Vec<(f64, f64)> = s.points.iter().map(at).collect();
         if line.len() > 1 {
@@ -356,7 +359,8 @@ fn rate_panel(series: &[Series]) -> Panel {
                         .set("class", "rate-point")
                         .set("data-chair-cm", format_fixed(p.0 * 100.0, 2))
                         .set("data-rate", percent(p.1.success_rate, 2))
-                        .set("data-trials", p.1.trials.to_string()),
+                        .set("data-trials", p.1.trials.to_string())
+                        .set("data-dodge-px", px(dodge)),
                 );
         }
         g = g.add(sg);

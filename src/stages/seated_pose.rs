@@ -243,6 +243,14 @@ enum Unreachable {
     Ankle,
     /// A shell other than the ones NAO sits on would be inside the chair.
     Chair,
+    /// No hip height the legs reach rests the thighs on the seat without
+    /// sinking into it.
+    Seat,
+    /// The thighs would slope down so steeply from the seat's front edge
+    /// that the hips perch high above it: NAO would not be sitting (the
+    /// check counts hips [`crate::chair::HIP_RAISED_M`] above the seat as
+    /// standing).
+    Perched,
 }
 
 impl Unreachable {
@@ -252,6 +260,8 @@ impl Unreachable {
             Unreachable::Knee => "the knee limit",
             Unreachable::Ankle => "the ankle limit",
             Unreachable::Chair => "a leg shell would be inside the chair",
+            Unreachable::Seat => "the thighs cannot rest on the seat with the feet there",
+            Unreachable::Perched => "the thighs would slope so steeply that the hips perch on the front edge",
         }
     }
 }
@@ -297,12 +307,22 @@ impl<'a> FootPlacement<'a> {
                 .and_then(|(_, l)| crate::clearance::pose_seat_gap(model, &self.base.with_legs(model, l), chair))
         };
         let hip_height_m = match gap(nominal) {
+            // Heights the leg cannot reach count as into the seat: the root
+            // is where the thighs clear it with the feet still placed.
             Some(g) if g < -1e-9 => {
-                super::first_root(nominal, nominal + 0.05, 100, |z| gap(z).unwrap_or(1.0)).unwrap_or(nominal)
+                super::first_root(nominal, nominal + 0.05, 100, |z| gap(z).unwrap_or(-1.0)).unwrap_or(nominal)
             }
             _ => nominal,
         };
         let (unclamped, legs) = self.legs_at(ahead, hip_height_m).ok_or(Unreachable::Leg)?;
+        if gap(hip_height_m).is_some_and(|g| g < -1e-6) {
+            // No height the legs reach clears the seat.
+            return Err(Unreachable::Seat);
+        }
+        // 2 mm inside what the check still counts as sitting.
+        if hip_height_m - nominal > crate::chair::HIP_RAISED_M - 0.002 {
+            return Err(Unreachable::Perched);
+        }
         let [_, knee_limits, ankle_limits] = self.limits;
         if !knee_limits.contains(legs.knee_rad) {
             return Err(Unreachable::Knee);
