@@ -510,7 +510,7 @@ fn tiny_map() -> &'static (Vec<stsc::sweep::SweepRow>, String) {
         let robot = Robot::nao_v5();
         let mut template = CompileRequest::new(robot.clone(), 0.11);
         template.planner.tuck_feet = false;
-        let trials = SweepTrials { model: robot.trials.clone(), n: 2, seed: 3 };
+        let trials = SweepTrials { model: robot.trials, n: 2, seed: 3 };
         let sim = stsc::simulate::SimOptions { chair: Some(template.chair), ..Default::default() };
         let points = grid(&[0.10, 0.11], Some(&[0.0, 0.06]));
         let rows = sweep_with(&template, &points, Some(&sim), Some(&trials), &|| {});

@@ -57,6 +57,14 @@ fn docs_show_the_tables_stsc_computes() {
         doc.contains(&md),
         "docs/sweep.md does not show the current box-chair table; regenerate it with `stsc sweep`"
     );
+    // The map (chair height x ankle-to-edge distance), feet left in place.
+    let mut template = stsc::CompileRequest::new(Robot::nao_v5(), 0.11);
+    template.planner.tuck_feet = false;
+    let distances = stsc::sweep::distances(-2.0, 12.0, 2.0).unwrap();
+    let points = stsc::sweep::grid(&heights(8.0, 14.0, 1.0).unwrap(), Some(&distances));
+    let rows = stsc::sweep::sweep_with(&template, &points, None, None, &|| {});
+    let md = stsc::sweep::render_map(&rows, TableFormat::Markdown);
+    assert!(doc.contains(&md), "docs/sweep.md does not show the current map; regenerate it with `stsc sweep`:\n{md}");
     // The README quotes rows of the default table.
     let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
     let (_, md) = table(Robot::nao_v5());
@@ -169,7 +177,5 @@ fn map_options_are_checked() {
     assert!(err.contains("ranges are for `stsc sweep`"), "{err}");
     let err = run(&["compile", "--chair", "11", "--ankle-from-edge", "far", "-o", "-"]);
     assert!(err.contains("`--ankle-from-edge` takes centimetres from -30 to 30"), "{err}");
-    for e in [err] {
-        assert_eq!(e.lines().count(), 1, "{e}");
-    }
+    assert_eq!(err.lines().count(), 1, "{err}");
 }
