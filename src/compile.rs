@@ -97,6 +97,11 @@ pub struct Placement {
     pub standing_ankle_ahead_of_edge_m: f64,
     /// The posture the arms hold seated.
     pub seated_arms: String,
+    /// Ankle axes in front of the seat's front edge, seated, m (negative:
+    /// under the seat), when the plan placed the feet by it
+    /// (`--ankle-from-edge`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub seated_ankle_from_edge_m: Option<f64>,
 }
 
 impl Placement {
@@ -111,9 +116,11 @@ impl Placement {
         );
         match self.motion {
             Motion::Stand => format!(
-                "seat NAO on {chair} with its hip joints {} cm behind the seat's front edge and its ankles {} cm in front of the hips, arms in the `{}` posture",
+                "seat NAO on {chair} with its hip joints {} cm behind the seat's front edge and its ankles {} cm in front of the hips{}, arms in the `{}` posture",
                 cm(self.hip_behind_edge_m),
                 cm(self.seated_ankle_ahead_of_hip_m),
+                self.seated_ankle_from_edge_m
+                    .map_or(String::new(), |m| format!(" ({} cm in front of the edge)", cm(m))),
                 self.seated_arms
             ),
             Motion::Sit => format!(
@@ -137,6 +144,7 @@ impl Compiled {
             seated_ankle_ahead_of_hip_m: p.ankle_ahead_of_hip_before_m,
             standing_ankle_ahead_of_edge_m: p.ankle_ahead_of_hip_m - self.chair.hip_behind_edge_m,
             seated_arms: request.planner.seated_posture.clone(),
+            seated_ankle_from_edge_m: self.seated_pose.ankle_from_edge_m,
         }
     }
 
@@ -150,6 +158,21 @@ impl Compiled {
 /// Runs the pipeline (see the crate documentation), with the search for
 /// margin over whatever the request leaves open.
 pub fn compile(request: &CompileRequest) -> Result<Compiled, Error> {
+    // Feet placed by their distance from the edge: search only the seat
+    // setbacks that reach it (none reaching: the first one's error).
+    let edges = &request.search.hip_behind_edge_m;
+    let reachable =
+        crate::stages::seated_pose::reachable_setbacks(&request.model, &request.planner, &request.chair, edges);
+    let restricted;
+    let request = if reachable.len() < edges.len() && !reachable.is_empty() {
+        restricted = CompileRequest {
+            search: SearchSpace { hip_behind_edge_m: reachable, ..request.search.clone() },
+            ..request.clone()
+        };
+        &restricted
+    } else {
+        request
+    };
     if crate::search::candidates(request).len() <= 1 {
         return pipeline(request);
     }
