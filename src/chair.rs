@@ -179,41 +179,41 @@ impl Chair {
     /// What NAO sits on, with the seat's front edge at `front_x_m`: the seat
     /// board of a stool, the block of a box (the first of [`Chair::parts`]).
     pub fn seat(&self, front_x_m: f64) -> ChairPart {
-        self.parts(front_x_m)[0]
+        let (h, d, w) = (self.height_m, self.depth_m, self.width_m);
+        let cx = front_x_m - 0.5 * d;
+        match self.style {
+            ChairStyle::Box => {
+                ChairPart { name: "box", center_m: [cx, 0.0, 0.5 * h], half_m: [0.5 * d, 0.5 * w, 0.5 * h] }
+            }
+            ChairStyle::Stool => {
+                let t = self.board_thickness_m.min(h);
+                ChairPart { name: "seat board", center_m: [cx, 0.0, h - 0.5 * t], half_m: [0.5 * d, 0.5 * w, 0.5 * t] }
+            }
+        }
     }
 
     /// The chair's solid parts with the seat's front edge at `front_x_m` and
     /// the seat centred on y = 0, ground frame; the first is the seat.
     pub fn parts(&self, front_x_m: f64) -> Vec<ChairPart> {
         let (h, d, w) = (self.height_m, self.depth_m, self.width_m);
-        let cx = front_x_m - 0.5 * d;
-        let mut parts = match self.style {
-            ChairStyle::Box => {
-                vec![ChairPart { name: "box", center_m: [cx, 0.0, 0.5 * h], half_m: [0.5 * d, 0.5 * w, 0.5 * h] }]
-            }
-            ChairStyle::Stool => {
-                let t = self.board_thickness_m.min(h);
-                let mut parts = vec![ChairPart {
-                    name: "seat board",
-                    center_m: [cx, 0.0, h - 0.5 * t],
-                    half_m: [0.5 * d, 0.5 * w, 0.5 * t],
-                }];
-                let leg_h = h - t;
-                if leg_h > 0.0 {
-                    let s = 0.5 * self.leg_side_m;
-                    let legs = [
-                        ("front-left leg", front_x_m - s, 0.5 * w - s),
-                        ("front-right leg", front_x_m - s, s - 0.5 * w),
-                        ("back-left leg", front_x_m - d + s, 0.5 * w - s),
-                        ("back-right leg", front_x_m - d + s, s - 0.5 * w),
-                    ];
-                    for (name, x, y) in legs {
-                        parts.push(ChairPart { name, center_m: [x, y, 0.5 * leg_h], half_m: [s, s, 0.5 * leg_h] });
-                    }
+        // Seat, four legs, backrest.
+        let mut parts = Vec::with_capacity(6);
+        parts.push(self.seat(front_x_m));
+        if self.style == ChairStyle::Stool {
+            let leg_h = h - self.board_thickness_m.min(h);
+            if leg_h > 0.0 {
+                let s = 0.5 * self.leg_side_m;
+                let legs = [
+                    ("front-left leg", front_x_m - s, 0.5 * w - s),
+                    ("front-right leg", front_x_m - s, s - 0.5 * w),
+                    ("back-left leg", front_x_m - d + s, 0.5 * w - s),
+                    ("back-right leg", front_x_m - d + s, s - 0.5 * w),
+                ];
+                for (name, x, y) in legs {
+                    parts.push(ChairPart { name, center_m: [x, y, 0.5 * leg_h], half_m: [s, s, 0.5 * leg_h] });
                 }
-                parts
             }
-        };
+        }
         if let Some(b) = self.backrest {
             let t = b.thickness_m;
             parts.push(ChairPart {
@@ -427,6 +427,11 @@ mod tests {
         assert_eq!(back.name, "backrest");
         assert!((back.center_m[2] - back.half_m[2] - 0.09).abs() < 1e-12 && (back.top_m() - 0.34).abs() < 1e-12);
         assert!((back.center_m[0] - back.half_m[0] + chair.depth_m).abs() < 1e-12, "flush with the back edge");
+        // `seat` is the first part, without building the others.
+        for style in [ChairStyle::Box, ChairStyle::Stool] {
+            let chair = Chair { style, ..chair };
+            assert_eq!(chair.seat(0.037), chair.parts(0.037)[0]);
+        }
     }
 
     #[test]

@@ -249,6 +249,12 @@ fn box_to_box(
     let mut best = f64::INFINITY;
     // Edges of the oriented box against the aligned one ...
     for (p, q) in box_edges(center, axes, half) {
+        // An edge whose bounding box is already farther than the best
+        // cannot be nearer (the smallest of the edges' distances does not
+        // depend on the order they are measured in).
+        if segment_box_bound(&p, &q, c, h) >= best {
+            continue;
+        }
         best = best.min(segment_to_box(&p, &q, c, h));
         if best == 0.0 {
             return 0.0;
@@ -256,9 +262,13 @@ fn box_to_box(
     }
     // ... and the aligned box's edges, in the oriented box's frame.
     let rt = axes.transpose();
+    let origin = Vector3::zeros();
     for (p, q) in box_edges(c, &Matrix3::identity(), h) {
         let (p, q) = (rt * (p - center), rt * (q - center));
-        best = best.min(segment_to_box(&p, &q, &Vector3::zeros(), half));
+        if segment_box_bound(&p, &q, &origin, half) >= best {
+            continue;
+        }
+        best = best.min(segment_to_box(&p, &q, &origin, half));
         if best == 0.0 {
             return 0.0;
         }
@@ -266,17 +276,55 @@ fn box_to_box(
     best
 }
 
+/// Rounding slack of the lower bounds below, m: far above the few ulps by
+/// which a bound and the exact distance it bounds can round apart (both
+/// are sums of a few products of numbers below a metre), far below any
+/// distance the check reports.
+const BOUND_SLACK_M: f64 = 1e-9;
+
+/// A lower bound of [`segment_to_box`] (less [`BOUND_SLACK_M`]): the gap
+/// between the segment's axis-aligned bounding box and the box.
+pub fn segment_box_bound(a: &Vector3<f64>, b: &Vector3<f64>, c: &Vector3<f64>, h: &Vector3<f64>) -> f64 {
+    let gap = |i: usize| {
+        let (lo, hi) = (a[i].min(b[i]), a[i].max(b[i]));
+        (c[i] - h[i] - hi).max(lo - (c[i] + h[i])).max(0.0)
+    };
+    let (x, y, z) = (gap(0), gap(1), gap(2));
+    (x * x + y * y + z * z).sqrt() - BOUND_SLACK_M
+}
+
+impl Placed {
+    /// A lower bound of [`Placed::distance_to`] for every part (less
+    /// [`BOUND_SLACK_M`]), cheaper than the distance: the gap between the
+    /// shape's axis-aligned bounding box and the part, less the radius of a
+    /// round shape.
+    pub fn distance_bound(&self, part: &ChairPart) -> f64 {
+        let (c, h) = (Vector3::from(part.center_m), Vector3::from(part.half_m));
+        match *self {
+            Placed::Sphere { center, radius } => segment_box_bound(&center, &center, &c, &h) - radius,
+            Placed::Capsule { a, b, radius } => segment_box_bound(&a, &b, &c, &h) - radius,
+            Placed::Cuboid { center, axes, half } => {
+                // The oriented box's extent along each world axis.
+                let reach = axes.abs() * half;
+                segment_box_bound(&(center - reach), &(center + reach), &c, &h)
+            }
+        }
+    }
+}
+
 /// The 12 edges of a box.
-fn box_edges(center: &Vector3<f64>, axes: &Matrix3<f64>, half: &Vector3<f64>) -> Vec<(Vector3<f64>, Vector3<f64>)> {
+fn box_edges(center: &Vector3<f64>, axes: &Matrix3<f64>, half: &Vector3<f64>) -> [(Vector3<f64>, Vector3<f64>); 12] {
     let corner = |sx: f64, sy: f64, sz: f64| {
         center + axes.column(0) * (sx * half.x) + axes.column(1) * (sy * half.y) + axes.column(2) * (sz * half.z)
     };
-    let mut edges = Vec::with_capacity(12);
+    let mut edges = [(Vector3::zeros(), Vector3::zeros()); 12];
+    let mut k = 0;
     for s1 in [-1.0, 1.0] {
         for s2 in [-1.0, 1.0] {
-            edges.push((corner(-1.0, s1, s2), corner(1.0, s1, s2)));
-            edges.push((corner(s1, -1.0, s2), corner(s1, 1.0, s2)));
-            edges.push((corner(s1, s2, -1.0), corner(s1, s2, 1.0)));
+            edges[k] = (corner(-1.0, s1, s2), corner(1.0, s1, s2));
+            edges[k + 1] = (corner(s1, -1.0, s2), corner(s1, 1.0, s2));
+            edges[k + 2] = (corner(s1, s2, -1.0), corner(s1, s2, 1.0));
+            k += 3;
         }
     }
     edges
@@ -349,6 +397,57 @@ mod tests {
         let corner = Placed::Sphere { center: Vector3::new(0.03, 0.0, 0.11 + 0.04), radius: 0.044 };
         assert!((corner.distance_to(&seat) - (0.05 - 0.044)).abs() < 1e-12);
         assert!((corner.above_floor() - (0.15 - 0.044)).abs() < 1e-12);
+    }
+
+    /// A pseudo-random number in [-2, 2).
+    fn random(seed: &mut u64) -> f64 {
+        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((*seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 4.0
+    }
+
+    #[test]
+    fn bounds_never_exceed_distances_and_pruning_changes_no_distance() {
+        // Random spheres, capsules and turned boxes against random parts:
+        // the cheap bound is never above the exact distance, and the pruned
+        // box-to-box distance is bit for bit the smallest of all 24 edge
+        // distances.
+        let mut seed = 11u64;
+        let mut next = || random(&mut seed);
+        let mut pruned_some = false;
+        for _ in 0..400 {
+            let part = ChairPart {
+                name: "part",
+                center_m: [next(), next(), next()],
+                half_m: [0.5 + 0.25 * next(), 0.5 + 0.25 * next(), 0.5 + 0.25 * next()],
+            };
+            let axes = *nalgebra::Rotation3::from_euler_angles(next(), next(), next()).matrix();
+            let center = Vector3::new(next(), next(), next());
+            let half = Vector3::new(0.3 + 0.1 * next(), 0.3 + 0.1 * next(), 0.3 + 0.1 * next());
+            let shapes = [
+                Placed::Sphere { center, radius: 0.2 + 0.1 * next() },
+                Placed::Capsule { a: center, b: Vector3::new(next(), next(), next()), radius: 0.1 + 0.05 * next() },
+                Placed::Cuboid { center, axes, half },
+            ];
+            for shape in shapes {
+                let d = shape.distance_to(&part);
+                assert!(shape.distance_bound(&part) <= d, "{shape:?} {part:?}");
+            }
+            let (c, h) = (Vector3::from(part.center_m), Vector3::from(part.half_m));
+            let rt = axes.transpose();
+            let full =
+                box_edges(&center, &axes, &half)
+                    .iter()
+                    .map(|(p, q)| segment_to_box(p, q, &c, &h))
+                    .chain(box_edges(&c, &Matrix3::identity(), &h).iter().map(|(p, q)| {
+                        segment_to_box(&(rt * (p - center)), &(rt * (q - center)), &Vector3::zeros(), &half)
+                    }))
+                    .fold(f64::INFINITY, f64::min);
+            let pruned = box_to_box(&center, &axes, &half, &c, &h);
+            assert_eq!(pruned.to_bits(), full.to_bits(), "{pruned} vs {full}");
+            pruned_some |=
+                box_edges(&center, &axes, &half).iter().any(|(p, q)| segment_box_bound(p, q, &c, &h) >= full);
+        }
+        assert!(pruned_some, "the bound prunes some edges");
     }
 
     #[test]

@@ -1293,12 +1293,21 @@ fn clearances(
         later |= s.seated;
         sits_later[k] = later;
     }
+    // The chair's parts, rebuilt only when its front edge moves.
+    let mut parts_at: Option<(f64, Vec<crate::chair::ChairPart>)> = None;
     for ((s, shells), sits_later) in samples.iter_mut().zip(placed.chunks_exact(n)).zip(sits_later) {
         if s.seated {
             lifted.fill(false);
         }
-        let parts = chair.zip(s.chair_front_x_m).map(|(c, x)| c.parts(x));
-        let parts = parts.as_deref();
+        let parts = match chair.zip(s.chair_front_x_m) {
+            Some((c, x)) => {
+                if parts_at.as_ref().is_none_or(|(front, _)| front.to_bits() != x.to_bits()) {
+                    parts_at = Some((x, c.parts(x)));
+                }
+                parts_at.as_ref().map(|(_, parts)| parts.as_slice())
+            }
+            None => None,
+        };
         let mut nearest_chair: Option<(f64, usize, &'static str)> = None;
         let mut nearest_floor: Option<(f64, usize)> = None;
         for (j, (shell, p)) in robot.shells.iter().zip(shells).enumerate() {
@@ -1324,6 +1333,12 @@ fn clearances(
                 let beaten = own.is_some_and(|(b, _)| bound >= b)
                     || (!leaving && nearest_chair.is_some_and(|(b, _, _)| bound >= b));
                 if beaten {
+                    continue;
+                }
+                // The same with the tighter bound of the shape's bounding box.
+                let bound = p.distance_bound(part);
+                if own.is_some_and(|(b, _)| bound >= b) || (!leaving && nearest_chair.is_some_and(|(b, _, _)| bound >= b))
+                {
                     continue;
                 }
                 let d = p.distance_to(part);
