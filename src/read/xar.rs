@@ -193,10 +193,12 @@ impl<'a> Parser<'a> {
                 Node::Start(e) => {
                     let ctx = self.open(&e)?;
                     self.stack.push(ctx);
+                    self.s.recycle(e);
                 }
                 Node::Empty(e) => {
                     let ctx = self.open(&e)?;
                     self.close(ctx)?;
+                    self.s.recycle(e);
                 }
                 Node::End { name, offset } => {
                     let ctx = self.stack.pop().unwrap_or(Ctx::Other);

@@ -146,6 +146,9 @@ pub(crate) struct XmlReader<'a> {
     /// Names of the open elements, as written (prefix included).
     open: Vec<&'a str>,
     seen_root: bool,
+    /// An attribute buffer handed back by [`XmlReader::recycle`], reused by
+    /// the next element instead of a new allocation.
+    spare: Vec<Attr<'a>>,
 }
 
 impl<'a> XmlReader<'a> {
@@ -156,7 +159,13 @@ impl<'a> XmlReader<'a> {
         // quick-xml's defaults: end tags checked against the open element,
         // empty elements reported as such, text untrimmed, a lone `&` an error.
         let reader = Reader::from_str(&text[skipped..]);
-        XmlReader { reader, text, skipped, origin, open: Vec::new(), seen_root: false }
+        XmlReader { reader, text, skipped, origin, open: Vec::new(), seen_root: false, spare: Vec::new() }
+    }
+
+    /// Hands an element's attribute buffer back for the next element (a
+    /// reader that reads many elements saves an allocation per element).
+    pub fn recycle(&mut self, element: Element<'a>) {
+        self.spare = element.attrs;
     }
 
     /// The whole text being read.
@@ -241,7 +250,7 @@ impl<'a> XmlReader<'a> {
 
     /// The element of a start or empty tag whose `<` is at `start`, and its
     /// name as written.
-    fn element(&self, tag: &BytesStart<'_>, start: usize) -> Result<(Element<'a>, &'a str), Error> {
+    fn element(&mut self, tag: &BytesStart<'_>, start: usize) -> Result<(Element<'a>, &'a str), Error> {
         // The tag between `<` and `>` (or `/>`), borrowed from the text for
         // as long as the text lives rather than as long as the event.
         let Some((content, content_offset)) = self.borrowed(tag) else {
@@ -256,8 +265,16 @@ impl<'a> XmlReader<'a> {
             ));
         }
         let name = local(raw_name);
+        let mut attrs = std::mem::take(&mut self.spare);
+        attrs.clear();
         // Room for the attributes of nearly every Choregraphe element at once.
-        let mut attrs: Vec<Attr<'a>> = Vec::with_capacity(8);
+        attrs.reserve(8);
+        // Nearly every tag is plain: read it without quick-xml's attribute
+        // iterator; anything else (and every error) takes the general path.
+        if plain_attributes(content, raw_name.len(), content_offset, &mut attrs) {
+            return Ok((Element { name, offset: start, attrs }, raw_name));
+        }
+        attrs.clear();
         let mut many: Option<HashSet<&'a str>> = None;
         let mut pairs = Attributes::new(content, raw_name.len());
         // Repeats are checked below, on names without prefix.
@@ -470,6 +487,60 @@ impl<'a> XmlReader<'a> {
     fn tag_name_at(&self, at: usize) -> String {
         let rest = self.text.get(at + 1..).unwrap_or_default();
         rest.chars().take_while(|&c| !c.is_whitespace() && c != '/' && c != '>').take(64).collect()
+    }
+}
+
+/// Reads the attributes of a tag's `content` (the text between `<` and `>`
+/// or `/>`, at `content_offset` in the text) after its name (`from` bytes)
+/// onto `attrs`, if they are all plain: whitespace, an ASCII XML name, `=`
+/// right after it, a quoted value without `<`, references, tabs or line
+/// breaks, no attribute twice, at most [`FEW_ATTRIBUTES`]. Returns `false`
+/// at the first thing that is not (`attrs` then holds a part): the general
+/// path of [`XmlReader::element`] reads such a tag, reports its errors, and
+/// gives what this would have given for a plain one.
+fn plain_attributes<'a>(content: &'a str, from: usize, content_offset: usize, attrs: &mut Vec<Attr<'a>>) -> bool {
+    let bytes = content.as_bytes();
+    let class = |i: usize| BYTE_CLASS[usize::from(bytes[i])];
+    let mut i = from;
+    loop {
+        let space = i;
+        while i < bytes.len() && is_xml_space(bytes[i]) {
+            i += 1;
+        }
+        if i == bytes.len() {
+            return true;
+        }
+        // An attribute not preceded by whitespace, or a name that is not
+        // plain ASCII.
+        if i == space || class(i) & NAME_START == 0 || class(i) & NON_ASCII != 0 {
+            return false;
+        }
+        let key_start = i;
+        i += 1;
+        while i < bytes.len() && class(i) & NAME_PART != 0 && class(i) & NON_ASCII == 0 {
+            i += 1;
+        }
+        if bytes.get(i) != Some(&b'=') {
+            return false;
+        }
+        let key = &content[key_start..i];
+        i += 1;
+        let quote = match bytes.get(i) {
+            Some(&q) if q == b'"' || q == b'\'' => q,
+            _ => return false,
+        };
+        i += 1;
+        let Some(length) = memchr::memchr(quote, &bytes[i..]) else { return false };
+        let value = &content[i..i + length];
+        if value.bytes().any(|b| BYTE_CLASS[usize::from(b)] & VALUE_SPECIAL != 0) {
+            return false;
+        }
+        let short = if key.starts_with("xmlns") { key } else { local(key) };
+        if attrs.len() >= FEW_ATTRIBUTES || attrs.iter().any(|a| a.name == short) {
+            return false;
+        }
+        attrs.push(Attr { name: short, value: Cow::Borrowed(value), offset: content_offset + i });
+        i += length + 1;
     }
 }
 
