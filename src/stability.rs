@@ -1337,7 +1337,8 @@ fn clearances(
                 }
                 // The same with the tighter bound of the shape's bounding box.
                 let bound = p.distance_bound(part);
-                if own.is_some_and(|(b, _)| bound >= b) || (!leaving && nearest_chair.is_some_and(|(b, _, _)| bound >= b))
+                if own.is_some_and(|(b, _)| bound >= b)
+                    || (!leaving && nearest_chair.is_some_and(|(b, _, _)| bound >= b))
                 {
                     continue;
                 }
