@@ -1,7 +1,8 @@
 //! Speed of stsc's hot paths, with the targets of docs/performance.md:
 //!
 //! * `compile/11cm`: compile one motion with its full check (< 1 ms);
-//! * `check/10s-26-joints`: check a 10 s, 26-joint timeline every 10 ms (< 1 ms);
+//! * `check/10s-26-joints`: check a 10 s, 26-joint timeline every 10 ms (< 2 ms,
+//!   issue 13; `examples/profile.rs` counts its instructions);
 //! * `read/xar-5MB`: parse a 5 MB `.xar` generated here (< 10 ms);
 //! * `bezier/sampler`: ALMath Bezier samples at increasing times, the way the
 //!   check, plots, exports and simulation read curves (>= 50 million per second

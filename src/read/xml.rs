@@ -814,6 +814,51 @@ mod tests {
     }
 
     #[test]
+    fn plain_attributes_read_as_quick_xml_reads_them() {
+        // What the short loop gives for a plain tag is what quick-xml's
+        // iterator gives: names (prefix dropped), values and offsets.
+        for tag in [
+            "Key frame=\"12\" value=\"-3.5\" smooth=\"0\"",
+            "Tangent side='left'\tinterpType=\"bezier\"  abscissaParam=\"-0.333\" p:ordinateParam=\"0\" ",
+            "ChoregrapheProject xmlns=\"http://x\" xmlns:q=\"y\" xar_version=\"3\"",
+            "Box name=\"Stand é\" empty=\"\"",
+            "content",
+        ] {
+            let name_len = tag.find(' ').unwrap_or(tag.len());
+            let mut fast = Vec::new();
+            assert!(plain_attributes(tag, name_len, 100, &mut fast), "{tag}");
+            let general: Vec<(String, String, usize)> = Attributes::new(tag, name_len)
+                .map(|a| {
+                    let a = a.unwrap();
+                    let key = a.key.0;
+                    let short = if key.starts_with("xmlns") { key } else { local(key) };
+                    let Cow::Borrowed(value) = a.value else { panic!("owned value in {tag}") };
+                    (short.to_string(), value.to_string(), 100 + offset_within(tag, value))
+                })
+                .collect();
+            let fast: Vec<(String, String, usize)> =
+                fast.iter().map(|a| (a.name.to_string(), a.value.to_string(), a.offset)).collect();
+            assert_eq!(fast, general, "{tag}");
+        }
+        // Anything else is left to the general path.
+        for tag in [
+            "a x = \"1\"",
+            "a x=\"&amp;\"",
+            "a x=\"1\ny\"",
+            "a é=\"1\"",
+            "a x=\"1\"y=\"2\"",
+            "a x=\"1\" x=\"2\"",
+            "a p:x=\"1\" q:x=\"2\"",
+            "a x=1",
+            "a x",
+            "a x=\"1",
+            "a 1x=\"1\"",
+        ] {
+            assert!(!plain_attributes(tag, 1, 0, &mut Vec::new()), "{tag}");
+        }
+    }
+
+    #[test]
     fn deep_nesting_is_refused() {
         let text = "<a>".repeat(MAX_DEPTH + 1);
         let err = all(&text).unwrap_err().to_string();
