@@ -167,15 +167,7 @@ pub fn run(args: PlotArgs) -> Result<(), Error> {
     write_output(&output, text.as_bytes())?;
     if !args.quiet {
         super::print_warnings(warnings.iter().map(String::as_str));
-        let target = match output.path() {
-            Some(p) => format!("`{}`", p.display()),
-            None => "standard output".into(),
-        };
-        let kind = match format {
-            PlotFormat::Svg => "SVG",
-            PlotFormat::Html => "HTML",
-        };
-        eprintln!("stsc: wrote {target}: {kind} plot of {what} (check: {})", verdict.name());
+        announce(&output, format, &format!("{what} (check: {})", verdict.name()));
     }
     Ok(())
 }
@@ -220,15 +212,7 @@ fn run_sweep(args: &PlotArgs, output: &Destination, format: PlotFormat) -> Resul
     };
     write_output(output, text.as_bytes())?;
     if !args.quiet {
-        let target = match output.path() {
-            Some(p) => format!("`{}`", p.display()),
-            None => "standard output".into(),
-        };
-        let kind = match format {
-            PlotFormat::Svg => "SVG",
-            PlotFormat::Html => "HTML",
-        };
-        eprintln!("stsc: wrote {target}: {kind} plot of {}", crate::plot::sweep::describe(&files));
+        announce(output, format, &crate::plot::sweep::describe(&files));
     }
     Ok(())
 }
@@ -284,4 +268,17 @@ mod tests {
         assert!(format_from_extension(Path::new("a.png")).is_err());
         assert!(format_from_extension(Path::new("noext")).is_err());
     }
+}
+
+/// The line saying what was written where: `stsc: wrote `x.svg`: SVG plot of ...`.
+fn announce(output: &Destination, format: PlotFormat, what: &str) {
+    let target = match output.path() {
+        Some(p) => format!("`{}`", p.display()),
+        None => "standard output".into(),
+    };
+    let kind = match format {
+        PlotFormat::Svg => "SVG",
+        PlotFormat::Html => "HTML",
+    };
+    eprintln!("stsc: wrote {target}: {kind} plot of {what}");
 }
