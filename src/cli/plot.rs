@@ -238,6 +238,19 @@ fn pick_item(path: &Path, items: &[crate::read::Item], wanted: Option<&str>) -> 
     Err(Error::Usage(format!("`--item`: `{}` has no timeline named `{wanted}`; {known}", path.display())))
 }
 
+/// The line saying what was written where: `stsc: wrote `x.svg`: SVG plot of ...`.
+fn announce(output: &Destination, format: PlotFormat, what: &str) {
+    let target = match output.path() {
+        Some(p) => format!("`{}`", p.display()),
+        None => "standard output".into(),
+    };
+    let kind = match format {
+        PlotFormat::Svg => "SVG",
+        PlotFormat::Html => "HTML",
+    };
+    eprintln!("stsc: wrote {target}: {kind} plot of {what}");
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -268,17 +281,4 @@ mod tests {
         assert!(format_from_extension(Path::new("a.png")).is_err());
         assert!(format_from_extension(Path::new("noext")).is_err());
     }
-}
-
-/// The line saying what was written where: `stsc: wrote `x.svg`: SVG plot of ...`.
-fn announce(output: &Destination, format: PlotFormat, what: &str) {
-    let target = match output.path() {
-        Some(p) => format!("`{}`", p.display()),
-        None => "standard output".into(),
-    };
-    let kind = match format {
-        PlotFormat::Svg => "SVG",
-        PlotFormat::Html => "HTML",
-    };
-    eprintln!("stsc: wrote {target}: {kind} plot of {what}");
 }
