@@ -104,10 +104,13 @@ pub const DEFAULT_CLEARANCE_M: f64 = 0.015;
 pub struct CheckOptions {
     /// Sampling period, s (ALMotion's DCM runs every 10 ms).
     pub step_s: f64,
-    /// Seat height, m; `None` to infer it from a seated first pose.
+    /// Seat height as measured, m; `None` to infer it from a seated first
+    /// pose. A given height is judged at its lowest, less the chair's
+    /// `height_tolerance_m` ([`Chair::lowest`]); an inferred one as it is.
     pub chair_height_m: Option<f64>,
-    /// The chair's build and where NAO sits on it (its `height_m` is
-    /// replaced by `chair_height_m` or the inferred height).
+    /// The chair's build, its height's tolerance and where NAO sits on it
+    /// (its `height_m` is replaced by `chair_height_m` or the inferred
+    /// height).
     pub chair: Chair,
     /// How close a robot shell may come to the chair (once off the seat, for
     /// the parts NAO sits on) or to the floor (anything but the soles), m.
