@@ -191,20 +191,15 @@ fn pipeline(request: &CompileRequest) -> Result<Compiled, Error> {
     // The stages plan for the lowest seat the measurement allows; the check
     // lowers the measured chair the same way.
     let chair = &request.chair.lowest();
-    let tolerance_m = request.chair.height_tolerance_m;
-    let (low, high) = crate::stages::seated_pose::reachable_chair_heights(model, planner);
-    if tolerance_m > 0.0 && (chair.height_m < low || chair.height_m > high) {
-        return Err(Error::Usage(format!(
-            "a {:.2} cm chair is planned for its lowest, {:.2} cm (`--chair-tolerance` {:.2} cm), which is outside what `{}` can sit on: {:.2} to {:.2} cm (knee limits and thigh length)",
-            request.chair.height_m * 100.0,
-            chair.height_m * 100.0,
-            tolerance_m * 100.0,
-            model.name,
-            low * 100.0,
-            high * 100.0
-        )));
-    }
-    let seated = seated_pose(model, planner, chair, &request.pose_overrides, &mut warnings)?;
+    let seated = seated_pose(model, planner, chair, &request.pose_overrides, &mut warnings).map_err(|e| match e {
+        // The stage speaks of the seat it planned for: say where it came from.
+        Error::Usage(m) if request.chair.height_tolerance_m > 0.0 => Error::Usage(format!(
+            "{m} (the plan is for the lowest seat of the {} cm given, `--chair-tolerance` {} cm)",
+            crate::number::format_g(request.chair.height_m * 100.0, 6),
+            crate::number::format_g(request.chair.height_tolerance_m * 100.0, 6)
+        )),
+        other => other,
+    })?;
     let standing = standing_pose(model, planner, &seated.pose, &mut warnings);
     let prepared = prepare(model, planner, &seated, chair, request.check.clearance_m, &standing, &mut warnings);
     let estimate = estimate_com(model, &prepared.pose);

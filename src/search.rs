@@ -259,3 +259,37 @@ pub fn enlarged_shells(robot: &Robot, scale: f64) -> Robot {
     }
     r
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn candidate(score_m: f64, torque_reserve_kept: bool) -> Candidate {
+        Candidate {
+            hip_behind_edge_m: 0.01,
+            seat_off_com_x_m: 0.0,
+            verdict: Verdict::Stands,
+            reason: String::new(),
+            clearance_m: Some(score_m),
+            clearance_worst_m: Some(score_m),
+            cop_margin_m: Some(0.03),
+            cop_margin_worst_m: Some(0.025),
+            score_m,
+            other_m: 0.025,
+            torque_ratio: Some(if torque_reserve_kept { 0.5 } else { 0.8 }),
+            torque_reserve_kept,
+        }
+    }
+
+    #[test]
+    fn a_plan_that_keeps_the_torque_reserve_beats_a_better_scored_one_that_does_not() {
+        let (kept, spent) = (candidate(0.010, true), candidate(0.020, false));
+        assert!(beats(&kept, &spent, Verdict::Stands));
+        assert!(!beats(&spent, &kept, Verdict::Stands));
+        // Among plans that keep it, the score decides.
+        assert!(beats(&candidate(0.020, true), &kept, Verdict::Stands));
+        // The verdict comes first.
+        let failing = Candidate { verdict: Verdict::Infeasible, ..candidate(0.030, true) };
+        assert!(beats(&spent, &failing, Verdict::Stands));
+    }
+}

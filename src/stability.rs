@@ -564,6 +564,8 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
     };
     // The hips' height on the seat with level thighs.
     let seat_hip = chair.map(|h| h + clearance);
+    // The chair at the height judged, exactly (`lowest` of an exact chair
+    // only keeps its board no thicker than the seat is high).
     let placed_chair = chair.map(|h| Chair { height_tolerance_m: 0.0, ..options.chair.with_height(h) }.lowest());
     // The chair stands still in the world, not in the ground frame of the
     // feet: where it is in each sample's frame, and whether the hips rest

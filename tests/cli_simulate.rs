@@ -173,3 +173,23 @@ fn bad_trials_input_exits_with_status_2() {
         stsc().args(&args).assert().code(2).stderr(predicate::str::is_empty().not());
     }
 }
+
+#[test]
+fn trials_of_a_sit_down_file_count_ending_seated_as_success() {
+    // A motion file says nothing of what it is for: one that brings the
+    // hips down on the seat is a sit-down, and succeeds by ending seated.
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("sit.py");
+    stsc().args(["compile", "--chair", "11", "--motion", "sit", "-q", "-o"]).arg(&plan).assert().success();
+    let out = stsc()
+        .arg("simulate")
+        .arg(&plan)
+        .args(["--chair", "11", "--settle", "0.2", "--hold", "0.5", "--trials", "2", "--seed", "4", "--json", "-q"])
+        .assert()
+        .success();
+    let value: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    let trials = &value["trials"];
+    assert_eq!(trials["success_outcome"], "still-seated", "{trials:#}");
+    let seated = trials["runs"].as_array().unwrap().iter().filter(|r| r["outcome"] == "still-seated").count();
+    assert_eq!(trials["successes"].as_u64().unwrap() as usize, seated);
+}
