@@ -618,7 +618,7 @@ pub fn check(robot: &Robot, timeline: &Timeline, options: &CheckOptions) -> Stab
         let body = &bodies[k];
         let origins =
             if seat[k].hips_still { [hip_of(&before), body.hip.coords, hip_of(&after)] } else { [Vector3::zeros(); 3] };
-        dynamics.compute([&before, at, &after], origins, h, continues);
+        dynamics.compute([&before, at, &after], origins, h);
         let feet = Feet::new(robot, body.left_sole, body.right_sole);
         support::standing(&dynamics.total, &feet, &mut contacts);
         dynamics.joint_torques(robot, at, &contacts, &mut joint_torques);
@@ -2005,6 +2005,60 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn every_samples_zmp_is_the_dynamics_of_the_poses_around_it() {
+        // Standing, the head nodding, an arm swinging and the knees bending:
+        // each sample's exact ZMP must be what the dynamics give from the
+        // poses 5 ms before and after it, computed afresh (a shortcut that
+        // carried one sample's angular velocity into the next once doubled
+        // every link's spin term).
+        let nao = Robot::nao_v5();
+        let swing = |joint: &str, values: &[f64]| {
+            let mut c = hold(joint, values[0], 0.2 * (values.len() - 1) as f64 + 0.04);
+            c.keys = values
+                .iter()
+                .enumerate()
+                .map(|(i, &value)| Key {
+                    time_s: 0.04 + 0.2 * i as f64,
+                    value,
+                    left: Handle::flat(Interpolation::Bezier, -0.2 / 3.0),
+                    right: Handle::flat(Interpolation::Bezier, 0.2 / 3.0),
+                })
+                .collect();
+            c
+        };
+        let timeline = Timeline {
+            fps: 25,
+            start_frame: 0,
+            curves: vec![
+                swing("HeadPitch", &[0.0, 0.4, -0.4, 0.4, 0.0]),
+                swing("LShoulderPitch", &[1.4, 0.2, 1.4, 0.2, 1.4]),
+                swing("LKneePitch", &[0.0, 0.5, 0.2, 0.5, 0.0]),
+                swing("RKneePitch", &[0.0, 0.5, 0.2, 0.5, 0.0]),
+                swing("LAnklePitch", &[0.0, -0.25, -0.1, -0.25, 0.0]),
+                swing("RAnklePitch", &[0.0, -0.25, -0.1, -0.25, 0.0]),
+            ],
+        };
+        let report = check(&nao, &timeline, &CheckOptions::default());
+        let h = MAX_DIFFERENCE_STEP_S;
+        let snap = |t: f64| Snapshot::of(&nao, &pose_at(&nao, &timeline, t));
+        let mut dynamics = Dynamics::new(&nao);
+        let mut spin = 0.0f64;
+        for s in &report.samples {
+            let (before, at, after) = (snap(s.time_s - h), snap(s.time_s), snap(s.time_s + h));
+            dynamics.compute([&before, &at, &after], [Vector3::zeros(); 3], h);
+            let [x, y] = dynamics.zmp_m().expect("the floor pushes up");
+            assert!(
+                (s.zmp_m[0] - x).abs() < 1e-9 && (s.zmp_m[1] - y).abs() < 1e-9,
+                "at {:.2} s the check's ZMP {:?} against ({x}, {y})",
+                s.time_s,
+                s.zmp_m
+            );
+            spin = spin.max(dynamics.spin_rate_n_m.y.abs() / dynamics.total.force_n.z);
+        }
+        assert!(spin > 1e-4, "the spin terms move the ZMP by {spin} m: the test would not see them");
     }
 
     #[test]

@@ -160,10 +160,6 @@ pub struct Dynamics {
     /// Per robot link: the wrench of its subtree, a buffer of
     /// [`Dynamics::joint_torques`].
     subtree: Vec<Wrench>,
-    /// Per massive link: the body-frame angular velocity over the last
-    /// call's second step, reused when the next call's first step is the
-    /// same.
-    last_turn: Vec<Vector3<f64>>,
 }
 
 /// The body-frame angular velocity times `h` that turns `a` into `b` over
@@ -199,7 +195,6 @@ impl Dynamics {
             total: Wrench::ZERO,
             spin_rate_n_m: Vector3::zeros(),
             subtree: vec![Wrench::ZERO; n],
-            last_turn: Vec::new(),
         }
     }
 
@@ -208,27 +203,23 @@ impl Dynamics {
     /// origin: the ground frame's, or the hips' while they rest on a seat and
     /// the feet slide) is in each snapshot's ground frame; accelerations are
     /// taken relative to it, positions and moments are the middle
-    /// snapshot's. `continues`: the first two snapshots are the last call's
-    /// last two (its turn over them is reused).
-    pub fn compute(&mut self, snapshots: [&Snapshot; 3], origins: [Vector3<f64>; 3], h: f64, continues: bool) {
+    /// snapshot's.
+    pub fn compute(&mut self, snapshots: [&Snapshot; 3], origins: [Vector3<f64>; 3], h: f64) {
         let [before, at, after] = snapshots;
         let (inv_h, inv_h2) = (1.0 / h, 1.0 / (h * h));
         let shift = origins[0] - 2.0 * origins[1] + origins[2];
         let gravity = Vector3::new(0.0, 0.0, GRAVITY_M_S2);
-        let reuse = continues && self.last_turn.len() == self.links.len();
-        self.last_turn.resize(self.links.len(), Vector3::zeros());
         let mut total = Wrench::ZERO;
         let mut spin = Vector3::zeros();
-        for (k, l) in self.links.iter().enumerate() {
+        for l in &self.links {
             let i = l.link;
             let c = at.com_m[i];
             let accel = (before.com_m[i] - 2.0 * c + after.com_m[i] - shift) * inv_h2;
             let force = l.mass_kg * (accel + gravity);
             // Body-frame angular velocity at t -/+ h/2, then Euler's equations.
             let (r1, r2) = (&at.frames()[i].r, &after.frames()[i].r);
-            let w_before = if reuse { self.last_turn[k] } else { turn(&before.frames()[i].r, r1) * inv_h };
+            let w_before = turn(&before.frames()[i].r, r1) * inv_h;
             let w_after = turn(r1, r2) * inv_h;
-            self.last_turn[k] = w_after;
             let omega = 0.5 * (w_before + w_after);
             let alpha = (w_after - w_before) * inv_h;
             let dh = r1 * (l.inertia * alpha + omega.cross(&(l.inertia * omega)));
@@ -308,7 +299,7 @@ mod tests {
     fn dynamics_at(robot: &Robot, angle: impl Fn(f64) -> f64, joint: &str, t: f64, h: f64) -> Dynamics {
         let snaps = [t - h, t, t + h].map(|s| Snapshot::of(robot, &pose_with(robot, joint, angle(s))));
         let mut d = Dynamics::new(robot);
-        d.compute([&snaps[0], &snaps[1], &snaps[2]], [Vector3::zeros(); 3], h, false);
+        d.compute([&snaps[0], &snaps[1], &snaps[2]], [Vector3::zeros(); 3], h);
         d
     }
 
@@ -363,7 +354,7 @@ mod tests {
         pose.apply(robot.posture("standinit").unwrap());
         let snap = Snapshot::of(&robot, &pose);
         let mut d = Dynamics::new(&robot);
-        d.compute([&snap, &snap, &snap], [Vector3::zeros(); 3], 0.005, false);
+        d.compute([&snap, &snap, &snap], [Vector3::zeros(); 3], 0.005);
         let com = Body::new(&robot, &pose).com_m;
         let [x, y] = d.zmp_m().unwrap();
         assert!((x - com.x).abs() < 1e-12 && (y - com.y).abs() < 1e-12);
@@ -418,10 +409,10 @@ mod tests {
         };
         let (a, b, c) = (shifted(0.0), shifted(0.001), shifted(0.004));
         let mut d = Dynamics::new(&robot);
-        d.compute([&a, &b, &c], [0.0, 0.001, 0.004].map(|x| Vector3::new(x, 0.0, 0.0)), 0.005, false);
+        d.compute([&a, &b, &c], [0.0, 0.001, 0.004].map(|x| Vector3::new(x, 0.0, 0.0)), 0.005);
         let weight = robot.total_mass_kg() * GRAVITY_M_S2;
         assert!((d.total.force_n - Vector3::new(0.0, 0.0, weight)).norm() < 1e-9);
-        d.compute([&a, &b, &c], [Vector3::zeros(); 3], 0.005, false);
+        d.compute([&a, &b, &c], [Vector3::zeros(); 3], 0.005);
         assert!(d.total.force_n.x > 1.0, "without it the slide is an acceleration");
     }
 }
