@@ -20,7 +20,7 @@
 
 use nalgebra::Vector3;
 
-use super::signed_distance;
+use super::polygon::{convex_hull, signed_distance};
 use crate::robot::Robot;
 use crate::robot::dynamics::{Snapshot, Wrench};
 use crate::robot::kinematics::Frame;
@@ -202,7 +202,7 @@ fn nearest_seat_point(seat: &SeatContact, p: [f64; 2]) -> [f64; 2] {
         [q] => *q,
         [a, b] => nearest_on_segment(*a, *b, p),
         _ => {
-            let hull = super::convex_hull(points.clone());
+            let hull = convex_hull(points.clone());
             if signed_distance(&hull, p) >= 0.0 {
                 return p;
             }
