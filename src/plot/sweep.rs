@@ -421,8 +421,15 @@ fn map_panel(file: &SweepFile) -> Panel {
         ["simulation"] => "the simulation's verdict (green: stood)".to_string(),
         _ => "success rate or verdict".to_string(),
     };
+    // A map of sit-down plans is a stand-to-sit map.
+    let motions: std::collections::BTreeSet<Option<&str>> = cells.iter().map(|c| c.motion.as_deref()).collect();
+    let kind = match motions.iter().copied().collect::<Vec<_>>().as_slice() {
+        [Some("sit")] => "Stand-to-sit",
+        [Some("stand")] | [None] => "Sit-to-stand",
+        _ => "Sit-to-stand and stand-to-sit",
+    };
     let (title_group, top) = titles(
-        &format!("Sit-to-stand map of `{}`", file.name),
+        &format!("{kind} map of `{}`", file.name),
         &[
             format!("{what} per chair height and ankle placement (REEM-C's protocol: the feet stay where they are placed)"),
             "rows: seat height; columns: ankle axes in front of the seat's front edge (negative: under the seat); grey: out of reach".into(),
@@ -571,5 +578,28 @@ mod tests {
             ]
         );
         assert_eq!(s[1].points.len(), 2);
+    }
+
+    #[test]
+    fn a_map_of_sit_down_plans_says_so() {
+        let cell = |motion: &str, d: f64| SweepCell {
+            chair_height_m: 0.11,
+            ankle_from_edge_m: Some(d),
+            chair_style: Some("stool".into()),
+            motion: Some(motion.into()),
+            outcome: CellOutcome::Checked { verdict: "seated".into(), simulated: None, trials: None },
+        };
+        let title = |cells: Vec<SweepCell>| {
+            let panel = map_panel(&SweepFile { name: "m.json".into(), cells });
+            let svg = panel.group.to_string();
+            ["Sit-to-stand and stand-to-sit map", "Stand-to-sit map", "Sit-to-stand map"]
+                .into_iter()
+                .find(|t| svg.contains(t))
+                .map(str::to_string)
+        };
+        assert_eq!(title(vec![cell("sit", 0.04), cell("sit", 0.06)]).as_deref(), Some("Stand-to-sit map"));
+        assert_eq!(title(vec![cell("stand", 0.04)]).as_deref(), Some("Sit-to-stand map"));
+        let both = title(vec![cell("stand", 0.04), cell("sit", 0.06)]);
+        assert_eq!(both.as_deref(), Some("Sit-to-stand and stand-to-sit map"), "both motions named: {both:?}");
     }
 }
