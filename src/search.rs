@@ -7,7 +7,9 @@
 //! behind the front edge) and where the CoM is brought before the hips leave
 //! the seat. The search runs in two rounds: every seat setback with the
 //! first seat-off target listed, then the other targets at the best setback
-//! of the first round. Each candidate is compiled and checked kinematically,
+//! of the first round; if no candidate of those gives the verdict the
+//! request asks for, a third round tries every combination left. Each
+//! candidate is compiled and checked kinematically,
 //! then checked again in a *worst case*: the chair's front edge
 //! [`WorstCase::edge_m`] further from the hips than planned (the robot
 //! seated that much further back, or the chair measured that much off), a
@@ -176,6 +178,17 @@ pub fn search(
     let mut tried = run(request, &worst_robot, &pipeline, edges.iter().map(|&e| (e, targets[0])).collect())?;
     let best_edge = tried[choose(&tried)].1.hip_behind_edge_m;
     tried.extend(run(request, &worst_robot, &pipeline, targets[1..].iter().map(|&t| (best_edge, t)).collect())?);
+    // A third round when no candidate gives the verdict asked for: every
+    // combination not yet tried (a greedy second round can miss the one
+    // setback where a later target works).
+    if !tried.iter().any(|(compiled, c)| c.verdict <= compiled.expected) {
+        let same = |a: f64, b: f64| a.to_bits() == b.to_bits();
+        let rest: Vec<(f64, f64)> = candidates(request)
+            .into_iter()
+            .filter(|&(e, t)| !tried.iter().any(|(_, c)| same(c.hip_behind_edge_m, e) && same(c.seat_off_com_x_m, t)))
+            .collect();
+        tried.extend(run(request, &worst_robot, &pipeline, rest)?);
+    }
     let chosen = choose(&tried);
     let scored: Vec<Candidate> = tried.iter().map(|(_, c)| c.clone()).collect();
     let compiled = tried.into_iter().nth(chosen).expect("at least one candidate").0;
@@ -263,6 +276,7 @@ pub fn enlarged_shells(robot: &Robot, scale: f64) -> Robot {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::stages::phase_plan::Motion;
 
     fn candidate(score_m: f64, torque_reserve_kept: bool) -> Candidate {
         Candidate {
@@ -291,5 +305,31 @@ mod tests {
         // The verdict comes first.
         let failing = Candidate { verdict: Verdict::Infeasible, ..candidate(0.030, true) };
         assert!(beats(&spent, &failing, Verdict::Stands));
+    }
+
+    #[test]
+    fn the_whole_grid_is_tried_only_when_the_first_rounds_fail() {
+        let request = |motion: Motion, cm: f64| {
+            let mut r = CompileRequest::new(Robot::nao_v5(), cm / 100.0);
+            r.motion = motion;
+            r
+        };
+        let grid = candidates(&request(Motion::Stand, 11.0)).len();
+        let (edges, targets) = axes(&request(Motion::Stand, 11.0));
+        let two_rounds = edges.len() + targets.len() - 1;
+        assert!(grid > two_rounds, "{grid} combinations, {two_rounds} in two rounds");
+        // Standing on 11 cm the first two rounds find a plan that stands.
+        let stand = crate::compile(&request(Motion::Stand, 11.0)).unwrap();
+        assert_eq!(stand.search.as_ref().unwrap().candidates.len(), two_rounds);
+        assert_eq!(stand.check.verdict, Verdict::Stands);
+        // Sitting down on 12.5 cm they do not (the best setback of the first
+        // round has no seat-off target that works), and the third round
+        // finds one that does at another setback.
+        let sit = crate::compile(&request(Motion::Sit, 12.5)).unwrap();
+        let report = sit.search.as_ref().unwrap();
+        assert_eq!(report.candidates.len(), grid);
+        assert!(report.candidates[..two_rounds].iter().all(|c| c.verdict == Verdict::Infeasible));
+        assert_eq!(sit.check.verdict, Verdict::Seated, "{}", sit.check.reason);
+        assert!(report.chosen >= two_rounds, "chosen from the third round: {}", report.chosen);
     }
 }

@@ -61,3 +61,39 @@ fn require_refuses_a_worse_verdict_with_status_3_after_the_report() {
     // `halfway` is weaker than `stands` but still more than the paper's plan gives.
     stsc().args(["check", "--chair", "11", "--model", "paper", "--require", "halfway"]).assert().code(3);
 }
+
+#[test]
+fn a_file_planned_for_another_placement_says_how_to_check_it_as_planned() {
+    // Sitting down on a 12.5 cm stool, the plan seats NAO with the front
+    // edge 3 cm ahead of its hip axes, not the 1 cm a check assumes.
+    let dir = tempfile::tempdir().unwrap();
+    let script = dir.path().join("sit.py");
+    stsc().args(["compile", "--motion", "sit", "--chair", "12.5", "-q", "-o"]).arg(&script).assert().success();
+    let text = std::fs::read_to_string(&script).unwrap();
+    let (_, edge) = stsc::emit::planned_placement(&text).expect("the script says where it was planned");
+    assert!((edge - 0.03).abs() < 5e-4, "{edge}");
+
+    let out = stsc().arg("check").arg(&script).args(["--chair", "12.5"]).assert().success();
+    let stderr = String::from_utf8(out.get_output().stderr.clone()).unwrap();
+    assert!(
+        stderr.contains("front edge 3.0 cm ahead of the hip axes")
+            && stderr.contains("judged on a stool with 1.0 cm: `--hip-behind-edge 3` judges it as planned"),
+        "{stderr}"
+    );
+    let stdout = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    assert!(stdout.contains("verdict           infeasible"), "{stdout}");
+
+    // As planned: no warning, and the verdict the compile gave.
+    let out = stsc().arg("check").arg(&script).args(["--chair", "12.5", "--hip-behind-edge", "3"]).assert().success();
+    assert!(out.get_output().stderr.is_empty(), "{}", String::from_utf8_lossy(&out.get_output().stderr));
+    let stdout = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    assert!(stdout.contains("verdict           seated"), "{stdout}");
+    // On a box it names the style too.
+    let out = stsc().arg("check").arg(&script).args(["--chair", "12.5", "--chair-style", "box"]).assert().success();
+    let stderr = String::from_utf8(out.get_output().stderr.clone()).unwrap();
+    assert!(stderr.contains("`--chair-style stool` `--hip-behind-edge 3` judges it as planned"), "{stderr}");
+    // The simulation of the file says so too.
+    let out = stsc().arg("simulate").arg(&script).args(["--chair", "12.5", "--hold", "0.5"]).assert();
+    let stderr = String::from_utf8(out.get_output().stderr.clone()).unwrap();
+    assert!(stderr.contains("`--hip-behind-edge 3` judges it as planned"), "{stderr}");
+}

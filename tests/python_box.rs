@@ -159,13 +159,12 @@ fn the_readme_command_writes_both_boxes_with_every_plan() {
     assert_eq!(names, ["Stand up from chair", "Sit down on chair"]);
     assert!(stderr.contains("check: Stand up from chair: 11 of 11 plans `stands`"), "{stderr}");
     // Sitting down (planned for the lowest seat of each height's +/- 0.5 cm)
-    // on a 9 or 9.5 cm stool keeps -0.1 and 6.8 mm of the 10 mm CoP margin,
-    // on a 12.5 cm one 7.1 mm (the exact ZMP of the hips' deceleration onto
-    // the seat): the box keeps the plans and names them.
+    // on a 9 cm stool keeps 4.2 mm of the 10 mm CoP margin at best (the
+    // exact ZMP of the hips' deceleration onto the seat; the search's third
+    // round finds plans that keep it at 9.5 and 12.5 cm): the box keeps the
+    // plan and names it.
     assert!(
-        stderr.contains(
-            "check: Sit down on chair: 8 of 11 plans `seated`; failed: 9 cm (infeasible), 9.5 cm (infeasible), 12.5 cm (infeasible)"
-        ),
+        stderr.contains("check: Sit down on chair: 10 of 11 plans `seated`; failed: 9 cm (infeasible)"),
         "{stderr}"
     );
     let sandbox = Sandbox::new();

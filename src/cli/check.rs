@@ -7,6 +7,7 @@ use clap::Args;
 use super::ReportFormat;
 use super::compile::{RequireArg, require};
 use super::plan::{PlanArgs, chair_m};
+use crate::chair::Chair;
 use crate::compile::compile;
 use crate::error::Error;
 use crate::io::{Destination, write_output};
@@ -125,6 +126,7 @@ pub fn run(args: CheckCommandArgs) -> Result<(), Error> {
                 warnings.extend(super::ignored_joints_warning(&robot, &ignored_joints, hint));
                 item.timeline.clone()
             };
+            warnings.extend(placement_warning(path, &options.chair));
             let report = check(&robot, &timeline, &options);
             (format!("`{}`", path.display()), robot, report)
         }
@@ -145,6 +147,38 @@ pub fn run(args: CheckCommandArgs) -> Result<(), Error> {
         super::print_warnings(warnings.iter().map(String::as_str));
     }
     require(args.require.map(RequireArg::verdict), &report, "")
+}
+
+/// A file stsc wrote says where its plan puts the chair (its `placement:`
+/// note): when the check's chair is another style, or its front edge is
+/// another distance from the hips, the check (or the simulation) judges a
+/// placement the plan was not made for, and the warning says how to judge
+/// it as planned.
+pub(super) fn placement_warning(path: &std::path::Path, chair: &Chair) -> Option<String> {
+    // (A folder or an unreadable file has no note; the reader has already
+    // said what is wrong with it.)
+    let bytes = std::fs::read(path).ok()?;
+    let (style, edge_m) = crate::emit::planned_placement(&String::from_utf8_lossy(&bytes))?;
+    let mut options = Vec::new();
+    if style != chair.style {
+        options.push(format!("`--chair-style {}`", style.name()));
+    }
+    if (edge_m - chair.hip_behind_edge_m).abs() > 5e-4 {
+        options.push(format!("`--hip-behind-edge {}`", crate::number::format_trimmed(edge_m * 100.0, 1)));
+    }
+    if options.is_empty() {
+        return None;
+    }
+    let cm = |m: f64| format_fixed(m * 100.0, 1);
+    Some(format!(
+        "`{}` was planned for a {} with its front edge {} cm ahead of the hip axes (its `placement:` note), and is judged on a {} with {} cm: {} judges it as planned",
+        path.display(),
+        style.name(),
+        cm(edge_m),
+        chair.style.name(),
+        cm(chair.hip_behind_edge_m),
+        options.join(" ")
+    ))
 }
 
 /// The motors' largest torques against their limits, tightest first.

@@ -221,6 +221,7 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
         Source::File(path, check_options) => {
             let read = crate::read::read_file(path)?;
             warnings.extend(read.warnings.iter().cloned());
+            warnings.extend(super::check::placement_warning(path, &check_options.chair));
             let Some(item) = read.items.into_iter().next() else {
                 return Err(Error::Invalid {
                     location: Some(crate::error::Location::file(&path.display().to_string())),

@@ -12,6 +12,7 @@ pub mod xar;
 
 use serde::Serialize;
 
+use crate::chair::ChairStyle;
 use crate::compile::Compiled;
 use crate::number::{format_fixed, format_g, format_mm};
 use crate::stages::phase_plan::Motion;
@@ -200,6 +201,20 @@ pub fn plan_notes(compiled: &Compiled) -> Vec<String> {
     notes
 }
 
+/// The chair a file stsc wrote was planned for, read back from its
+/// `placement:` note ([`plan_notes`]) in any text (a script's comments, a
+/// box's description): the chair's style and how far its front edge is
+/// ahead of the hip axes, m. `None` for text without such a note.
+pub fn planned_placement(text: &str) -> Option<(ChairStyle, f64)> {
+    let note = text.lines().find_map(|l| l.split_once("placement: ").map(|(_, rest)| rest))?;
+    let word = note.split_whitespace().next()?;
+    let style = [ChairStyle::Stool, ChairStyle::Box].into_iter().find(|s| s.name() == word)?;
+    let (_, edge) = note.split_once("its front edge ")?;
+    let (cm, _) = edge.split_once(" cm ahead of the hip axes")?;
+    let cm: f64 = cm.parse().ok()?;
+    cm.is_finite().then_some((style, cm / 100.0))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -210,6 +225,25 @@ mod tests {
         let mut request = CompileRequest::new(Robot::nao_v5(), chair_m);
         request.motion = motion;
         compile(&request).unwrap()
+    }
+
+    #[test]
+    fn the_placement_note_reads_back() {
+        for (cm, style, motion) in [(11.0, ChairStyle::Stool, Motion::Stand), (12.5, ChairStyle::Box, Motion::Sit)] {
+            let mut request = CompileRequest::new(Robot::nao_v5(), cm / 100.0);
+            request.motion = motion;
+            request.chair.style = style;
+            let c = compile(&request).unwrap();
+            let script: String = plan_notes(&c).iter().map(|n| format!("# {n}\n")).collect();
+            let (read_style, edge) = planned_placement(&script).expect("a placement note");
+            assert_eq!(read_style, style);
+            assert!((edge - c.chair.hip_behind_edge_m).abs() < 5e-4, "{edge} vs {}", c.chair.hip_behind_edge_m);
+        }
+        assert_eq!(planned_placement("# check: stands\nnames = []\n"), None);
+        assert_eq!(
+            planned_placement("# placement: sofa 11 cm high, its front edge 1.0 cm ahead of the hip axes"),
+            None
+        );
     }
 
     #[test]
