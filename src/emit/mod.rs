@@ -204,15 +204,20 @@ pub fn plan_notes(compiled: &Compiled) -> Vec<String> {
 /// The chair a file stsc wrote was planned for, read back from its
 /// `placement:` note ([`plan_notes`]) in any text (a script's comments, a
 /// box's description): the chair's style and how far its front edge is
-/// ahead of the hip axes, m. `None` for text without such a note.
+/// ahead of the hip axes, m. `None` for text without such a note, or with
+/// notes that disagree (several plans in one text).
 pub fn planned_placement(text: &str) -> Option<(ChairStyle, f64)> {
-    let note = text.lines().find_map(|l| l.split_once("placement: ").map(|(_, rest)| rest))?;
-    let word = note.split_whitespace().next()?;
-    let style = [ChairStyle::Stool, ChairStyle::Box].into_iter().find(|s| s.name() == word)?;
-    let (_, edge) = note.split_once("its front edge ")?;
-    let (cm, _) = edge.split_once(" cm ahead of the hip axes")?;
-    let cm: f64 = cm.parse().ok()?;
-    cm.is_finite().then_some((style, cm / 100.0))
+    let read = |note: &str| {
+        let word = note.split_whitespace().next()?;
+        let style = [ChairStyle::Stool, ChairStyle::Box].into_iter().find(|s| s.name() == word)?;
+        let (_, edge) = note.split_once("its front edge ")?;
+        let (cm, _) = edge.split_once(" cm ahead of the hip axes")?;
+        let cm: f64 = cm.parse().ok()?;
+        cm.is_finite().then_some((style, cm / 100.0))
+    };
+    let mut notes = text.lines().filter_map(|l| l.split_once("placement: ").and_then(|(_, rest)| read(rest)));
+    let first = notes.next()?;
+    notes.all(|n| n == first).then_some(first)
 }
 
 #[cfg(test)]
@@ -240,6 +245,9 @@ mod tests {
             assert!((edge - c.chair.hip_behind_edge_m).abs() < 5e-4, "{edge} vs {}", c.chair.hip_behind_edge_m);
         }
         assert_eq!(planned_placement("# check: stands\nnames = []\n"), None);
+        let two = "# placement: stool 11 cm high, its front edge 1.0 cm ahead of the hip axes, NAO\n\
+                   # placement: stool 12 cm high, its front edge 3.0 cm ahead of the hip axes, NAO\n";
+        assert_eq!(planned_placement(two), None, "two plans, two placements");
         assert_eq!(
             planned_placement("# placement: sofa 11 cm high, its front edge 1.0 cm ahead of the hip axes"),
             None
