@@ -92,7 +92,11 @@ fn a_file_planned_for_another_placement_says_how_to_check_it_as_planned() {
     let out = stsc().arg("check").arg(&script).args(["--chair", "12.5", "--chair-style", "box"]).assert().success();
     let stderr = String::from_utf8(out.get_output().stderr.clone()).unwrap();
     assert!(stderr.contains("`--chair-style stool` `--hip-behind-edge 3` judges it as planned"), "{stderr}");
-    // The simulation of the file says so too.
+    // The plot of the file says so too, and its simulation.
+    let svg = dir.path().join("sit.svg");
+    let out = stsc().arg("plot").arg(&script).args(["--chair", "12.5", "-o"]).arg(&svg).assert().success();
+    let stderr = String::from_utf8(out.get_output().stderr.clone()).unwrap();
+    assert!(stderr.contains("`--hip-behind-edge 3` judges it as planned"), "{stderr}");
     let out = stsc().arg("simulate").arg(&script).args(["--chair", "12.5", "--hold", "0.5"]).assert();
     let stderr = String::from_utf8(out.get_output().stderr.clone()).unwrap();
     assert!(stderr.contains("`--hip-behind-edge 3` judges it as planned"), "{stderr}");

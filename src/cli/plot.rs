@@ -153,6 +153,7 @@ pub fn run(args: PlotArgs) -> Result<(), Error> {
             let (robot, options) = args.plan.check_setup(chair)?;
             let motion = crate::read::read_file(path)?;
             warnings.extend(motion.warnings.iter().cloned());
+            warnings.extend(super::check::placement_warning(path, &options.chair));
             let index = pick_item(path, &motion.items, args.item.as_deref())?;
             let item = &motion.items[index];
             let report = check(&robot, &item.timeline, &options);
