@@ -25,10 +25,23 @@ impl Reference {
     }
 
     /// Moves towards `target` for `dt` seconds at most at the speed cap.
+    #[cfg(test)]
     pub fn advance(&mut self, target: f64, dt: f64) {
-        let step = (target - self.position).clamp(-self.max_speed * dt, self.max_speed * dt);
+        self.advance_at_most(target, dt, self.max_speed);
+    }
+
+    /// Moves towards `target` for `dt` seconds at most at `speed` rad/s (and
+    /// never faster than the speed cap).
+    pub fn advance_at_most(&mut self, target: f64, dt: f64, speed: f64) {
+        let cap = self.max_speed.min(speed);
+        let step = (target - self.position).clamp(-cap * dt, cap * dt);
         self.position += step;
         self.velocity = step / dt;
+    }
+
+    /// The speed cap, rad/s.
+    pub fn max_speed(&self) -> f64 {
+        self.max_speed
     }
 }
 
