@@ -74,6 +74,9 @@ pub struct Compiled {
     /// What the search for margin tried and chose (`None`: nothing was
     /// left open).
     pub search: Option<SearchReport>,
+    /// The runtime controller the script runs around the plan (`None`:
+    /// the plan plays open loop).
+    pub controller: Option<crate::controller::Controller>,
     pub warnings: Vec<Warning>,
 }
 
@@ -148,6 +151,15 @@ impl Compiled {
         }
     }
 
+    /// What the generated script runs: the timeline with its runtime
+    /// controller, or open loop without one.
+    pub fn program(&self) -> crate::simulate::Program<'_> {
+        match &self.controller {
+            Some(c) => crate::simulate::Program::ClosedLoop(&self.timeline, c),
+            None => crate::simulate::Program::OpenLoop(&self.timeline),
+        }
+    }
+
     /// The plan's named poses (seated, prepared, transferred, standing), in
     /// the order the motion passes them.
     pub fn key_poses(&self) -> &[KeyPose] {
@@ -173,12 +185,45 @@ pub fn compile(request: &CompileRequest) -> Result<Compiled, Error> {
     } else {
         request
     };
-    if crate::search::candidates(request).len() <= 1 {
-        return pipeline(request);
-    }
-    let (mut compiled, report) = crate::search::search(request, pipeline)?;
-    compiled.search = Some(report);
+    let mut compiled = if crate::search::candidates(request).len() <= 1 {
+        pipeline(request)?
+    } else {
+        let (mut compiled, report) = crate::search::search(request, pipeline)?;
+        compiled.search = Some(report);
+        compiled
+    };
+    compiled.controller = controller_for(request, &compiled);
     Ok(compiled)
+}
+
+/// How much lower than planned the seat of the plan the seat adaptation
+/// compares with is, m.
+const LOWER_SEAT_M: f64 = 0.01;
+
+/// The runtime controller of a plan that stands up (docs/algorithm.md,
+/// "The runtime controller"): its seat-off gate where the CoM transfer
+/// ends, its seat adaptation from the same plan (the same seat setback and
+/// seat-off CoM) for a seat [`LOWER_SEAT_M`] lower.
+fn controller_for(request: &CompileRequest, compiled: &Compiled) -> Option<crate::controller::Controller> {
+    if request.motion != Motion::Stand || request.phases != PhaseSet::All {
+        return None;
+    }
+    let gate = compiled.phase_plan.phases.iter().find(|p| p.name == "standing")?.start_s;
+    let seat_off =
+        compiled.search.as_ref().map_or(request.planner.seat_off_target_m(), |s| s.chosen().seat_off_com_x_m);
+    let mut lower = crate::search::fixed(request, (compiled.chair.hip_behind_edge_m, seat_off));
+    lower.chair.height_m -= LOWER_SEAT_M;
+    let lower = pipeline(&lower).ok();
+    Some(crate::controller::plan::controller(&crate::controller::plan::PlanParts {
+        robot: &request.robot,
+        timeline: &compiled.timeline,
+        lower: lower.as_ref().map(|c| &c.timeline),
+        lower_by_m: LOWER_SEAT_M,
+        seat_off_gate_s: Some(gate),
+        cycle_s: request.robot.motion_cycle_s(),
+        min_battery: 0.25,
+        max_start_error_rad: Some(8.0_f64.to_radians()),
+    }))
 }
 
 /// The stages and the check, for a request with nothing left open.
@@ -257,6 +302,7 @@ fn pipeline(request: &CompileRequest) -> Result<Compiled, Error> {
         expected,
         chair: request.chair,
         search: None,
+        controller: None,
         warnings,
     })
 }

@@ -41,6 +41,7 @@ pub mod chair;
 pub mod clearance;
 pub mod cli;
 pub mod compile;
+pub mod controller;
 pub mod emit;
 pub mod error;
 pub mod io;

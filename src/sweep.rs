@@ -253,10 +253,10 @@ pub fn sweep_with(
                     let trials = trials.map(|t| {
                         let success = crate::trials::success_outcome(c.expected);
                         let report =
-                            crate::trials::run(&request.robot, &c.timeline, &o, &t.model, t.seed, t.n, success, tick);
+                            crate::trials::run(&request.robot, c.program(), &o, &t.model, t.seed, t.n, success, tick);
                         TrialsSummary::from(&report)
                     });
-                    match crate::simulate::simulate(&request.robot, &c.timeline, &o) {
+                    match crate::simulate::simulate_program(&request.robot, c.program(), &o) {
                         Ok(r) => Simulated { verdict: r.verdict, seat_off_s: r.seat_off_s, reason: r.reason, trials },
                         Err(e) => Simulated {
                             verdict: crate::simulate::SimVerdict::Fell,

@@ -29,9 +29,8 @@ use toml::Spanned;
 use crate::chair::ChairStyle;
 use crate::error::{Error, Location};
 use crate::robot::Robot;
-use crate::simulate::{FallDirection, SimOptions, SimReport, SimVerdict, simulate};
+use crate::simulate::{FallDirection, Program, SimOptions, SimReport, SimVerdict, simulate_program};
 use crate::timeline::CurveUnit;
-use crate::timeline::Timeline;
 
 /// A closed range `[lo, hi]` a parameter is drawn from, uniformly.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
@@ -496,17 +495,19 @@ pub fn success_outcome(expected: crate::stability::Verdict) -> Outcome {
     if expected == crate::stability::Verdict::Seated { Outcome::StillSeated } else { Outcome::Stood }
 }
 
-/// Simulates one trial: `timeline` on `robot` varied by trial seed `seed`.
+/// Simulates one trial: `program` on `robot` varied by trial seed `seed`
+/// (the seed also seeds the sensors' noise).
 pub fn simulate_trial(
     robot: &Robot,
-    timeline: &Timeline,
+    program: Program<'_>,
     options: &SimOptions,
     model: &Uncertainty,
     seed: u64,
 ) -> (Variation, Result<SimReport, crate::simulate::SimError>) {
     let variation = draw(model, robot, seed);
-    let (varied, options) = variation.apply(robot, options);
-    let report = simulate(&varied, timeline, &options);
+    let (varied, mut options) = variation.apply(robot, options);
+    options.sensors.seed = seed;
+    let report = simulate_program(&varied, program, &options);
     (variation, report)
 }
 
@@ -514,7 +515,7 @@ pub fn simulate_trial(
 #[allow(clippy::too_many_arguments)]
 pub fn run(
     robot: &Robot,
-    timeline: &Timeline,
+    program: Program<'_>,
     options: &SimOptions,
     model: &Uncertainty,
     seed: u64,
@@ -526,7 +527,7 @@ pub fn run(
         .into_par_iter()
         .map(|index| {
             let trial = trial_seed(seed, index);
-            let (variation, result) = simulate_trial(robot, timeline, options, model, trial);
+            let (variation, result) = simulate_trial(robot, program, options, model, trial);
             let (outcome, reason, cop_margin_m) = match result {
                 Ok(r) => {
                     let margin =

@@ -425,7 +425,16 @@ fn run_trials(
     warnings: &[String],
 ) -> Result<(), Error> {
     let bar = super::terminal::progress_bar(n as u64, "trials", "runs", config.quiet);
-    let report = crate::trials::run(&config.robot, timeline, options, &config.model, seed, n, success, &|| bar.inc(1));
+    let report = crate::trials::run(
+        &config.robot,
+        crate::simulate::Program::OpenLoop(timeline),
+        options,
+        &config.model,
+        seed,
+        n,
+        success,
+        &|| bar.inc(1),
+    );
     bar.finish_and_clear();
     let text = if config.format == ReportFormat::Json {
         crate::schema::to_json(&crate::schema::TrialsOutput {

@@ -62,6 +62,8 @@ pub struct Robot {
     pub name: String,
     /// One line saying what the description is.
     pub description: String,
+    /// How the robot's software runs motions (`[runtime]`).
+    pub runtime: RuntimeSettings,
     pub links: Vec<Link>,
     pub joints: Vec<Joint>,
     /// Fixed frames (soles, head top) attached to links.
@@ -437,6 +439,11 @@ impl Robot {
     }
 
     /// Index of the joint called `name`.
+    /// ALMotion's cycle on this robot, s (`[runtime] motion_cycle_s`).
+    pub fn motion_cycle_s(&self) -> f64 {
+        self.runtime.motion_cycle_s
+    }
+
     pub fn joint_index(&self, name: &str) -> Option<usize> {
         self.joints.iter().position(|j| j.name == name)
     }
@@ -506,6 +513,28 @@ struct RobotFile {
     planner: PlannerSettings,
     #[serde(default)]
     trials: Option<crate::trials::UncertaintySpec>,
+    #[serde(default)]
+    runtime: RuntimeSettings,
+}
+
+/// How the robot's software runs motions (`[runtime]` of a description).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RuntimeSettings {
+    /// ALMotion's cycle, s: 20 ms on NAO V5 (NAOqi 2.1), about 24 ms on
+    /// NAO6 (NAOqi 2.8); the runtime controller runs once per cycle.
+    #[serde(default = "default_motion_cycle_s")]
+    pub motion_cycle_s: f64,
+}
+
+fn default_motion_cycle_s() -> f64 {
+    0.02
+}
+
+impl Default for RuntimeSettings {
+    fn default() -> RuntimeSettings {
+        RuntimeSettings { motion_cycle_s: default_motion_cycle_s() }
+    }
 }
 
 #[derive(Debug, Deserialize)]
@@ -865,6 +894,7 @@ fn build(file: RobotFile, origin: &str, text: &str) -> Result<Robot, Error> {
         postures,
         estimate: file.estimate,
         planner: file.planner,
+        runtime: file.runtime,
         trials: match &file.trials {
             Some(spec) => spec.apply(&crate::trials::Uncertainty::default(), origin, text)?,
             None => crate::trials::Uncertainty::default(),

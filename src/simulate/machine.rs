@@ -237,9 +237,12 @@ impl<'a> Machine<'a> {
         self.refs.iter().map(|r| r.max_speed()).collect()
     }
 
-    /// The physics world, for the sensors.
-    pub(crate) fn world(&self) -> &PhysicsWorld {
-        &self.world
+    /// The torso's angular velocity in the world, rad/s.
+    pub(crate) fn root_angular_velocity(&self) -> Vector3<f64> {
+        self.model.bodies[self.robot.root].and_then(|b| self.world.bodies.get(b)).map_or(Vector3::zeros(), |rb| {
+            let w = rb.angvel();
+            Vector3::new(w.x, w.y, w.z)
+        })
     }
 
     /// Whether NAO has been at rest through the last [`REST_S`] of the hold:

@@ -36,11 +36,13 @@
 //! after seat-off, or anything but the soles rests on the floor at the end;
 //! `stood` otherwise.
 
+mod closed;
 mod control;
 mod machine;
 mod model;
 mod motion;
 mod report;
+pub mod sensors;
 pub mod trace;
 mod world;
 
@@ -55,8 +57,10 @@ use crate::pose::Pose;
 use crate::robot::Robot;
 use crate::robot::kinematics::Body;
 use crate::timeline::{Curve, Handle, Interpolation, Key, Timeline};
+pub use closed::{ControlRun, simulate_controlled};
 use machine::{Machine, Start};
 use motion::Playback;
+pub use sensors::SensorModel;
 
 /// How the position servos behave.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
@@ -155,6 +159,44 @@ pub struct SimOptions {
     /// world's y axis (pitch: positive tilts gravity forward) and then its
     /// x axis (roll), rad.
     pub floor_tilt_rad: [f64; 2],
+    /// How the simulated sensors lag and how noisy they are (read by the
+    /// runtime controller and by scripts through the NAOqi shim).
+    pub sensors: SensorModel,
+    /// What the robot's own state reports: motor temperatures and battery.
+    pub condition: RobotCondition,
+}
+
+/// The motors' temperatures and the battery, as ALMemory reports them.
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
+pub struct RobotCondition {
+    /// Battery charge, 0..1.
+    pub battery: f64,
+    /// Motors that are not cool: (joint, NAOqi temperature status 1-3,
+    /// deg C); every other motor reads status 0 at 40 C.
+    pub hot_motors: Vec<HotMotor>,
+}
+
+/// A motor that is not cool.
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
+pub struct HotMotor {
+    pub joint: String,
+    /// NAOqi's `Temperature/Sensor/Status`: 1 hot, 2 very hot, 3 critically
+    /// hot.
+    pub status: u8,
+    pub temperature_c: f64,
+}
+
+impl Default for RobotCondition {
+    fn default() -> RobotCondition {
+        RobotCondition { battery: 1.0, hot_motors: Vec::new() }
+    }
+}
+
+impl RobotCondition {
+    /// The temperature status and temperature of `joint`'s motor.
+    pub fn motor(&self, joint: &str) -> (u8, f64) {
+        self.hot_motors.iter().find(|m| m.joint == joint).map_or((0, 40.0), |m| (m.status, m.temperature_c))
+    }
 }
 
 impl Default for SimOptions {
@@ -174,6 +216,8 @@ impl Default for SimOptions {
             latency_s: 0.0,
             start_offsets_rad: Vec::new(),
             floor_tilt_rad: [0.0; 2],
+            sensors: SensorModel::default(),
+            condition: RobotCondition::default(),
         }
     }
 }
@@ -317,8 +361,26 @@ fn validate(options: &SimOptions) -> Result<(), SimError> {
     Ok(())
 }
 
-/// Simulates `timeline` on `robot` (see the module documentation).
-pub fn simulate(robot: &Robot, timeline: &Timeline, options: &SimOptions) -> Result<SimReport, SimError> {
+/// What every run starts from: the timeline's curves for the robot's
+/// joints, its start pose, where NAO actually sits and where the chair is.
+pub(crate) struct Setup<'t> {
+    /// (robot joint index, curve) of every unmuted curve of a robot joint.
+    pub curves: Vec<(usize, &'t Curve)>,
+    pub warnings: Vec<String>,
+    /// Length of the timeline, s.
+    pub duration: f64,
+    /// The timeline's start pose (`RHipYawPitch` following `LHipYawPitch`).
+    pub pose0: Pose,
+    /// NAO as it actually sits: `pose0` with the start offsets.
+    pub pose_start: Pose,
+    pub chair: Option<PlacedChair>,
+    /// How far the robot is lifted so that nothing starts inside the chair
+    /// or the floor, m.
+    pub lift: f64,
+}
+
+/// Validates the options and places NAO and the chair for `timeline`.
+pub(crate) fn setup<'t>(robot: &Robot, timeline: &'t Timeline, options: &SimOptions) -> Result<Setup<'t>, SimError> {
     validate(options)?;
     let mut warnings = Vec::new();
     let c = robot.chain;
@@ -376,12 +438,47 @@ pub fn simulate(robot: &Robot, timeline: &Timeline, options: &SimOptions) -> Res
             lift * 1000.0
         ));
     }
-    let mut machine =
-        Machine::new(robot, options, Start { actual_pose: &pose_start, chair, duration_s: duration }, lift)?;
-    let playback = Playback::new(robot, &machine.model, &curves, &pose0, options);
+    Ok(Setup { curves, warnings, duration, pose0, pose_start, chair, lift })
+}
+
+/// What the robot runs.
+#[derive(Debug, Clone, Copy)]
+pub enum Program<'a> {
+    /// A timeline played open loop, as `angleInterpolationBezier` plays it
+    /// (today's scripts with `--open-loop`, and any motion file).
+    OpenLoop(&'a Timeline),
+    /// A plan's timeline driven by its runtime controller, as the generated
+    /// script runs it ([`simulate_controlled`]).
+    ClosedLoop(&'a Timeline, &'a crate::controller::Controller),
+}
+
+impl<'a> Program<'a> {
+    /// The timeline the program plays.
+    pub fn timeline(&self) -> &'a Timeline {
+        match *self {
+            Program::OpenLoop(t) | Program::ClosedLoop(t, _) => t,
+        }
+    }
+}
+
+/// Simulates `program` on `robot`.
+pub fn simulate_program(robot: &Robot, program: Program<'_>, options: &SimOptions) -> Result<SimReport, SimError> {
+    match program {
+        Program::OpenLoop(timeline) => simulate(robot, timeline, options),
+        Program::ClosedLoop(timeline, controller) => simulate_controlled(robot, timeline, controller, options),
+    }
+}
+
+/// Simulates `timeline` on `robot`, played open loop as ALMotion's
+/// `angleInterpolationBezier` plays it (see the module documentation).
+pub fn simulate(robot: &Robot, timeline: &Timeline, options: &SimOptions) -> Result<SimReport, SimError> {
+    let s = setup(robot, timeline, options)?;
+    let start = Start { actual_pose: &s.pose_start, chair: s.chair, duration_s: s.duration };
+    let mut machine = Machine::new(robot, options, start, s.lift)?;
+    let playback = Playback::new(robot, &machine.model, &s.curves, &s.pose0, options);
     machine.reset_references(&playback.at(0.0));
     let speeds = machine.max_speeds();
-    let periods = ((options.settle_s + duration + options.hold_s) / machine.period_s).ceil() as usize;
+    let periods = ((options.settle_s + s.duration + options.hold_s) / machine.period_s).ceil() as usize;
     let lag = options.latency_s;
     for _ in 0..periods {
         let t0 = machine.time_s();
@@ -391,5 +488,5 @@ pub fn simulate(robot: &Robot, timeline: &Timeline, options: &SimOptions) -> Res
             break;
         }
     }
-    Ok(machine.report(chair, lift, warnings))
+    Ok(machine.report(s.chair, s.lift, s.warnings))
 }

@@ -215,6 +215,9 @@ pub struct SimReport {
     /// Largest horizontal travel of each sole over the run, m.
     pub sole_travel_m: [f64; 2],
     pub warnings: Vec<String>,
+    /// What the runtime controller did (closed-loop runs only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub control: Option<super::ControlRun>,
     /// Names of the simulated joints, the order of the samples' columns.
     #[serde(skip)]
     pub joint_names: Vec<String>,
@@ -420,6 +423,7 @@ impl Machine<'_> {
             slip_after_seat_off_m,
             sole_travel_m,
             warnings,
+            control: None,
             joint_names,
             samples,
         }

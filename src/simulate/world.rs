@@ -105,6 +105,8 @@ pub(crate) struct Contacts {
     pub sole: [f64; 2],
     /// Sole impulses times the world (x, y) of their points, for the CoP.
     pub sole_moment: [f64; 2],
+    /// The same for each sole alone (left, right), for its pressure sensors.
+    pub sole_moment_side: [[f64; 2]; 2],
     /// Impulse of the chair on each robot collider (normal component).
     pub chair: Vec<f64>,
     /// Impulse of the floor on each robot collider other than the soles.
@@ -119,6 +121,7 @@ impl Contacts {
     pub fn clear(&mut self) {
         self.sole = [0.0; 2];
         self.sole_moment = [0.0; 2];
+        self.sole_moment_side = [[0.0; 2]; 2];
         self.chair.iter_mut().for_each(|v| *v = 0.0);
         self.floor.iter_mut().for_each(|v| *v = 0.0);
     }
@@ -161,6 +164,8 @@ impl Contacts {
                 self.sole[side] += vertical;
                 self.sole_moment[0] += vertical * p.x;
                 self.sole_moment[1] += vertical * p.y;
+                self.sole_moment_side[side][0] += vertical * p.x;
+                self.sole_moment_side[side][1] += vertical * p.y;
             }
             (Thing::Floor, _) => self.floor[collider] += impulse,
             (Thing::Chair, _) => self.chair[collider] += impulse,
