@@ -38,7 +38,7 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             stsc::trials::run(
                 &robot,
-                std::hint::black_box(&compiled.timeline),
+                std::hint::black_box(compiled.program()),
                 &options,
                 &model,
                 1,

@@ -177,7 +177,7 @@ fn trials_are_deterministic_for_a_seed_whatever_the_threads() {
             .num_threads(threads)
             .build()
             .unwrap()
-            .install(|| run(&robot, &compiled.timeline, &options, &model, 5, 3, Outcome::Stood, &|| {}))
+            .install(|| run(&robot, compiled.program(), &options, &model, 5, 3, Outcome::Stood, &|| {}))
     };
     let a = once(1);
     let b = once(2);
@@ -186,7 +186,7 @@ fn trials_are_deterministic_for_a_seed_whatever_the_threads() {
     assert_eq!(a.runs.iter().map(|t| t.seed).collect::<Vec<_>>(), (0..3).map(|i| trial_seed(5, i)).collect::<Vec<_>>());
     // The worst trial replays alone.
     let worst = a.worst.clone().unwrap();
-    let (_, replay) = stsc::trials::simulate_trial(&robot, &compiled.timeline, &options, &model, worst.seed);
+    let (_, replay) = stsc::trials::simulate_trial(&robot, compiled.program(), &options, &model, worst.seed);
     assert_eq!(replay.unwrap().reason, worst.reason);
 }
 
@@ -202,7 +202,16 @@ fn a_naive_lean_then_extend_motion_at_10_cm_rarely_stands() {
     let seated = &compiled.seated_pose.pose;
     let (timeline, _) = common::naive_lean_then_extend(&robot, seated);
     let options = short(ChairStyle::Stool, &compiled);
-    let report = run(&robot, &timeline, &options, &robot.trials, 11, 6, Outcome::Stood, &|| {});
+    let report = run(
+        &robot,
+        stsc::simulate::Program::OpenLoop(&timeline),
+        &options,
+        &robot.trials,
+        11,
+        6,
+        Outcome::Stood,
+        &|| {},
+    );
     println!("naive motion, 10 cm: {} of {} stood, outcomes {:?}", report.successes, report.trials, report.outcomes);
     assert!(report.success_rate <= 1.0 / 6.0, "the naive motion stood in {} of {}", report.successes, report.trials);
     assert!(report.interval_95[1] < 0.7, "{:?}", report.interval_95);
