@@ -166,7 +166,7 @@ impl CompileArgs {
             (None, Motion::Stand) => "Stand up",
             (None, Motion::Sit) => "Sit down",
         };
-        let output = self.output.into_config(&request.robot, request.check.regions_m, box_name)?;
+        let output = self.output.into_config(&request.robot, box_name)?;
         if let Some((_, text)) = &range {
             if !matches!(output.format, OutputFormat::Cbl | OutputFormat::Xar | OutputFormat::Project) {
                 return Err(Error::Usage(format!(
@@ -206,6 +206,7 @@ pub fn run(args: CompileArgs) -> Result<(), Error> {
     if let Some(preflight) = &mut config.output.emit.python.preflight {
         preflight.hint = start_hint(request.motion).into();
     }
+    config.output.emit.python.controller = script_controller(&compiled, &config.output);
     require(config.require, &compiled.check, "; nothing written")?;
     let out = &config.output;
     let written = match out.format {
@@ -216,6 +217,9 @@ pub fn run(args: CompileArgs) -> Result<(), Error> {
     // What the planner and the check said accompanies the written motion; a
     // compile that fails says only its error.
     if !config.quiet {
+        for note in &config.output.notes {
+            eprintln!("note: {note}");
+        }
         super::print_warnings(compiled.warnings.iter().map(|w| w.message.as_str()));
         if compiled.check.verdict <= compiled.expected {
             eprintln!("check: {} ({})", compiled.check.verdict.name(), compiled.check.reason);
@@ -232,6 +236,17 @@ pub fn run(args: CompileArgs) -> Result<(), Error> {
         );
     }
     Ok(())
+}
+
+/// The runtime controller a script or box of `compiled` runs (`None` with
+/// `--open-loop`), its start-pose preflight the script's.
+fn script_controller(compiled: &Compiled, out: &super::output::OutputConfig) -> Option<crate::controller::Controller> {
+    if out.open_loop {
+        return None;
+    }
+    let mut controller = compiled.controller.clone()?;
+    controller.preflight.max_start_error_rad = out.emit.python.preflight.as_ref().map(|p| p.tolerance_rad);
+    Some(controller)
 }
 
 fn target(config: &CompileConfig) -> String {
@@ -296,6 +311,7 @@ fn run_range(config: CompileConfig) -> Result<(), Error> {
                     notes: plan_notes(c),
                     check_failed: (c.check.verdict > c.expected)
                         .then(|| format!("{}: {}", c.check.verdict.name(), c.check.reason)),
+                    controller: script_controller(c, out),
                 })
                 .collect(),
             preflight,

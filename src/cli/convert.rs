@@ -68,7 +68,7 @@ pub fn run(args: ConvertArgs) -> Result<(), Error> {
             .ok_or_else(|| Error::Usage(format!("`{}` holds no motion timeline to convert", args.input.display())))?,
     };
     let box_name = item.name.as_deref().and_then(|n| n.rsplit('/').next()).unwrap_or("Timeline").to_string();
-    let mut out = args.output.into_config(&robot, (-0.02, 0.02), &box_name)?;
+    let mut out = args.output.into_config(&robot, &box_name)?;
     if out.format == OutputFormat::Json {
         return Err(Error::Usage("`convert` writes motion files; JSON is `stsc compile`'s report".into()));
     }

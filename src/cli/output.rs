@@ -37,17 +37,22 @@ pub struct OutputArgs {
     #[arg(long, value_enum, default_value_t = NumberStyleArg::G6)]
     pub number_style: NumberStyleArg,
 
-    /// Add the runtime monitor to generated Python: the paper's CoP region
-    /// controller on the foot pressure sensors (stop and hold at the edge of
-    /// the feet; bounded ankle corrections into the Middle region after the
-    /// motion).
+    /// Play the plan open loop, as Choregraphe does
+    /// (`angleInterpolationBezier` of the whole timeline), instead of under
+    /// the runtime controller generated scripts and boxes run by default
+    /// (gates, balance, safe aborts: docs/algorithm.md, "The runtime
+    /// controller").
     #[arg(long)]
+    pub open_loop: bool,
+
+    /// The runtime monitor of earlier versions is part of the runtime
+    /// controller every script runs; accepted and ignored.
+    #[arg(long, hide = true)]
     pub monitor: bool,
 
-    /// With --monitor: seconds the script keeps balancing after the motion
-    /// (the script's own `--hold` overrides it).
-    #[arg(long, value_name = "S", default_value_t = 3.0, requires = "monitor")]
-    pub monitor_hold: f64,
+    /// Accepted and ignored, as `--monitor`.
+    #[arg(long, value_name = "S", hide = true)]
+    pub monitor_hold: Option<f64>,
 
     /// Name of the Timeline box in `.xar`, project and `.cbl` outputs
     /// [default: `Stand up`, `Sit down`, or the input's box].
@@ -122,12 +127,16 @@ pub struct OutputConfig {
     /// The chair boxes' preflight (safe speeds, the tolerance and approach
     /// parameters' defaults) and their `Preflight` parameter's default.
     pub box_preflight: (python::Preflight, PreflightMode),
+    /// `--open-loop`: the plan plays without its runtime controller.
+    pub open_loop: bool,
+    /// What the options' checks have to tell the user (printed as notes).
+    pub notes: Vec<String>,
 }
 
 impl OutputArgs {
-    /// Checks the options; `robot` supplies the monitor's sensors,
-    /// `regions_m` its Table 1 boundaries, `box_name` the default box name.
-    pub fn into_config(self, robot: &Robot, regions_m: (f64, f64), box_name: &str) -> Result<OutputConfig, Error> {
+    /// Checks the options; `robot` supplies the preflight's safe speeds,
+    /// `box_name` the default box name.
+    pub fn into_config(self, robot: &Robot, box_name: &str) -> Result<OutputConfig, Error> {
         let dest = Destination::parse(&self.output);
         let format = match (self.format, dest.path()) {
             (Some(f), _) => f,
@@ -150,23 +159,17 @@ impl OutputArgs {
         if format == OutputFormat::Project && dest == Destination::Stdout {
             return Err(Error::Usage("a project folder cannot go to standard output; give `-o FOLDER/`".into()));
         }
-        if !self.monitor_hold.is_finite() || !(0.0..=600.0).contains(&self.monitor_hold) {
-            return Err(Error::Usage(format!(
-                "`--monitor-hold` must be between 0 and 600 s, got `{}`",
-                self.monitor_hold
-            )));
+        if self.open_loop && (self.monitor || self.monitor_hold.is_some()) {
+            return Err(Error::Usage(
+                "`--monitor` is part of the runtime controller, which `--open-loop` leaves out; drop one of them"
+                    .into(),
+            ));
         }
         if !(10..=10_000).contains(&self.webots_step) {
             return Err(Error::Usage(format!(
                 "`--webots-step` must be between 10 and 10000 ms, got `{}`",
                 self.webots_step
             )));
-        }
-        if self.monitor && self.runtime == RuntimeArg::None {
-            return Err(Error::Usage("`--monitor` needs a runtime to run in: use `--runtime naoqi` or `qi`".into()));
-        }
-        if self.monitor && !matches!(format, OutputFormat::Python | OutputFormat::PySimplified) {
-            return Err(Error::Usage("`--monitor` is part of the generated Python; it needs a `.py` output".into()));
         }
         let (lowest, highest) = chair_box::TOLERANCE_RANGE_DEG;
         if !self.preflight_tolerance.is_finite() || !(lowest..=highest).contains(&self.preflight_tolerance) {
@@ -185,16 +188,6 @@ impl OutputArgs {
             (false, Some(_)) => PreflightMode::Approach,
             (false, None) => PreflightMode::Check,
         };
-        let monitor = if self.monitor {
-            Some(python::Monitor::for_robot(robot, regions_m, self.monitor_hold).ok_or_else(|| {
-                Error::Usage(format!(
-                    "`--monitor`: the robot `{}` defines no foot pressure sensors (frames `LFsrFL` .. `RFsrRR`)",
-                    robot.name
-                ))
-            })?)
-        } else {
-            None
-        };
         let python = python::PythonOptions {
             export: python::PythonExport::Bezier,
             numbers: match self.number_style {
@@ -207,7 +200,7 @@ impl OutputArgs {
                 RuntimeArg::None => python::Runtime::None,
             },
             comments: Vec::new(),
-            monitor,
+            controller: None,
             preflight: (!self.no_preflight).then(|| preflight.clone()),
         };
         let name = match (self.name, dest.path()) {
@@ -227,7 +220,20 @@ impl OutputArgs {
             ..XarOptions::default()
         };
         let emit = EmitOptions { python, xar, name, webots_step_s: f64::from(self.webots_step) / 1000.0 };
-        Ok(OutputConfig { dest, format, emit, force: self.force, box_preflight: (preflight, mode) })
+        let notes = if self.monitor || self.monitor_hold.is_some() {
+            vec!["`--monitor` is now the runtime controller every generated script runs (unless `--open-loop`); the option is ignored".to_string()]
+        } else {
+            Vec::new()
+        };
+        Ok(OutputConfig {
+            dest,
+            format,
+            emit,
+            force: self.force,
+            box_preflight: (preflight, mode),
+            open_loop: self.open_loop,
+            notes,
+        })
     }
 }
 

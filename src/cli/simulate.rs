@@ -13,7 +13,7 @@ use crate::io::write_file_atomic;
 use crate::number::format_mm;
 use crate::plot::{Phase, PlotData};
 use crate::robot::Robot;
-use crate::simulate::{SimOptions, SimReport, SimVerdict, simulate, trace};
+use crate::simulate::{Program, SimOptions, SimReport, SimVerdict, simulate_program, trace};
 use crate::stability::{CheckOptions, Extent, check};
 use crate::trials::{Outcome, TrialsReport, Uncertainty, Variation};
 
@@ -108,6 +108,11 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "PATH")]
     trials_file: Option<PathBuf>,
 
+    /// Play the motion open loop (`angleInterpolationBezier`), without the
+    /// runtime controller a compiled plan or a script stsc wrote runs.
+    #[arg(long)]
+    open_loop: bool,
+
     /// Print no warnings (and no progress bar).
     #[arg(short, long)]
     quiet: bool,
@@ -148,6 +153,7 @@ struct SimulateConfig {
     trials: Option<(usize, u64)>,
     trial_seed: Option<u64>,
     model: Uncertainty,
+    open_loop: bool,
 }
 
 impl SimulateArgs {
@@ -206,6 +212,7 @@ impl SimulateArgs {
             trials: self.trials.map(|n| (n, self.seed)),
             trial_seed: self.trial_seed,
             model,
+            open_loop: self.open_loop,
         })
     }
 }
@@ -217,7 +224,7 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
     let mut ignored_joints: Vec<String> = Vec::new();
     // The timeline, its kinematic check (for a file, only when plotted) and
     // the plan's phases, what it is, and a title for the picture.
-    let (timeline, check_report, phases, kinematic, what, title, chair, success) = match &config.source {
+    let (timeline, check_report, phases, kinematic, what, title, chair, success, controller) = match &config.source {
         Source::File(path, check_options) => {
             let read = crate::read::read_file(path)?;
             warnings.extend(read.warnings.iter().cloned());
@@ -240,7 +247,8 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
             let sits = report.as_ref().is_some_and(|r| r.seat_on_s.is_some());
             let success = if sits { Outcome::StillSeated } else { Outcome::Stood };
             let what = format!("`{}`", path.display());
-            (timeline, report, Vec::new(), None, what.clone(), what, config.options.chair, success)
+            let controller = if config.open_loop { None } else { file_controller(path)? };
+            (timeline, report, Vec::new(), None, what.clone(), what, config.options.chair, success, controller)
         }
         Source::Compiled(request) => {
             let compiled = compile(request)?;
@@ -255,23 +263,37 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
             // where).
             let chair = Some(compiled.chair);
             let what = "the compiled plan".to_string();
-            (compiled.timeline, Some(compiled.check), phases, Some(kinematic), what, title, chair, success)
+            let controller = if config.open_loop {
+                None
+            } else {
+                compiled.controller.clone().map(|mut c| {
+                    c.preflight.max_start_error_rad =
+                        Some(crate::emit::python::DEFAULT_PREFLIGHT_TOLERANCE_DEG.to_radians());
+                    c
+                })
+            };
+            (compiled.timeline, Some(compiled.check), phases, Some(kinematic), what, title, chair, success, controller)
         }
     };
     let options = SimOptions { chair, ..config.options.clone() };
+    let program = match &controller {
+        Some(c) => Program::ClosedLoop(&timeline, c),
+        None => Program::OpenLoop(&timeline),
+    };
     if let Some((n, seed)) = config.trials {
-        return run_trials(&config, &timeline, &options, &what, kinematic.as_ref(), (n, seed), success, &warnings);
+        return run_trials(&config, program, &options, &what, kinematic.as_ref(), (n, seed), success, &warnings);
     }
     // One trial alone, or the nominal robot.
     let (robot, options, variation) = match config.trial_seed {
         Some(seed) => {
             let variation = crate::trials::draw(&config.model, &config.robot, seed);
-            let (robot, options) = variation.apply(&config.robot, &options);
+            let (robot, mut options) = variation.apply(&config.robot, &options);
+            options.sensors.seed = seed;
             (robot, options, Some(variation))
         }
         None => (config.robot.clone(), options, None),
     };
-    let report = simulate(&robot, &timeline, &options)?;
+    let report = simulate_program(&robot, program, &options)?;
     warnings.extend(report.warnings.iter().cloned());
     if let Some(path) = &config.trace {
         write_file_atomic(path, trace::csv(&report).as_bytes())?;
@@ -315,6 +337,39 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
     Ok(())
 }
 
+/// The runtime controller a motion file carries (a script stsc wrote), if
+/// any.
+fn file_controller(path: &std::path::Path) -> Result<Option<crate::controller::Controller>, Error> {
+    let is_python = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("py"));
+    if !is_python {
+        return Ok(None);
+    }
+    let text = crate::io::read_text(path, crate::io::MAX_MOTION_BYTES)?;
+    crate::read::controller::from_python(&text, &path.display().to_string()).transpose()
+}
+
+/// What the runtime controller did, in one line: its gates, its abort or
+/// refusal, how the script ends.
+fn control_words(c: &crate::simulate::ControlRun) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    for e in &c.events {
+        match e.kind.as_str() {
+            "gate-passed" => parts.push(format!("gate {} at {:.2} s", e.detail, e.time_s)),
+            "abort" => parts.push(format!("aborted at {:.2} s ({})", e.time_s, e.detail)),
+            _ => {}
+        }
+    }
+    if c.seat_estimate_m > 0.0005 {
+        parts.push(format!("seat estimated {} mm lower than planned", format_mm(c.seat_estimate_m)));
+    }
+    match &c.exit {
+        Some(x) if x.message.is_empty() => parts.push(format!("the script exits {}", x.status)),
+        Some(x) => parts.push(format!("the script exits {}: {}", x.status, x.message)),
+        None => parts.push("the simulation ended before the script".into()),
+    }
+    parts.join("; ")
+}
+
 fn extent_mm(e: &Extent) -> String {
     format!("{} .. {} mm (at {:.2} s and {:.2} s)", format_mm(e.min), format_mm(e.max), e.min_s, e.max_s)
 }
@@ -332,6 +387,9 @@ fn describe(r: &SimReport, what: &str, kinematic: Option<&KinematicCheck>) -> St
     });
     out.push(format!("stsc simulate: {what} on {chair}"));
     out.push(format!("verdict: {} ({})", r.verdict.name(), r.reason));
+    if let Some(c) = &r.control {
+        out.push(format!("controller: {}", control_words(c)));
+    }
     if let Some(k) = kinematic {
         out.push(format!("kinematic check: {} ({})", k.verdict.name(), k.reason));
     }
@@ -416,7 +474,7 @@ fn describe(r: &SimReport, what: &str, kinematic: Option<&KinematicCheck>) -> St
 #[allow(clippy::too_many_arguments)]
 fn run_trials(
     config: &SimulateConfig,
-    timeline: &crate::timeline::Timeline,
+    program: Program<'_>,
     options: &SimOptions,
     what: &str,
     kinematic: Option<&KinematicCheck>,
@@ -425,16 +483,7 @@ fn run_trials(
     warnings: &[String],
 ) -> Result<(), Error> {
     let bar = super::terminal::progress_bar(n as u64, "trials", "runs", config.quiet);
-    let report = crate::trials::run(
-        &config.robot,
-        crate::simulate::Program::OpenLoop(timeline),
-        options,
-        &config.model,
-        seed,
-        n,
-        success,
-        &|| bar.inc(1),
-    );
+    let report = crate::trials::run(&config.robot, program, options, &config.model, seed, n, success, &|| bar.inc(1));
     bar.finish_and_clear();
     let text = if config.format == ReportFormat::Json {
         crate::schema::to_json(&crate::schema::TrialsOutput {

@@ -63,6 +63,8 @@ pub struct Controller {
     pub end_s: f64,
     /// The gates, in plan-time order.
     pub gates: Vec<Gate>,
+    /// Position limits of the driven joints: commands are clamped to them.
+    pub limits: Vec<JointLimits>,
     /// The torso pitch the plan expects (positive leaning forward, the
     /// sign of the inertial unit's `AngleY`), every [`Expected::every_s`]
     /// from 0, rad: the plan's poses with the soles flat on the floor.
@@ -72,11 +74,20 @@ pub struct Controller {
     pub pace: Pace,
     pub abort: Abort,
     pub preflight: Preflight,
-    /// After the plan's end: balance until the gyro is calm for this long,
-    /// s ...
+    /// After the plan's end: balance until the gyro (low-passed) stays
+    /// under [`Controller::settle_gyro_rad_s`] for this long, s ...
     pub settle_calm_s: f64,
+    pub settle_gyro_rad_s: f64,
     /// ... at most this long, s.
     pub settle_max_s: f64,
+}
+
+/// A joint's position limits, rad.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct JointLimits {
+    pub joint: String,
+    pub lower_rad: f64,
+    pub upper_rad: f64,
 }
 
 /// A table on the plan's clock.

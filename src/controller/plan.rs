@@ -2,7 +2,9 @@
 //! torso pitch and the seat sensitivity of one plan, and the gains
 //! (docs/algorithm.md, "The runtime controller", says why each value).
 
-use super::{Abort, AbortKind, Balance, Controller, Expected, Gate, JointTable, Pace, Preflight, SeatAdaptation};
+use super::{
+    Abort, AbortKind, Balance, Controller, Expected, Gate, JointLimits, JointTable, Pace, Preflight, SeatAdaptation,
+};
 use crate::robot::Robot;
 use crate::robot::kinematics::Body;
 use crate::stability::pose_at;
@@ -109,6 +111,16 @@ pub fn controller(parts: &PlanParts<'_>) -> Controller {
         fsr_x_m,
         end_s,
         gates,
+        limits: parts
+            .timeline
+            .curves
+            .iter()
+            .filter(|c| !c.muted)
+            .filter_map(|c| {
+                let j = &robot.joints[robot.joint_index(&c.joint)?];
+                Some(JointLimits { joint: c.joint.clone(), lower_rad: j.limits.lower, upper_rad: j.limits.upper })
+            })
+            .collect(),
         expected: Expected { every_s: TABLE_S, torso_pitch_rad },
         seat: SeatAdaptation {
             gain_m_per_rad_s: 0.2,
@@ -139,6 +151,7 @@ pub fn controller(parts: &PlanParts<'_>) -> Controller {
             max_start_error_rad: parts.max_start_error_rad,
         },
         settle_calm_s: 0.3,
+        settle_gyro_rad_s: 0.3,
         settle_max_s: 2.0,
     }
 }

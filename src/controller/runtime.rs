@@ -31,9 +31,13 @@ pub struct Condition {
     pub battery: f64,
 }
 
-/// What the controller saw and did in one cycle (for traces and plots).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// What the controller saw and did in one cycle (for traces, plots and
+/// the tests that hold the generated Python to this code).
+#[derive(Debug, Clone, PartialEq)]
 pub struct CycleLog {
+    /// What it read, and every joint's target it sent.
+    pub reading: Reading,
+    pub command: Vec<f64>,
     pub time_s: f64,
     pub plan_s: f64,
     pub torso_pitch_rad: f64,
@@ -47,14 +51,11 @@ pub struct CycleLog {
     pub rate: f64,
 }
 
-/// One driven joint.
+/// One driven joint: its name and the plan's curve.
 #[derive(Debug, Clone)]
 pub struct DrivenJoint<'a> {
     pub name: &'a str,
     pub curve: &'a Curve,
-    /// Position limits, rad.
-    pub lower: f64,
-    pub upper: f64,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -123,16 +124,19 @@ impl<'a> Runtime<'a> {
         let slots: Vec<Slot> = joints
             .iter()
             .zip(start_rad)
-            .map(|(j, &start)| Slot {
-                curve: j.curve,
-                lower: j.lower,
-                upper: j.upper,
-                offset: start - j.curve.evaluate(0.0),
-                fade_s: j.curve.keys.iter().map(|k| k.time_s).find(|t| *t > 1e-6).unwrap_or(0.5),
-                seat: ctl.seat.rad_per_m.iter().find(|t| t.joint == j.name).map(|t| t.values.as_slice()),
-                hip: j.name == "LHipPitch" || j.name == "RHipPitch",
-                ankle: j.name == "LAnklePitch" || j.name == "RAnklePitch",
-                pace: ctl.pace.joints.iter().any(|n| n == j.name),
+            .map(|(j, &start)| {
+                let limits = ctl.limits.iter().find(|l| l.joint == j.name);
+                Slot {
+                    curve: j.curve,
+                    lower: limits.map_or(f64::NEG_INFINITY, |l| l.lower_rad),
+                    upper: limits.map_or(f64::INFINITY, |l| l.upper_rad),
+                    offset: start - j.curve.evaluate(0.0),
+                    fade_s: j.curve.keys.iter().map(|k| k.time_s).find(|t| *t > 1e-6).unwrap_or(0.5),
+                    seat: ctl.seat.rad_per_m.iter().find(|t| t.joint == j.name).map(|t| t.values.as_slice()),
+                    hip: j.name == "LHipPitch" || j.name == "RHipPitch",
+                    ankle: j.name == "LAnklePitch" || j.name == "RAnklePitch",
+                    pace: ctl.pace.joints.iter().any(|n| n == j.name),
+                }
             })
             .collect();
         let n = slots.len();
@@ -312,11 +316,7 @@ impl<'a> Runtime<'a> {
                 }
             }
             Mode::Settle { since, calm } => {
-                let calm = if self.gyro_f.abs() <= ctl.gates.last().map_or(0.3, |g| g.max_gyro_rad_s) {
-                    calm + dt
-                } else {
-                    0.0
-                };
+                let calm = if self.gyro_f.abs() <= ctl.settle_gyro_rad_s { calm + dt } else { 0.0 };
                 if calm >= ctl.settle_calm_s - 1e-9 || t - since >= ctl.settle_max_s - 1e-9 {
                     self.event("settled", format!("after {:.2} s", t - since));
                     self.finish(0, String::new());
@@ -332,6 +332,8 @@ impl<'a> Runtime<'a> {
         let command = self.command();
         self.last_command.clone_from(&command);
         self.log.push(CycleLog {
+            reading: r.clone(),
+            command: command.clone(),
             time_s: t,
             plan_s: self.tau,
             torso_pitch_rad: r.torso_pitch_rad,

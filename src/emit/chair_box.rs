@@ -74,6 +74,8 @@ pub struct ChairPlan {
     pub notes: Vec<String>,
     /// The check's verdict and reason when the plan failed it.
     pub check_failed: Option<String>,
+    /// The plan's runtime controller (`None`: played open loop).
+    pub controller: Option<crate::controller::Controller>,
 }
 
 /// A box holding the plans for a range of chairs.
@@ -184,6 +186,7 @@ impl ChairBox {
                 timeline: &p.timeline,
                 notes: &p.notes,
                 check_failed: p.check_failed.as_deref(),
+                controller: p.controller.as_ref(),
             })
             .collect();
         let script =

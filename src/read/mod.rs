@@ -9,6 +9,7 @@
 //! or bytes for tests and for callers that know the format.
 
 pub mod archive;
+pub mod controller;
 pub mod project;
 pub mod python;
 pub mod webots;

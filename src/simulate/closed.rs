@@ -63,7 +63,7 @@ pub fn simulate_controlled(
         )));
     }
     let start = Start { actual_pose: &s.pose_start, chair: s.chair, duration_s: f64::INFINITY };
-    let mut machine = Machine::new(robot, options, start, s.lift)?;
+    let mut machine = Machine::new(robot, options, start, s.placement)?;
     let playback = Playback::new(robot, &machine.model, &s.curves, &s.pose0, options);
     machine.reset_references(&playback.at(0.0));
     let start_rad: Vec<f64> = (0..robot.joints.len()).map(|j| s.pose_start.value(j)).collect();
@@ -79,14 +79,8 @@ pub fn simulate_controlled(
             s.curves.iter().position(|(i, _)| *i == j)
         })
         .collect();
-    let driven: Vec<DrivenJoint> = s
-        .curves
-        .iter()
-        .map(|&(i, curve)| {
-            let joint = &robot.joints[i];
-            DrivenJoint { name: &joint.name, curve, lower: joint.limits.lower, upper: joint.limits.upper }
-        })
-        .collect();
+    let driven: Vec<DrivenJoint> =
+        s.curves.iter().map(|&(i, curve)| DrivenJoint { name: &robot.joints[i].name, curve }).collect();
     let max_speeds = machine.max_speeds();
     let command_speeds: Vec<f64> = max_speeds.iter().map(|v| v * controller.speed_fraction).collect();
     let hold = playback.at(0.0);
@@ -163,7 +157,7 @@ pub fn simulate_controlled(
         events: rt.events,
         log: rt.log,
     });
-    let mut report = machine.report(s.chair, s.lift, s.warnings);
+    let mut report = machine.report(s.chair, s.lift, s.tilt, s.warnings);
     report.control = control;
     Ok(report)
 }

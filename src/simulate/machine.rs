@@ -86,16 +86,16 @@ pub(crate) struct Start<'a> {
 }
 
 impl<'a> Machine<'a> {
-    /// Builds the world with the robot in `start.actual_pose`, lifted by
-    /// `lift_m` (see [`start_lift`]).
+    /// Builds the world with the robot in `start.actual_pose`, its ground
+    /// frame at `placement` in the world (lifted clear of what it starts
+    /// inside, [`start_lift`], or tilted back onto a seat below it,
+    /// [`start_tilt`]).
     pub(crate) fn new(
         robot: &'a Robot,
         options: &'a SimOptions,
         start: Start<'_>,
-        lift_m: f64,
+        placement: Isometry3<f64>,
     ) -> Result<Machine<'a>, SimError> {
-        let placement =
-            Isometry3::from_parts(Translation3::new(0.0, 0.0, lift_m), nalgebra::UnitQuaternion::identity());
         let mut world = PhysicsWorld::new();
         let [pitch, roll] = options.floor_tilt_rad;
         let gravity = nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), roll)
@@ -430,6 +430,69 @@ pub(super) fn chair_front_x(
             )
         },
     )
+}
+
+/// How far NAO must be tilted back about its heels so that the parts it sits
+/// on rest on a seat below them, rad (0 when they are on it or inside it, or
+/// without a chair): NAO seated in a pose made for a higher seat rests on its
+/// buttocks and heels, leaning back, as a user would seat it. The heels are
+/// the rear edges of the soles on the floor; `body` is in the ground frame.
+pub(super) fn start_tilt(
+    robot: &Robot,
+    body: &Body,
+    shapes: &[model::ShapeSpec],
+    env: &[(world::Thing, rapier3d_f64::prelude::SharedShape, Isometry3<f64>)],
+) -> f64 {
+    let chair: Vec<_> = env.iter().filter(|(t, _, _)| *t == world::Thing::Chair).collect();
+    if chair.is_empty() {
+        return 0.0;
+    }
+    let sole = |frame: usize| body.frame_origin(robot, frame);
+    let heel_x = 0.5 * (sole(robot.left_sole).x + sole(robot.right_sole).x) - robot.sole.back_m;
+    let gap = |tilt: f64| -> f64 {
+        let placement = heel_tilt(heel_x, tilt);
+        let mut gap = f64::INFINITY;
+        for spec in shapes.iter().filter(|s| s.role == Role::Seat) {
+            let pose = placement * body.links[spec.link] * spec.local;
+            for (_, shape, env_pose) in &chair {
+                if let Ok(d) = rapier3d_f64::parry::query::distance(
+                    &model::rpose(&pose),
+                    spec.shape.as_ref(),
+                    &model::rpose(env_pose),
+                    shape.as_ref(),
+                ) {
+                    gap = gap.min(d.distance);
+                }
+            }
+        }
+        gap
+    };
+    if gap(0.0) <= 0.001 {
+        return 0.0;
+    }
+    // Bisect the tilt at which the seat parts touch (at most 0.6 rad: a
+    // seat lower than that leaves NAO where it is, on its heels).
+    let (mut lo, mut hi) = (0.0, 0.6);
+    if gap(hi) > 0.0 {
+        return 0.0;
+    }
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        if gap(mid) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    hi
+}
+
+/// The ground frame turned back by `tilt` rad about the heel line
+/// (`heel_x`, on the floor, across the feet).
+pub(super) fn heel_tilt(heel_x: f64, tilt: f64) -> Isometry3<f64> {
+    let pivot = Translation3::new(heel_x, 0.0, 0.0);
+    let turn = nalgebra::UnitQuaternion::from_axis_angle(&Vector3::y_axis(), -tilt);
+    pivot * Isometry3::from_parts(Translation3::identity(), turn) * pivot.inverse()
 }
 
 /// How far the robot must be lifted so that none of its shapes starts inside

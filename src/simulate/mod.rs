@@ -60,6 +60,7 @@ use crate::timeline::{Curve, Handle, Interpolation, Key, Timeline};
 pub use closed::{ControlRun, simulate_controlled};
 use machine::{Machine, Start};
 use motion::Playback;
+use nalgebra::Isometry3;
 pub use sensors::SensorModel;
 
 /// How the position servos behave.
@@ -377,6 +378,10 @@ pub(crate) struct Setup<'t> {
     /// How far the robot is lifted so that nothing starts inside the chair
     /// or the floor, m.
     pub lift: f64,
+    /// How far it is tilted back onto a seat below it, rad.
+    pub tilt: f64,
+    /// Where its ground frame is in the world.
+    pub placement: Isometry3<f64>,
 }
 
 /// Validates the options and places NAO and the chair for `timeline`.
@@ -438,7 +443,19 @@ pub(crate) fn setup<'t>(robot: &Robot, timeline: &'t Timeline, options: &SimOpti
             lift * 1000.0
         ));
     }
-    Ok(Setup { curves, warnings, duration, pose0, pose_start, chair, lift })
+    let tilt = if lift > 0.0 { 0.0 } else { machine::start_tilt(robot, &body0, &robot_shapes, &env_shapes) };
+    let placement = if tilt > 0.0 {
+        warnings.push(format!(
+            "the seat is below the start pose's buttocks: NAO starts resting on it and on its heels, tilted back {:.1} deg",
+            tilt.to_degrees()
+        ));
+        let sole = |frame: usize| body0.frame_origin(robot, frame);
+        let heel_x = 0.5 * (sole(robot.left_sole).x + sole(robot.right_sole).x) - robot.sole.back_m;
+        machine::heel_tilt(heel_x, tilt)
+    } else {
+        Isometry3::translation(0.0, 0.0, lift)
+    };
+    Ok(Setup { curves, warnings, duration, pose0, pose_start, chair, lift, tilt, placement })
 }
 
 /// What the robot runs.
@@ -474,7 +491,7 @@ pub fn simulate_program(robot: &Robot, program: Program<'_>, options: &SimOption
 pub fn simulate(robot: &Robot, timeline: &Timeline, options: &SimOptions) -> Result<SimReport, SimError> {
     let s = setup(robot, timeline, options)?;
     let start = Start { actual_pose: &s.pose_start, chair: s.chair, duration_s: s.duration };
-    let mut machine = Machine::new(robot, options, start, s.lift)?;
+    let mut machine = Machine::new(robot, options, start, s.placement)?;
     let playback = Playback::new(robot, &machine.model, &s.curves, &s.pose0, options);
     machine.reset_references(&playback.at(0.0));
     let speeds = machine.max_speeds();
@@ -488,5 +505,5 @@ pub fn simulate(robot: &Robot, timeline: &Timeline, options: &SimOptions) -> Res
             break;
         }
     }
-    Ok(machine.report(s.chair, s.lift, s.warnings))
+    Ok(machine.report(s.chair, s.lift, s.tilt, s.warnings))
 }

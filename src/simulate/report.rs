@@ -178,6 +178,9 @@ pub struct SimReport {
     /// How far the robot had to be lifted so that nothing starts inside the
     /// chair or the floor, m.
     pub start_lift_m: f64,
+    /// How far it was tilted back about its heels to rest on a seat below
+    /// its start pose, rad.
+    pub start_tilt_rad: f64,
     /// Whether the hips rest on the seat after settling.
     pub seated_at_start: bool,
     /// When the hips first leave the seat, s of timeline time.
@@ -233,7 +236,7 @@ const TIPPING_M: f64 = 0.002;
 
 impl Machine<'_> {
     /// The report of the run so far.
-    pub(super) fn report(self, chair: Option<PlacedChair>, lift: f64, warnings: Vec<String>) -> SimReport {
+    pub(super) fn report(self, chair: Option<PlacedChair>, lift: f64, tilt: f64, warnings: Vec<String>) -> SimReport {
         let robot = self.robot;
         let samples = self.samples;
         let joint_names: Vec<String> = self.model.joints.iter().map(|sj| robot.joints[sj.joint].name.clone()).collect();
@@ -404,6 +407,7 @@ impl Machine<'_> {
             end_s: self.end_s,
             stiffness: self.options.stiffness,
             start_lift_m: lift,
+            start_tilt_rad: tilt,
             seated_at_start,
             first_seat_off_s,
             seat_off_s,
