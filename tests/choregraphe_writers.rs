@@ -496,6 +496,7 @@ fn chair_boxes() -> Vec<chair_box::ChairBox> {
                         chair_height_m: h,
                         notes: stsc::emit::plan_notes(&c),
                         check_failed: None,
+                        controller: c.controller.clone(),
                         timeline: c.timeline,
                     }
                 })

@@ -1,4 +1,4 @@
-//! The foot pressure sensor positions the runtime monitor computes the CoP
+//! The foot pressure sensor positions the runtime controller computes the CoP
 //! from, against the FSR frames of the NAO V5 URDF
 //! (`../shared/reference/nao-v5.urdf`): the URDF's eight
 //! `*FSR*_sensor_fixedjoint` joints are composed into the sole frames, and
@@ -62,8 +62,8 @@ fn pose_in(origins: &BTreeMap<String, Origin>, link: &str, root: &str) -> (Vecto
 }
 
 #[test]
-fn monitor_sensor_positions_are_the_urdf_fsr_frames() {
-    let test = "monitor_sensor_positions_are_the_urdf_fsr_frames";
+fn controller_sensor_positions_are_the_urdf_fsr_frames() {
+    let test = "controller_sensor_positions_are_the_urdf_fsr_frames";
     let Some(path) = common::reference(test, "nao-v5.urdf") else { return };
     let (child_of, origins) = joints(&std::fs::read_to_string(path).unwrap());
 
@@ -84,10 +84,11 @@ fn monitor_sensor_positions_are_the_urdf_fsr_frames() {
         assert!(p.z.abs() < TOLERANCE_M, "{key} is {} mm off the sole plane", p.z * 1000.0);
     }
 
-    // What a generated script holds: MONITOR_FSR_KEYS and MONITOR_FSR_X_M.
+    // What a generated script holds: the runtime controller's
+    // CONTROLLER_FSR_KEYS and its data's `fsr_x_m`, in the same order.
     let out = assert_cmd::Command::cargo_bin("stsc")
         .unwrap()
-        .args(["compile", "--chair", "11", "--monitor", "-q", "-o", "-"])
+        .args(["compile", "--chair", "11", "-q", "-o", "-"])
         .assert()
         .success();
     let script = String::from_utf8(out.get_output().stdout.clone()).unwrap();
@@ -96,12 +97,13 @@ fn monitor_sensor_positions_are_the_urdf_fsr_frames() {
         let rest = &script[start + name.len() + 4..];
         rest[..rest.find(']').unwrap()].to_string()
     };
-    let keys: Vec<String> = block("MONITOR_FSR_KEYS")
+    let keys: Vec<String> = block("CONTROLLER_FSR_KEYS")
         .split(',')
         .map(|k| k.trim().trim_matches('"').to_string())
         .filter(|k| !k.is_empty())
         .collect();
-    let xs: Vec<f64> = block("MONITOR_FSR_X_M").split(',').map(|x| x.trim().parse().unwrap()).collect();
+    let controller = stsc::read::controller::from_python(&script, "stand.py").unwrap().unwrap();
+    let xs: Vec<f64> = controller.fsr_x_m.to_vec();
     assert_eq!(keys.len(), 8, "{keys:?}");
     assert_eq!(keys.len(), xs.len());
     for (key, x) in keys.iter().zip(&xs) {
@@ -109,7 +111,7 @@ fn monitor_sensor_positions_are_the_urdf_fsr_frames() {
         assert!((x - p.x).abs() < TOLERANCE_M, "{key}: the script has x = {x} m, the URDF {} m", p.x);
     }
 
-    // The description the monitor takes them from: x, y and the sole plane.
+    // The description the controller takes them from: x, y and the sole plane.
     let nao = stsc::robot::Robot::nao_v5();
     for (side, foot) in [("L", "LFoot"), ("R", "RFoot")] {
         let sole = nao.frames.iter().find(|f| f.name == format!("{}_sole", side.to_lowercase())).unwrap();

@@ -277,17 +277,26 @@ fn the_box_plays_the_nearest_plan_and_refuses_chairs_outside_its_range() {
             run_box(&b, &[("Chair height (cm)", json!(height))], &[("STSC_FAKE_ANGLES", &angles)], false);
         assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
         assert_eq!(outputs(&log), [("success".to_string(), Value::Null)], "{height} cm");
+        // The runtime controller: the motors' temperatures and the battery,
+        // the start pose, the stiffness, then a reading and a command every
+        // cycle until the plan's end.
         assert_eq!(
             common::assert_quiet_around(&log),
-            ["getAngles", "stiffnessInterpolation", "angleInterpolationBezier"]
+            ["getListData", "getAngles", "stiffnessInterpolation", "getListData", "setAngles"]
         );
-        let played = log.iter().find(|e| e["call"] == "angleInterpolationBezier").unwrap();
         let plan = all.iter().find(|p| p[0].as_f64() == Some(nearest)).unwrap();
-        assert_eq!(
-            [&played["names"], &played["times"], &played["keys"]],
-            [&plan[1], &plan[2], &plan[3]],
-            "{height} cm"
+        let commands = log.iter().find(|e| e["call"] == "setAngles").unwrap();
+        let duration = plan[2].as_array().unwrap().iter().flat_map(|t| t.as_array().unwrap()).fold(0.0f64, |m, t| m.max(t.as_f64().unwrap()));
+        assert!(
+            commands["count"].as_f64().unwrap() * 0.02 >= duration,
+            "{height} cm: {} commands of 20 ms for a {duration} s plan",
+            commands["count"]
         );
+        let played = log.iter().find(|e| {
+            e["call"] == "logger.info" && e["message"].as_str().unwrap().starts_with("played the plan for a ")
+        });
+        let said = played.map(|e| e["message"].as_str().unwrap().to_string()).unwrap_or_default();
+        assert!(said.starts_with(&format!("played the plan for a {nearest} cm chair")), "{height} cm: {said}");
         assert!(log.iter().all(|e| e.get("error").is_none()));
     }
     // Outside the range: the failure output with a message, nothing moves,
@@ -330,12 +339,15 @@ fn the_box_runs_the_preflight_in_its_three_modes() {
             ),
         "{message}"
     );
-    assert_eq!(common::assert_quiet_around(&log), ["getAngles"]);
+    assert_eq!(common::assert_quiet_around(&log), ["getListData", "getAngles"]);
     // approach: to the start pose, then the plan.
     let (_, log) = run_box(&b, &[("Preflight", json!("approach")), ("Approach time (s)", json!(1.5))], &env, false);
     assert_eq!(outputs(&log), [("success".to_string(), Value::Null)]);
     let between = common::assert_quiet_around(&log);
-    assert_eq!(between[..4], ["getAngles", "stiffnessInterpolation", "angleInterpolation", "angleInterpolationBezier"]);
+    assert_eq!(
+        between[..6],
+        ["getListData", "getAngles", "stiffnessInterpolation", "angleInterpolation", "getListData", "setAngles"]
+    );
     let approach = log.iter().find(|e| e["call"] == "angleInterpolation").unwrap();
     assert!(approach["times"][0][0].as_f64().unwrap() >= 1.5);
     assert!(
@@ -347,7 +359,10 @@ fn the_box_runs_the_preflight_in_its_three_modes() {
     // off: no check.
     let (_, log) = run_box(&b, &[("Preflight", json!("off"))], &env, false);
     assert_eq!(outputs(&log), [("success".to_string(), Value::Null)]);
-    assert_eq!(common::assert_quiet_around(&log), ["stiffnessInterpolation", "angleInterpolationBezier"]);
+    assert_eq!(
+        common::assert_quiet_around(&log),
+        ["getListData", "stiffnessInterpolation", "getListData", "setAngles"]
+    );
     // A wider tolerance accepts the pose; an unknown mode is refused.
     let (_, log) = run_box(&b, &[("Preflight tolerance (deg)", json!(12.0))], &env, false);
     assert_eq!(outputs(&log), [("success".to_string(), Value::Null)]);
@@ -365,10 +380,14 @@ fn on_stop_stops_the_motion_and_reports_it() {
     let (output, log) = run_box(&b, &[], &[("STSC_FAKE_ANGLES", &angles)], true);
     assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
     let between = common::assert_quiet_around(&log);
-    assert_eq!(between, ["getAngles", "stiffnessInterpolation", "angleInterpolationBezier", "killTasksUsingResources"]);
+    assert_eq!(
+        between,
+        ["getListData", "getAngles", "stiffnessInterpolation", "getListData", "setAngles", "killTasksUsingResources"]
+    );
+    let commands = log.iter().find(|e| e["call"] == "setAngles").unwrap();
+    assert_eq!(commands["count"], 10, "the controller stops at the next cycle");
     let kill = log.iter().find(|e| e["call"] == "killTasksUsingResources").unwrap();
-    let played = log.iter().find(|e| e["call"] == "angleInterpolationBezier").unwrap();
-    assert_eq!(kill["names"], played["names"], "the box stops the joints it drives");
+    assert_eq!(kill["names"].as_array().unwrap().len(), commands["joints"].as_u64().unwrap() as usize, "the box stops the joints it drives");
     assert_eq!(outputs(&log), [("failure".to_string(), json!("stopped before the end of the motion"))]);
 }
 

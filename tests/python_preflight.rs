@@ -28,7 +28,7 @@ fn options(export: PythonExport, runtime: Runtime) -> PythonOptions {
         numbers: NumberStyle::G6,
         runtime,
         comments: Vec::new(),
-        monitor: None,
+        controller: None,
         preflight: Some(Preflight::for_robot(&Robot::nao_v5(), 5f64.to_radians(), None)),
     }
 }

@@ -17,7 +17,7 @@ use std::process::{Child, Command, Output, Stdio};
 
 use common::Sandbox;
 use serde_json::Value;
-use stsc::emit::python::{Monitor, Preflight, PythonExport, PythonOptions, Runtime, write};
+use stsc::emit::python::{Preflight, PythonExport, PythonOptions, Runtime, write};
 use stsc::number::NumberStyle;
 use stsc::robot::Robot;
 use stsc::timeline::Timeline;
@@ -103,13 +103,13 @@ fn stand_up() -> Timeline {
     compile(&CompileRequest::new(Robot::nao_v5(), 0.11)).unwrap().timeline
 }
 
-fn script(timeline: &Timeline, export: PythonExport, monitor: bool) -> String {
+fn script(timeline: &Timeline, export: PythonExport) -> String {
     let options = PythonOptions {
         export,
         numbers: NumberStyle::G6,
         runtime: Runtime::Qi,
         comments: Vec::new(),
-        monitor: monitor.then(|| Monitor::for_robot(&Robot::nao_v5(), (-0.02, 0.02), 3.0).unwrap()),
+        controller: None,
         preflight: Some(Preflight::for_robot(&Robot::nao_v5(), 5f64.to_radians(), None)),
     };
     write(timeline, &options).unwrap()
@@ -142,29 +142,20 @@ fn qi_scripts_play_over_a_real_session() {
     let sandbox = Sandbox::new();
     let timeline = stand_up();
     let ready = common::start_angles(&timeline, &[("LKneePitch", 0.03)]);
-    for (export, monitor) in
-        [(PythonExport::Bezier, false), (PythonExport::Simplified, false), (PythonExport::Bezier, true)]
-    {
+    for export in [PythonExport::Bezier, PythonExport::Simplified] {
         // A fresh robot each time: a motion leaves the last one standing.
         let env = [("STSC_FAKE_ANGLES", ready.as_str()), ("STSC_FAKE_FOOT_WEIGHTS", "[1.0, 1.0]")];
         let robot = StandInRobot::start(&sandbox, "ready", &env);
-        let text = script(&timeline, export, monitor);
-        let (output, log) = robot.run(&sandbox, "stand.py", &text, if monitor { &["--hold", "0.1"] } else { &[] });
-        assert!(output.status.success(), "{export:?} monitor {monitor}: {}", stderr(&output));
+        let text = script(&timeline, export);
+        let (output, log) = robot.run(&sandbox, "stand.py", &text, &[]);
+        assert!(output.status.success(), "{export:?}: {}", stderr(&output));
         assert!(log.iter().all(|e| e.get("error").is_none()), "{log:#?}");
         let between = common::assert_quiet_around(&log);
         let motion = match export {
             PythonExport::Bezier => "angleInterpolationBezier",
             PythonExport::Simplified => "angleInterpolation",
         };
-        // With the monitor the motion runs asynchronously on the robot and
-        // the script polls the sensors meanwhile: the motion's entry (logged
-        // when it ends) may come after a poll.
-        let want: Vec<&str> = if monitor {
-            vec!["getListData", "getAngles", "stiffnessInterpolation"]
-        } else {
-            vec!["getAngles", "stiffnessInterpolation", motion]
-        };
+        let want: Vec<&str> = vec!["getAngles", "stiffnessInterpolation", motion];
         assert_eq!(between[..want.len()], want[..], "{export:?}");
         assert_eq!(between.iter().filter(|c| **c == motion).count(), 1, "{between:?}");
         // The lists crossed the session unchanged: names, times, and keys
@@ -189,7 +180,7 @@ fn qi_scripts_refuse_a_robot_out_of_pose_over_a_real_session() {
     let off = common::start_angles(&timeline, &[("RAnklePitch", -10f64.to_radians())]);
     // An older NAOqi without ALAutonomousLife, too.
     let robot = StandInRobot::start(&sandbox, "off", &[("STSC_FAKE_ANGLES", &off), ("STSC_FAKE_LIFE", "absent")]);
-    let text = script(&timeline, PythonExport::Bezier, false);
+    let text = script(&timeline, PythonExport::Bezier);
     let (output, log) = robot.run(&sandbox, "stand.py", &text, &[]);
     assert_eq!(output.status.code(), Some(4), "{}", stderr(&output));
     let err = stderr(&output);

@@ -119,7 +119,7 @@ proptest! {
     ) {
         let export = if bezier { PythonExport::Bezier } else { PythonExport::Simplified };
         let numbers = if fixed { NumberStyle::Fixed5 } else { NumberStyle::G6 };
-        let options = PythonOptions { export, numbers, runtime, comments: vec!["round trip".into()], monitor: None, preflight: None };
+        let options = PythonOptions { export, numbers, runtime, comments: vec!["round trip".into()], controller: None, preflight: None };
         let text = write(&t, &options).map_err(|e| TestCaseError::fail(e.to_string()))?;
         prop_assert_eq!(&text, &write(&t, &options).unwrap(), "deterministic");
         let back = stsc::read::python::read(&text, "rt.py").map_err(|e| TestCaseError::fail(e.to_string()))?;
@@ -188,7 +188,7 @@ proptest! {
         edits in prop::collection::vec((any::<prop::sample::Index>(), prop::sample::select(
             vec!["", "[", "]", ",", "(", ")", "\"", "'''", "#", "\n", "\r", "-", "e", "9", ";", "names = list()\n", "é"])), 1..6),
     ) {
-        let options = PythonOptions { export: PythonExport::Bezier, numbers: NumberStyle::G6, runtime: Runtime::None, comments: vec![], monitor: None, preflight: None };
+        let options = PythonOptions { export: PythonExport::Bezier, numbers: NumberStyle::G6, runtime: Runtime::None, comments: vec![], controller: None, preflight: None };
         let mut text = write(&t, &options).unwrap();
         for (at, insert) in edits {
             let mut i = at.index(text.len() + 1);

@@ -142,7 +142,7 @@ fn options(export: PythonExport, numbers: NumberStyle, runtime: Runtime) -> Pyth
         numbers,
         runtime,
         comments: vec!["test motion for stsc's runtime checks".into()],
-        monitor: None,
+        controller: None,
         preflight: Some(Preflight::for_robot(&Robot::nao_v5(), 5f64.to_radians(), None)),
     }
 }
@@ -320,6 +320,11 @@ fn the_stand_ins_refuse_what_almotion_would() {
     assert!(stderr(&output).starts_with("the motion failed: ALMotion (stand-in): "), "{}", stderr(&output));
 }
 
+/// The runtime controller of the 11 cm stand-up plan.
+fn stand_up_controller() -> Option<stsc::controller::Controller> {
+    stsc::compile(&stsc::CompileRequest::new(Robot::nao_v5(), 0.11)).unwrap().controller
+}
+
 fn all_variants() -> Vec<(String, String)> {
     let timeline = whole_body();
     let mut out = Vec::new();
@@ -330,11 +335,13 @@ fn all_variants() -> Vec<(String, String)> {
                 out.push((format!("{export:?}-{numbers:?}-{runtime:?}.py"), write(&timeline, &o).unwrap()));
             }
         }
-        // The runtime monitor adds code to both runtimes.
+        // The runtime controller adds code to both runtimes (Bezier exports).
         for runtime in [Runtime::Naoqi, Runtime::Qi] {
-            let mut o = options(export, NumberStyle::G6, runtime);
-            o.monitor = stsc::emit::python::Monitor::for_robot(&Robot::nao_v5(), (-0.02, 0.02), 3.0);
-            out.push((format!("{export:?}-monitor-{runtime:?}.py"), write(&timeline, &o).unwrap()));
+            if export == PythonExport::Bezier {
+                let mut o = options(export, NumberStyle::G6, runtime);
+                o.controller = stand_up_controller();
+                out.push((format!("{export:?}-controller-{runtime:?}.py"), write(&timeline, &o).unwrap()));
+            }
             // Without the preflight, and with an approach.
             let mut o = options(export, NumberStyle::G6, runtime);
             o.preflight = None;
@@ -353,6 +360,7 @@ fn all_variants() -> Vec<(String, String)> {
             timeline: &timeline,
             notes: &notes,
             check_failed: Some("a \"quoted\" reason"),
+            controller: None,
         })
         .collect();
     let preflight = Preflight::for_robot(&Robot::nao_v5(), 5f64.to_radians(), None);

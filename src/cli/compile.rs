@@ -220,6 +220,11 @@ pub fn run(args: CompileArgs) -> Result<(), Error> {
         for note in &config.output.notes {
             eprintln!("note: {note}");
         }
+        if out.format == OutputFormat::PySimplified && !out.open_loop && compiled.controller.is_some() {
+            eprintln!(
+                "note: the simplified export plays open loop: the runtime controller evaluates the Bezier export's handles"
+            );
+        }
         super::print_warnings(compiled.warnings.iter().map(|w| w.message.as_str()));
         if compiled.check.verdict <= compiled.expected {
             eprintln!("check: {} ({})", compiled.check.verdict.name(), compiled.check.reason);
@@ -241,7 +246,8 @@ pub fn run(args: CompileArgs) -> Result<(), Error> {
 /// The runtime controller a script or box of `compiled` runs (`None` with
 /// `--open-loop`), its start-pose preflight the script's.
 fn script_controller(compiled: &Compiled, out: &super::output::OutputConfig) -> Option<crate::controller::Controller> {
-    if out.open_loop {
+    // The simplified export has no handles for the controller to evaluate.
+    if out.open_loop || out.format == OutputFormat::PySimplified {
         return None;
     }
     let mut controller = compiled.controller.clone()?;

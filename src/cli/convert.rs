@@ -35,7 +35,7 @@ pub struct ConvertArgs {
     output: OutputArgs,
 
     /// Robot the motion is for (`nao-v5`, `nao-v6` or a description file):
-    /// its joints, limits and the runtime monitor's sensors [default:
+    /// its joints, limits and the preflight's safe speeds [default:
     /// nao-v5].
     #[arg(long, value_name = "NAME|FILE")]
     robot: Option<String>,

@@ -356,6 +356,7 @@ mod tests {
                     timeline: timeline.clone(),
                     notes: Vec::new(),
                     check_failed: failed.contains(&h).then(|| "infeasible: the knee limit".to_string()),
+                    controller: None,
                 })
                 .collect(),
             preflight: Preflight::for_robot(&Robot::nao_v5(), 0.1, None),

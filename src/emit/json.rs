@@ -47,6 +47,10 @@ pub struct CompileReport<'a> {
     pub placement: Placement,
     /// Absent when the command line left nothing open to search.
     pub search: Option<&'a SearchReport>,
+    /// The runtime controller the generated scripts run around the plan
+    /// (docs/algorithm.md, "The runtime controller"); absent for plans that
+    /// play open loop (stopped halfway, sitting down).
+    pub controller: Option<&'a crate::controller::Controller>,
     pub check: &'a StabilityReport,
     pub expected_verdict: Verdict,
     pub warnings: &'a [Warning],
@@ -205,6 +209,7 @@ impl<'a> CompileReport<'a> {
             keyframes: Keyframes { fps: timeline.fps, duration_s: timeline.duration_s(), joints },
             placement: compiled.placement(request),
             search: compiled.search.as_ref(),
+            controller: compiled.controller.as_ref(),
             check: &compiled.check,
             expected_verdict: compiled.expected,
             warnings: &compiled.warnings,

@@ -91,7 +91,7 @@ pub enum Written {
 /// How [`write_timeline`] writes each format.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EmitOptions {
-    /// Python exports (number style, runtime, monitor, comments); the export
+    /// Python exports (number style, runtime, controller, comments); the export
     /// kind follows the format.
     pub python: python::PythonOptions,
     /// The Timeline box of `.xar`, project and `.cbl` outputs.

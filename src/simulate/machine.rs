@@ -495,17 +495,22 @@ pub(super) fn heel_tilt(heel_x: f64, tilt: f64) -> Isometry3<f64> {
     pivot * Isometry3::from_parts(Translation3::identity(), turn) * pivot.inverse()
 }
 
-/// How far the robot must be lifted so that none of its shapes starts inside
-/// the floor or the chair, m.
+/// How far the robot must be lifted, and moved forward (away from the
+/// chair), so that none of its shapes starts inside the floor or the chair,
+/// m: a shape in the floor or in the top of the seat lifts it; one against a
+/// face of the chair (a calf against the seat's front edge, with the
+/// shells a little larger than planned) moves it forward instead, as a user
+/// seating NAO would, rather than lifting it over the edge.
 pub(super) fn start_lift(
     body: &Body,
     robot: &[model::ShapeSpec],
     env: &[(world::Thing, rapier3d_f64::prelude::SharedShape, Isometry3<f64>)],
-) -> f64 {
+) -> (f64, f64) {
     let mut lift: f64 = 0.0;
+    let mut shift: f64 = 0.0;
     for spec in robot {
         let pose = body.links[spec.link] * spec.local;
-        for (_, shape, env_pose) in env {
+        for (thing, shape, env_pose) in env {
             let contact = rapier3d_f64::parry::query::contact(
                 &model::rpose(&pose),
                 spec.shape.as_ref(),
@@ -515,14 +520,19 @@ pub(super) fn start_lift(
             );
             if let Ok(Some(c)) = contact {
                 if c.dist < 0.0 {
-                    // Penetration along the normal, converted to a lift.
-                    let nz = c.normal2.z.abs().max(0.2);
-                    lift = lift.max(-c.dist / nz);
+                    let n = c.normal2;
+                    if *thing == world::Thing::Chair && n.z.abs() < 0.5 && n.x > 0.0 {
+                        // Against a face of the chair that looks forward.
+                        shift = shift.max(-c.dist / n.x.max(0.2));
+                    } else {
+                        // Penetration along the normal, converted to a lift.
+                        lift = lift.max(-c.dist / n.z.abs().max(0.2));
+                    }
                 }
             }
         }
     }
-    lift
+    (lift, shift)
 }
 
 /// The feet: the points below the ankles and the direction they face.

@@ -436,11 +436,17 @@ pub(crate) fn setup<'t>(robot: &Robot, timeline: &'t Timeline, options: &SimOpti
     });
     let env_shapes = world::environment_shapes(chair.as_ref().map(|p| (&p.chair, p.front_edge_x_m)));
     let robot_shapes = model::shapes(robot);
-    let lift = machine::start_lift(&body0, &robot_shapes, &env_shapes);
+    let (lift, shift) = machine::start_lift(&body0, &robot_shapes, &env_shapes);
     if lift > 0.005 {
         warnings.push(format!(
             "the start pose puts the robot {:.1} mm into the chair or the floor; it starts lifted clear",
             lift * 1000.0
+        ));
+    }
+    if shift > 0.001 {
+        warnings.push(format!(
+            "the start pose puts a shell {:.1} mm into a face of the chair; NAO starts that much further forward",
+            shift * 1000.0
         ));
     }
     let tilt = if lift > 0.0 { 0.0 } else { machine::start_tilt(robot, &body0, &robot_shapes, &env_shapes) };
@@ -451,9 +457,9 @@ pub(crate) fn setup<'t>(robot: &Robot, timeline: &'t Timeline, options: &SimOpti
         ));
         let sole = |frame: usize| body0.frame_origin(robot, frame);
         let heel_x = 0.5 * (sole(robot.left_sole).x + sole(robot.right_sole).x) - robot.sole.back_m;
-        machine::heel_tilt(heel_x, tilt)
+        Isometry3::translation(shift, 0.0, 0.0) * machine::heel_tilt(heel_x, tilt)
     } else {
-        Isometry3::translation(0.0, 0.0, lift)
+        Isometry3::translation(shift, 0.0, lift)
     };
     Ok(Setup { curves, warnings, duration, pose0, pose_start, chair, lift, tilt, placement })
 }

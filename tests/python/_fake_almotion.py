@@ -14,7 +14,18 @@ ALAutonomousLife there is ($STSC_FAKE_LIFE: a JSON object of the
 autonomous abilities' states, default both BackgroundMovement and
 BasicAwareness on; "absent" for a NAOqi without the module, "old" for one
 without autonomous abilities) and the feet's total weights
-($STSC_FAKE_FOOT_WEIGHTS, a JSON list [left, right] in kg).
+($STSC_FAKE_FOOT_WEIGHTS, a JSON list [left, right] in kg). For the runtime
+controller of generated scripts: the motors' temperature status and
+temperature ($STSC_FAKE_HOT, a JSON object {"LKneePitch": [2, 85.0]};
+every other motor reads 0 and 40 C), the battery ($STSC_FAKE_BATTERY, 0..1,
+default 1), the inertial unit's pitch and gyro ($STSC_FAKE_IMU, a JSON list
+[AngleY, GyroscopeY]; by default the pitch of a torso over flat feet,
+-(LAnklePitch + LKneePitch + LHipPitch), and a still gyro) and the joints'
+measured positions (the angles above, which setAngles moves).
+
+Time is simulated unless $STSC_FAKE_CLOCK is "real": importing the
+stand-ins replaces time.sleep and time.time with a clock that sleeping
+advances, so a controlled motion of seconds runs in milliseconds.
 
 Runs under Python 2.7 and Python 3. Test code only: it moves no robot.
 """
@@ -36,6 +47,10 @@ BREATH_ENV = "STSC_FAKE_BREATH"
 IDLE_ENV = "STSC_FAKE_IDLE"
 LIFE_ENV = "STSC_FAKE_LIFE"
 FEET_ENV = "STSC_FAKE_FOOT_WEIGHTS"
+HOT_ENV = "STSC_FAKE_HOT"
+BATTERY_ENV = "STSC_FAKE_BATTERY"
+IMU_ENV = "STSC_FAKE_IMU"
+CLOCK_ENV = "STSC_FAKE_CLOCK"
 
 FSR_KEYS = ["Device/SubDeviceList/%s/FSR/%s/Sensor/Value" % (foot, place)
             for foot in ("LFoot", "RFoot") for place in ("FrontLeft", "FrontRight", "RearLeft", "RearRight")]
@@ -81,6 +96,20 @@ _CHAINS["Body"] = sum((_CHAINS[c] for c in ["Head", "LArm", "LLeg", "RLeg", "RAr
 
 # Services behind a real qi session run calls on several threads.
 _log_lock = threading.Lock()
+
+if os.environ.get(CLOCK_ENV) != "real":
+    import time as _time
+
+    _clock = [1.0e9]
+
+    def _sleep(seconds):
+        _clock[0] += max(0.0, float(seconds))
+
+    def _now():
+        return _clock[0]
+
+    _time.sleep = _sleep
+    _time.time = _now
 
 
 def log(entry):
@@ -329,6 +358,21 @@ class FakeMotion(object):
             _tasks[task] = -1
         log(entry)
 
+    def setAngles(self, names, angles, fractionMaxSpeed):
+        entry = {"call": "setAngles", "joints": len(names) if isinstance(names, (list, tuple)) else 1}
+        joints = _joint_names(names, entry, allow_chains=False)
+        if not isinstance(angles, (list, tuple)) or len(angles) != len(joints):
+            refuse(entry, "%d names but angles %r" % (len(joints), angles))
+        if not _is_number(fractionMaxSpeed) or not 0.0 < fractionMaxSpeed <= 1.0:
+            refuse(entry, "fractionMaxSpeed %r is not in (0, 1]" % (fractionMaxSpeed,))
+        for i, (name, angle) in enumerate(zip(joints, angles)):
+            _check_value(name, i, angle, entry)
+        _check_stiff(joints, entry)
+        _state()
+        for name, angle in zip(joints, angles):
+            _angles[name] = angle
+        _count("setAngles", entry)
+
     def changeAngles(self, names, changes, fractionMaxSpeed):
         entry = {"call": "changeAngles", "names": names, "changes": changes, "fraction": fractionMaxSpeed}
         joints = _joint_names(names, entry, allow_chains=False)
@@ -386,6 +430,65 @@ class FakeFuture(object):
         return entry["finished"]
 
 
+# Calls made once per control cycle are counted, not logged one by one: the
+# first is logged with "count": 1 and its entry's count goes up.
+_counted = {}
+
+
+def _count(call, entry):
+    if call in _counted:
+        _counted[call]["count"] += 1
+        with _log_lock:
+            path = os.environ.get(LOG_ENV)
+            if path:
+                try:
+                    with open(path) as f:
+                        entries = json.load(f)
+                except (IOError, OSError, ValueError):
+                    entries = []
+                for e in entries:
+                    if e.get("call") == call and "count" in e:
+                        e["count"] = _counted[call]["count"]
+                with open(path + ".tmp", "w") as f:
+                    json.dump(entries, f)
+                os.rename(path + ".tmp", path)
+        return
+    entry["count"] = 1
+    _counted[call] = entry
+    log(entry)
+
+
+def _memory_value(key, entry):
+    """What ALMemory holds at `key`, for the keys of the runtime controller."""
+    parts = key.split("/")
+    if key == "Device/SubDeviceList/Battery/Charge/Sensor/Value":
+        return float(os.environ.get(BATTERY_ENV, "1.0"))
+    if key in FSR_KEYS:
+        script = json.loads(os.environ.get(FSR_ENV, "[[0.6, 0.6, 0.6, 0.6, 0.6, 0.6, 0.6, 0.6]]"))
+        return script[-1][FSR_KEYS.index(key)]
+    imu = json.loads(os.environ.get(IMU_ENV, "null"))
+    if key == "Device/SubDeviceList/InertialSensor/AngleY/Sensor/Value":
+        if imu is None:
+            _state()
+            return -sum(_angles.get(j, 0.0) for j in ("LAnklePitch", "LKneePitch", "LHipPitch"))
+        return imu[0]
+    if key == "Device/SubDeviceList/InertialSensor/GyroscopeY/Sensor/Value":
+        return 0.0 if imu is None else imu[1]
+    if len(parts) == 6 and parts[:2] == ["Device", "SubDeviceList"] and parts[2] in limits():
+        joint = parts[2]
+        hot = json.loads(os.environ.get(HOT_ENV, "{}")).get(joint, [0, 40.0])
+        if parts[3:] == ["Temperature", "Sensor", "Status"]:
+            return hot[0]
+        if parts[3:] == ["Temperature", "Sensor", "Value"]:
+            return hot[1]
+        if parts[3:] == ["Position", "Sensor", "Value"]:
+            _state()
+            if joint not in _angles:
+                refuse(entry, "no angle for %s: set $%s" % (joint, ANGLES_ENV))
+            return _angles[joint]
+    refuse(entry, "the stand-in does not know the ALMemory key %r" % (key,))
+
+
 class FakeMemory(object):
     """ALMemory with scripted foot pressure readings."""
 
@@ -394,6 +497,16 @@ class FakeMemory(object):
 
     def getListData(self, keys):
         entry = {"call": "getListData", "keys": keys}
+        if "Device/SubDeviceList/InertialSensor/AngleY/Sensor/Value" in keys:
+            # The runtime controller's reading of every cycle.
+            values = [_memory_value(k, entry) for k in keys]
+            _count("getListData", {"call": "getListData", "controller": True})
+            return values
+        if any(k.endswith("/Temperature/Sensor/Status") for k in keys):
+            values = [_memory_value(k, entry) for k in keys]
+            entry["values"] = values
+            log(entry)
+            return values
         if list(keys) == FEET_KEYS:
             if FEET_ENV not in os.environ:
                 refuse(entry, "no foot weights: set $%s" % FEET_ENV)

@@ -8,7 +8,8 @@ BOX_JSON is a JSON object {"parameters": {name: value}, "outputs":
 The harness defines GeneratedClass (getParameter, session(), logger, one
 method per output), loads the script, makes a MyClass and calls onLoad,
 onInput_onStart and onUnload; with "stop", the box's onInput_onStop is
-called while ALMotion plays the motion. Every parameter read, output
+called while ALMotion plays the motion (open loop), or at the runtime
+controller's tenth command (closed loop). Every parameter read, output
 fired and log line is appended to the stand-ins' JSON log.
 
 Runs under Python 2.7 and Python 3. Test code only: it moves no robot.
@@ -91,6 +92,16 @@ def run(path, box, stop):
             instance.onInput_onStop()
 
         _fake_almotion.FakeMotion.angleInterpolationBezier = interrupted
+        command = _fake_almotion.FakeMotion.setAngles
+        sent = [0]
+
+        def commanded(motion, names, angles, fraction):
+            command(motion, names, angles, fraction)
+            sent[0] += 1
+            if sent[0] == 10:
+                instance.onInput_onStop()
+
+        _fake_almotion.FakeMotion.setAngles = commanded
     instance.onLoad()
     instance.onInput_onStart()
     instance.onUnload()

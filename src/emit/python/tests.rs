@@ -1,6 +1,6 @@
 //! Unit tests of the Python writer.
 
-use super::checks::comment_lines;
+use crate::timeline::{Curve, Handle, Key};
 use super::*;
 use crate::timeline::Interpolation;
 
@@ -231,7 +231,7 @@ fn the_preflight_needs_a_safe_speed_for_every_driven_joint_and_a_plain_hint() {
 fn box_scripts_need_increasing_heights() {
     let t = timeline(vec![curve("HeadYaw", &[(0.4, 0.1)])]);
     let preflight = Preflight::for_robot(&crate::robot::Robot::nao_v5(), 0.1, None);
-    let plan = |h: f64| BoxPlan { chair_height_cm: h, timeline: &t, notes: &[], check_failed: None };
+    let plan = |h: f64| BoxPlan { chair_height_cm: h, timeline: &t, notes: &[], check_failed: None, controller: None };
     let script = |plans: &[BoxPlan<'_>]| {
         box_script(&BoxScript { comments: &[], plans, numbers: NumberStyle::G6, preflight: &preflight })
     };
@@ -241,7 +241,7 @@ fn box_scripts_need_increasing_heights() {
     }
     let failed = BoxPlan { check_failed: Some("a \"b\" \\ c\u{e9}"), ..plan(10.0) };
     let text = script(&[failed]).unwrap();
-    assert!(text.contains("PLANS.append((10, names, times, keys, \"a \\\"b\\\" \\\\ c?\"))"), "{text}");
+    assert!(text.contains("PLANS.append((10, names, times, keys, \"a \\\"b\\\" \\\\ c?\", controller))"), "{text}");
 }
 
 #[test]
