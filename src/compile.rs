@@ -50,6 +50,10 @@ pub struct CompileRequest {
     pub key_every_frames: u32,
     /// Time of the first key (the start pose), s; at least one frame.
     pub lead_in_s: f64,
+    /// Whether to build the runtime controller the scripts run around a
+    /// stand-up plan ([`Compiled::controller`]); `false` plans open loop
+    /// (a sweep that simulates nothing needs none).
+    pub runtime_controller: bool,
 }
 
 /// Every stage's result.
@@ -205,7 +209,7 @@ const LOWER_SEAT_M: f64 = 0.01;
 /// ends, its seat adaptation from the same plan (the same seat setback and
 /// seat-off CoM) for a seat [`LOWER_SEAT_M`] lower.
 fn controller_for(request: &CompileRequest, compiled: &Compiled) -> Option<crate::controller::Controller> {
-    if request.motion != Motion::Stand || request.phases != PhaseSet::All {
+    if !request.runtime_controller || request.motion != Motion::Stand || request.phases != PhaseSet::All {
         return None;
     }
     let gate = compiled.phase_plan.phases.iter().find(|p| p.name == "standing")?.start_s;
@@ -336,6 +340,7 @@ impl CompileRequest {
             fps: 25,
             key_every_frames: 5,
             lead_in_s: 0.8,
+            runtime_controller: true,
         }
     }
 }

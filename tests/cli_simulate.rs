@@ -85,11 +85,20 @@ fn json_report_and_trace() {
 #[test]
 fn a_box_chair_keeps_the_feet_in_front_and_require_stood_fails_low_chairs() {
     // A box leaves no room for the feet: a plan made for exactly 9 cm (no
-    // tolerance) never gets the CoM over them, and the robot falls back.
+    // tolerance) never gets the CoM over them. Its runtime controller sees
+    // the torso behind the plan at the seat-off gate and sits NAO back
+    // down; played open loop, the robot falls back.
+    stsc()
+        .args(["simulate", "--chair", "9", "--chair-style", "box", "--chair-tolerance", "0"])
+        .args(["--require", "stood", "--quiet"])
+        .assert()
+        .code(3)
+        .stdout(predicate::str::contains("verdict: still-seated"))
+        .stdout(predicate::str::contains("the script exits 3: sat back down: the `seat-off` gate waited 1.5 s"));
     let dir = tempfile::tempdir().unwrap();
     let plot = dir.path().join("fall.svg");
     stsc()
-        .args(["simulate", "--chair", "9", "--chair-style", "box", "--chair-tolerance", "0"])
+        .args(["simulate", "--chair", "9", "--chair-style", "box", "--chair-tolerance", "0", "--open-loop"])
         .args(["--require", "stood", "--quiet", "--plot"])
         .arg(&plot)
         .assert()

@@ -188,8 +188,14 @@ fn block_lines(text: &str) -> Vec<&str> {
 }
 
 fn rewrite(timeline: &Timeline, export: PythonExport, numbers: NumberStyle) -> String {
-    let options =
-        PythonOptions { export, numbers, runtime: Runtime::None, comments: Vec::new(), controller: None, preflight: None };
+    let options = PythonOptions {
+        export,
+        numbers,
+        runtime: Runtime::None,
+        comments: Vec::new(),
+        controller: None,
+        preflight: None,
+    };
     stsc::emit::python::write(timeline, &options).unwrap_or_else(|e| panic!("{e}"))
 }
 

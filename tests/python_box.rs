@@ -286,7 +286,12 @@ fn the_box_plays_the_nearest_plan_and_refuses_chairs_outside_its_range() {
         );
         let plan = all.iter().find(|p| p[0].as_f64() == Some(nearest)).unwrap();
         let commands = log.iter().find(|e| e["call"] == "setAngles").unwrap();
-        let duration = plan[2].as_array().unwrap().iter().flat_map(|t| t.as_array().unwrap()).fold(0.0f64, |m, t| m.max(t.as_f64().unwrap()));
+        let duration = plan[2]
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|t| t.as_array().unwrap())
+            .fold(0.0f64, |m, t| m.max(t.as_f64().unwrap()));
         assert!(
             commands["count"].as_f64().unwrap() * 0.02 >= duration,
             "{height} cm: {} commands of 20 ms for a {duration} s plan",
@@ -387,7 +392,11 @@ fn on_stop_stops_the_motion_and_reports_it() {
     let commands = log.iter().find(|e| e["call"] == "setAngles").unwrap();
     assert_eq!(commands["count"], 10, "the controller stops at the next cycle");
     let kill = log.iter().find(|e| e["call"] == "killTasksUsingResources").unwrap();
-    assert_eq!(kill["names"].as_array().unwrap().len(), commands["joints"].as_u64().unwrap() as usize, "the box stops the joints it drives");
+    assert_eq!(
+        kill["names"].as_array().unwrap().len(),
+        commands["joints"].as_u64().unwrap() as usize,
+        "the box stops the joints it drives"
+    );
     assert_eq!(outputs(&log), [("failure".to_string(), json!("stopped before the end of the motion"))]);
 }
 

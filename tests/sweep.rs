@@ -106,10 +106,18 @@ fn sweep_simulate_adds_the_physics_verdict() {
     assert!(lines[0].ends_with(",verdict,simulated"), "{}", lines[0]);
     assert_eq!(lines.len(), 3);
     // A box chair exactly 8 cm high: the feet cannot go under the seat, the
-    // plan is infeasible and the simulated robot falls back; 11 cm: both
-    // stand.
-    assert!(lines[1].starts_with("8.00,") && lines[1].ends_with(",infeasible,fell"), "{}", lines[1]);
+    // plan is infeasible, and its runtime controller sits NAO back down
+    // (played open loop it falls back); 11 cm: both stand.
+    assert!(lines[1].starts_with("8.00,") && lines[1].ends_with(",infeasible,still-seated"), "{}", lines[1]);
     assert!(lines[2].starts_with("11.00,") && lines[2].ends_with(",stands,stood"), "{}", lines[2]);
+    let out = Command::cargo_bin("stsc")
+        .unwrap()
+        .args(["sweep", "--chair", "8..8", "--chair-style", "box", "--chair-tolerance", "0"])
+        .args(["--simulate", "--open-loop", "--format", "csv"])
+        .assert()
+        .success();
+    let stdout = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    assert!(stdout.lines().nth(1).unwrap().ends_with(",infeasible,fell"), "{stdout}");
 }
 
 /// The map: `--ankle-from-edge FROM..TO` is a second axis; every cell is

@@ -52,6 +52,12 @@ pub struct SweepArgs {
     #[arg(long)]
     simulate: bool,
 
+    /// With `--simulate`: play every plan open loop
+    /// (`angleInterpolationBezier`), without the runtime controller the
+    /// generated scripts run.
+    #[arg(long, requires = "simulate")]
+    open_loop: bool,
+
     /// With `--simulate`: also run this many robustness trials at every
     /// height (`stsc simulate --trials`) and add the success rate as a
     /// column.
@@ -96,7 +102,9 @@ pub fn run(mut args: SweepArgs) -> Result<(), Error> {
     };
     let points = grid(&heights, distances.as_deref());
     // Any reachable height validates the options; each row compiles its own.
-    let template = args.plan.into_request(Some(heights[0]))?;
+    let mut template = args.plan.into_request(Some(heights[0]))?;
+    // Simulated plans run their runtime controller, as the scripts do.
+    template.runtime_controller = args.simulate && !args.open_loop;
     let chair = template.chair;
     let output = Destination::parse(&args.output);
     let trials = match args.trials {

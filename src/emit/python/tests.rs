@@ -1,8 +1,8 @@
 //! Unit tests of the Python writer.
 
-use crate::timeline::{Curve, Handle, Key};
 use super::*;
 use crate::timeline::Interpolation;
+use crate::timeline::{Curve, Handle, Key};
 
 fn key(time_s: f64, value: f64) -> Key {
     Key {
