@@ -9,6 +9,20 @@ use std::path::{Path, PathBuf};
 
 use crate::error::Error;
 
+/// What a writer produced: one file's bytes, or a folder's files.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Written {
+    File(Vec<u8>),
+    Folder(Vec<OutputFile>),
+}
+
+/// One file of a multi-file output, relative to the output folder.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct OutputFile {
+    pub path: String,
+    pub bytes: Vec<u8>,
+}
+
 /// Largest robot or pose description stsc reads, bytes.
 pub const MAX_DESCRIPTION_BYTES: u64 = 4 << 20;
 /// Largest motion file stsc reads, bytes.
@@ -120,7 +134,7 @@ pub fn write_file_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
 /// files go to a temporary folder beside the target, which is renamed into
 /// place when complete. An existing non-empty folder is replaced only with
 /// `force` (and then only once the new one is complete).
-pub fn write_folder_atomic(path: &Path, files: &[crate::emit::OutputFile], force: bool) -> Result<(), Error> {
+pub fn write_folder_atomic(path: &Path, files: &[OutputFile], force: bool) -> Result<(), Error> {
     let write_err = |e: std::io::Error| Error::Write { path: path.display().to_string(), reason: describe_io(&e) };
     let shown = path.display().to_string();
     if path.is_file() {
@@ -209,11 +223,11 @@ fn set_ordinary_permissions(path: &Path, folder: bool) -> std::io::Result<()> {
 
 /// Writes what a writer produced: a file (atomically, or to standard
 /// output) or a folder.
-pub fn write_written(dest: &Destination, written: &crate::emit::Written, force: bool) -> Result<(), Error> {
+pub fn write_written(dest: &Destination, written: &Written, force: bool) -> Result<(), Error> {
     match (written, dest) {
-        (crate::emit::Written::File(bytes), _) => write_output(dest, bytes),
-        (crate::emit::Written::Folder(files), Destination::File(path)) => write_folder_atomic(path, files, force),
-        (crate::emit::Written::Folder(_), Destination::Stdout) => {
+        (Written::File(bytes), _) => write_output(dest, bytes),
+        (Written::Folder(files), Destination::File(path)) => write_folder_atomic(path, files, force),
+        (Written::Folder(_), Destination::Stdout) => {
             Err(Error::Usage("a project folder cannot go to standard output; give `-o FOLDER`".into()))
         }
     }
@@ -280,7 +294,6 @@ mod tests {
 
     #[test]
     fn folders_are_written_whole_and_replaced_only_with_force() {
-        use crate::emit::OutputFile;
         let dir = tempfile::tempdir().unwrap();
         let target = dir.path().join("stand");
         let files = |text: &str| {
@@ -316,7 +329,7 @@ mod tests {
         write_file_atomic(&path, b"y").unwrap();
         assert_eq!(std::fs::metadata(&path).unwrap().permissions().mode() & 0o777, 0o755, "kept");
         let folder = dir.path().join("Stand");
-        let files = vec![crate::emit::OutputFile { path: "a/b.xar".into(), bytes: vec![] }];
+        let files = vec![OutputFile { path: "a/b.xar".into(), bytes: vec![] }];
         write_folder_atomic(&folder, &files, false).unwrap();
         assert_eq!(std::fs::metadata(&folder).unwrap().permissions().mode() & 0o777, 0o755);
         assert_eq!(std::fs::metadata(folder.join("a")).unwrap().permissions().mode() & 0o777, 0o755);

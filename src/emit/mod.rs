@@ -14,6 +14,8 @@ use serde::Serialize;
 
 use crate::chair::ChairStyle;
 use crate::compile::Compiled;
+/// The writers' products are io's ([`crate::io::write_written`] writes them).
+pub use crate::io::{OutputFile, Written};
 use crate::number::{format_fixed, format_g, format_mm};
 use crate::stages::phase_plan::Motion;
 
@@ -81,13 +83,6 @@ impl OutputFormat {
     }
 }
 
-/// What a writer produced: one file's bytes, or a folder's files.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum Written {
-    File(Vec<u8>),
-    Folder(Vec<OutputFile>),
-}
-
 /// How [`write_timeline`] writes each format.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EmitOptions {
@@ -129,13 +124,6 @@ pub fn write_timeline(
             ));
         }
     })
-}
-
-/// One file of a multi-file output, relative to the output folder.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct OutputFile {
-    pub path: String,
-    pub bytes: Vec<u8>,
 }
 
 /// The header comment lines every writer puts at the top of the scripts and
