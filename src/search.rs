@@ -32,7 +32,7 @@ use serde::Serialize;
 use crate::chair::ChairStyle;
 use crate::compile::{CompileRequest, Compiled};
 use crate::error::Error;
-use crate::robot::{Robot, Shape, ShellRole};
+use crate::robot::Robot;
 use crate::stability::{StabilityReport, Verdict, check};
 
 /// The worst case the search judges every candidate in.
@@ -169,7 +169,7 @@ pub fn search(
     request: &CompileRequest,
     pipeline: impl Fn(&CompileRequest) -> Result<Compiled, Error> + Sync,
 ) -> Result<(Compiled, SearchReport), Error> {
-    let worst_robot = enlarged_shells(&request.robot, WORST_CASE.shell_scale);
+    let worst_robot = request.robot.enlarged_shells(WORST_CASE.shell_scale);
     let (edges, targets) = axes(request);
     // Two rounds, each compiled and scored in parallel and then chosen from
     // in the order listed (the choice does not depend on scheduling): every
@@ -257,20 +257,6 @@ fn beats(a: &Candidate, b: &Candidate, expected: Verdict) -> bool {
         return a.hip_behind_edge_m > b.hip_behind_edge_m;
     }
     a.seat_off_com_x_m.abs() < b.seat_off_com_x_m.abs()
-}
-
-/// `robot` with every shell but the soles and the parts it sits on `scale`
-/// times larger (radii and half extents; centres and axes stay).
-pub fn enlarged_shells(robot: &Robot, scale: f64) -> Robot {
-    let mut r = robot.clone();
-    for shell in r.shells.iter_mut().filter(|s| s.role == ShellRole::Body) {
-        shell.shape = match shell.shape {
-            Shape::Sphere { center_m, radius_m } => Shape::Sphere { center_m, radius_m: radius_m * scale },
-            Shape::Capsule { a_m, b_m, radius_m } => Shape::Capsule { a_m, b_m, radius_m: radius_m * scale },
-            Shape::Cuboid { center_m, half_m } => Shape::Cuboid { center_m, half_m: half_m * scale },
-        };
-    }
-    r
 }
 
 #[cfg(test)]

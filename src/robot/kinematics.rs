@@ -8,8 +8,9 @@
 //! Table 1 and of the support polygon (nao-model.md §6: "use the sole frame,
 //! not the torso frame").
 
-use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
+pub use super::JointAxis;
 use super::Robot;
 use crate::pose::{LegAngles, Pose};
 
@@ -152,31 +153,6 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
         1 => (cos, -sin),
         2 => (-sin, -cos),
         _ => (-cos, sin),
-    }
-}
-
-/// How a joint turns, precomputed from its axis.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum JointAxis {
-    X,
-    Y,
-    Z,
-    Other(Unit<Vector3<f64>>),
-}
-
-impl JointAxis {
-    /// The kind of a unit axis: one of the frame's own axes, or any other.
-    pub fn of(axis: &Unit<Vector3<f64>>) -> JointAxis {
-        let near = |v: Vector3<f64>| (axis.into_inner() - v).norm() < 1e-12;
-        if near(Vector3::x()) {
-            JointAxis::X
-        } else if near(Vector3::y()) {
-            JointAxis::Y
-        } else if near(Vector3::z()) {
-            JointAxis::Z
-        } else {
-            JointAxis::Other(*axis)
-        }
     }
 }
 
