@@ -1,11 +1,15 @@
-//! The whole compile: a validated request in, every stage's result out.
+//! The pipeline: a validated request in, every stage's result out (the
+//! stages in the paper's order, then the check on the physical robot).
+//!
+//! [`pipeline`] runs it once, for the values the request gives;
+//! [`crate::search::compile`], the planner, runs it for every candidate its
+//! search tries and records what it tried in [`Compiled::search`].
 
 use serde::Serialize;
 
 use crate::chair::{Chair, ChairStyle};
 use crate::error::Error;
 use crate::robot::{PlannerSettings, Robot, SearchSpace};
-use crate::search::SearchReport;
 use crate::stability::{CheckOptions, StabilityReport, Verdict, check};
 use crate::stages::com_estimate::{ComEstimate, estimate_com};
 use crate::stages::joint_update::{JointUpdate, update_joints, updated_pose};
@@ -155,36 +159,12 @@ impl Compiled {
     }
 }
 
-/// Runs the pipeline (see the crate documentation), with the search for
-/// margin over whatever the request leaves open.
-pub fn compile(request: &CompileRequest) -> Result<Compiled, Error> {
-    // Feet placed by their distance from the edge: search only the seat
-    // setbacks that reach it (none reaching: the first one's error).
-    let edges = &request.search.hip_behind_edge_m;
-    let reachable =
-        crate::stages::seated_pose::reachable_setbacks(&request.model, &request.planner, &request.chair, edges);
-    let restricted;
-    let request = if reachable.len() < edges.len() && !reachable.is_empty() {
-        restricted = CompileRequest {
-            search: SearchSpace { hip_behind_edge_m: reachable, ..request.search.clone() },
-            ..request.clone()
-        };
-        &restricted
-    } else {
-        request
-    };
-    if crate::search::candidates(request).len() <= 1 {
-        return pipeline(request);
-    }
-    let (mut compiled, report) = crate::search::search(request, pipeline)?;
-    compiled.search = Some(report);
-    Ok(compiled)
-}
-
-/// The stages and the check, for a request with nothing left open.
-fn pipeline(request: &CompileRequest) -> Result<Compiled, Error> {
-    let request =
-        &crate::search::fixed(request, (request.chair.hip_behind_edge_m, request.planner.seat_off_target_m()));
+/// The stages and the check, once: the search's free values (where NAO
+/// sits, the seat-off CoM) taken as the request's chair and planner give
+/// them, whatever its search space lists. [`crate::search::compile`] runs
+/// this for every candidate it tries.
+pub fn pipeline(request: &CompileRequest) -> Result<Compiled, Error> {
+    let request = &request.fixed((request.chair.hip_behind_edge_m, request.planner.seat_off_target_m()));
     let model = &request.model;
     let planner = &request.planner;
     let mut warnings = Vec::new();
@@ -272,6 +252,17 @@ pub fn expected_verdict(motion: Motion, phases: PhaseSet) -> Verdict {
 }
 
 impl CompileRequest {
+    /// The request with one candidate's values filled in, (hip axes behind
+    /// the seat's front edge m, seat-off CoM m in front of the ankles), and
+    /// nothing left open.
+    pub fn fixed(&self, (edge_m, seat_off_m): (f64, f64)) -> CompileRequest {
+        let mut r = self.clone();
+        r.chair.hip_behind_edge_m = edge_m;
+        r.planner.seat_off_com_x_m = Some(seat_off_m);
+        r.search = Default::default();
+        r
+    }
+
     /// A request with the model's own settings for a stool `chair_height_m`
     /// high (the [`crate::chair::defaults`]), checked on the built-in NAO V5:
     /// 25 fps, a key every 5 frames, the first key after 0.8 s.
@@ -291,5 +282,68 @@ impl CompileRequest {
             key_every_frames: 5,
             lead_in_s: 0.8,
         }
+    }
+}
+
+// ---------------------------------------------------------------------------
+// What the search tried and chose ([`crate::search`] fills it in; a
+// compile's result carries it, so the types are the pipeline's).
+
+/// The worst case the search judges every candidate in.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
+pub struct WorstCase {
+    /// The seat's front edge this much further from the hips, m.
+    pub edge_m: f64,
+    /// A stool's board this thick, m.
+    pub board_thickness_m: f64,
+    /// The body's shells (not the soles or thighs) this much larger.
+    pub shell_scale: f64,
+    /// The whole-body CoM this far off the model's, m.
+    pub com_shift_m: f64,
+}
+
+/// One candidate and how it did.
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
+pub struct Candidate {
+    /// Where NAO sits: hip axes behind the seat's front edge, m.
+    pub hip_behind_edge_m: f64,
+    /// Where the CoM is brought before seat-off, m in front of the ankles.
+    pub seat_off_com_x_m: f64,
+    /// The nominal check's verdict and reason.
+    pub verdict: Verdict,
+    pub reason: String,
+    /// The closest a shell NAO does not sit on comes to the chair, nominal
+    /// and in the worst case, m (`None` without a chair).
+    pub clearance_m: Option<f64>,
+    pub clearance_worst_m: Option<f64>,
+    /// The CoP's smallest margin inside the support polygon off the seat,
+    /// nominal and less the CoM uncertainty, m.
+    pub cop_margin_m: Option<f64>,
+    pub cop_margin_worst_m: Option<f64>,
+    /// The smaller of the two worst-case margins, m.
+    pub score_m: f64,
+    /// The larger of the two, m: what decides between equal scores.
+    pub other_m: f64,
+    /// The largest share of a motor's torque limit the nominal check's
+    /// inverse dynamics needs (`None`: no dynamics).
+    pub torque_ratio: Option<f64>,
+    /// Whether that leaves the planner's torque reserve
+    /// (`[planner] torque_margin`) unused.
+    pub torque_reserve_kept: bool,
+}
+
+/// What the search tried and chose.
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
+pub struct SearchReport {
+    pub worst_case: WorstCase,
+    /// Every candidate, in the order tried.
+    pub candidates: Vec<Candidate>,
+    /// Index of the chosen one.
+    pub chosen: usize,
+}
+
+impl SearchReport {
+    pub fn chosen(&self) -> &Candidate {
+        &self.candidates[self.chosen]
     }
 }

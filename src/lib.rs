@@ -60,4 +60,5 @@ pub mod trials;
 
 pub use error::Error;
 
-pub use compile::{CompileRequest, Compiled, compile};
+pub use compile::{CompileRequest, Compiled};
+pub use search::compile;

@@ -2,6 +2,10 @@
 //! that maximises the worst margin over the uncertainty a real chair and
 //! robot bring (docs/algorithm.md, "Plans chosen for margin").
 //!
+//! [`compile`] (re-exported as `stsc::compile`) is the planner's entry
+//! point: it runs [`crate::compile::pipeline`], the stages and the check,
+//! once per candidate; the pipeline never calls back up here.
+//!
 //! Free are the values the robot description's `[planner.search]` lists and
 //! the command line leaves open: where NAO sits on the seat (its hip axes
 //! behind the front edge) and where the CoM is brought before the hips leave
@@ -27,26 +31,15 @@
 //! seat), then to the seat-off CoM nearer the middle of the feet.
 
 use rayon::prelude::*;
-use serde::Serialize;
 
 use crate::chair::ChairStyle;
-use crate::compile::{CompileRequest, Compiled};
+/// What the search tried and chose: a compile's result carries it
+/// ([`Compiled::search`]), so its types are the pipeline's.
+pub use crate::compile::{Candidate, SearchReport, WorstCase};
+use crate::compile::{CompileRequest, Compiled, pipeline};
 use crate::error::Error;
-use crate::robot::Robot;
+use crate::robot::{Robot, SearchSpace};
 use crate::stability::{StabilityReport, Verdict, check};
-
-/// The worst case the search judges every candidate in.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
-pub struct WorstCase {
-    /// The seat's front edge this much further from the hips, m.
-    pub edge_m: f64,
-    /// A stool's board this thick, m.
-    pub board_thickness_m: f64,
-    /// The body's shells (not the soles or thighs) this much larger.
-    pub shell_scale: f64,
-    /// The whole-body CoM this far off the model's, m.
-    pub com_shift_m: f64,
-}
 
 /// The uncertainty the search keeps margin for (docs/robustness.md): a
 /// chair's front edge measured and a robot seated to 1.5 cm, boards up to
@@ -55,50 +48,32 @@ pub struct WorstCase {
 pub const WORST_CASE: WorstCase =
     WorstCase { edge_m: 0.015, board_thickness_m: 0.04, shell_scale: 1.2, com_shift_m: 0.005 };
 
-/// One candidate and how it did.
-#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
-pub struct Candidate {
-    /// Where NAO sits: hip axes behind the seat's front edge, m.
-    pub hip_behind_edge_m: f64,
-    /// Where the CoM is brought before seat-off, m in front of the ankles.
-    pub seat_off_com_x_m: f64,
-    /// The nominal check's verdict and reason.
-    pub verdict: Verdict,
-    pub reason: String,
-    /// The closest a shell NAO does not sit on comes to the chair, nominal
-    /// and in the worst case, m (`None` without a chair).
-    pub clearance_m: Option<f64>,
-    pub clearance_worst_m: Option<f64>,
-    /// The CoP's smallest margin inside the support polygon off the seat,
-    /// nominal and less the CoM uncertainty, m.
-    pub cop_margin_m: Option<f64>,
-    pub cop_margin_worst_m: Option<f64>,
-    /// The smaller of the two worst-case margins, m.
-    pub score_m: f64,
-    /// The larger of the two, m: what decides between equal scores.
-    pub other_m: f64,
-    /// The largest share of a motor's torque limit the nominal check's
-    /// inverse dynamics needs (`None`: no dynamics).
-    pub torque_ratio: Option<f64>,
-    /// Whether that leaves the planner's torque reserve
-    /// (`[planner] torque_margin`) unused.
-    pub torque_reserve_kept: bool,
-}
-
-/// What the search tried and chose.
-#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
-pub struct SearchReport {
-    pub worst_case: WorstCase,
-    /// Every candidate, in the order tried.
-    pub candidates: Vec<Candidate>,
-    /// Index of the chosen one.
-    pub chosen: usize,
-}
-
-impl SearchReport {
-    pub fn chosen(&self) -> &Candidate {
-        &self.candidates[self.chosen]
+/// Compiles `request`: the pipeline (see the crate documentation), with
+/// the search for margin over whatever the request leaves open. The
+/// planner's entry point: it calls the pipeline ([`pipeline`]) once per
+/// candidate, never the other way round.
+pub fn compile(request: &CompileRequest) -> Result<Compiled, Error> {
+    // Feet placed by their distance from the edge: search only the seat
+    // setbacks that reach it (none reaching: the first one's error).
+    let edges = &request.search.hip_behind_edge_m;
+    let reachable =
+        crate::stages::seated_pose::reachable_setbacks(&request.model, &request.planner, &request.chair, edges);
+    let restricted;
+    let request = if reachable.len() < edges.len() && !reachable.is_empty() {
+        restricted = CompileRequest {
+            search: SearchSpace { hip_behind_edge_m: reachable, ..request.search.clone() },
+            ..request.clone()
+        };
+        &restricted
+    } else {
+        request
+    };
+    if candidates(request).len() <= 1 {
+        return pipeline(request);
     }
+    let (mut compiled, report) = search(request, pipeline)?;
+    compiled.search = Some(report);
+    Ok(compiled)
 }
 
 /// The candidates a request leaves open: every combination of its search
@@ -135,7 +110,7 @@ fn run(
     values
         .par_iter()
         .map(|&values| {
-            let concrete = fixed(request, values);
+            let concrete = request.fixed(values);
             let compiled = pipeline(&concrete)?;
             let candidate = score(&concrete, &compiled, worst_robot, values);
             Ok((compiled, candidate))
@@ -152,15 +127,6 @@ fn choose(tried: &[(Compiled, Candidate)]) -> usize {
         }
     }
     chosen
-}
-
-/// The request with one candidate's values filled in and nothing left open.
-pub fn fixed(request: &CompileRequest, (edge_m, seat_off_m): (f64, f64)) -> CompileRequest {
-    let mut r = request.clone();
-    r.chair.hip_behind_edge_m = edge_m;
-    r.planner.seat_off_com_x_m = Some(seat_off_m);
-    r.search = Default::default();
-    r
 }
 
 /// Compiles every candidate with `pipeline` and returns the chosen one's

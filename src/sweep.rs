@@ -13,9 +13,10 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::compile::{CompileRequest, compile};
+use crate::compile::CompileRequest;
 use crate::error::Error;
 use crate::number::{format_fixed, round_significant};
+use crate::search::compile;
 use crate::stability::{Region, Verdict};
 
 /// One chair height's outcome. In JSON, a row's `outcome` says which it

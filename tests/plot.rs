@@ -10,11 +10,11 @@ use std::collections::BTreeSet;
 use std::sync::OnceLock;
 
 use roxmltree::{Document, Node, ParsingOptions};
-use stsc::compile::{CompileRequest, Compiled, compile};
 use stsc::plot::{self, PlotData, View};
 use stsc::robot::Robot;
 use stsc::stability::{CheckOptions, check};
 use stsc::timeline::{Curve, CurveUnit, Handle, Interpolation, Key, Timeline};
+use stsc::{CompileRequest, Compiled, compile};
 
 /// The README's motion: standing up from an 11 cm chair, compiled once.
 fn stand_11cm() -> &'static (Robot, Compiled) {

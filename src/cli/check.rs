@@ -8,12 +8,12 @@ use super::ReportFormat;
 use super::compile::{RequireArg, require};
 use super::plan::{PlanArgs, chair_m};
 use crate::chair::Chair;
-use crate::compile::compile;
 use crate::error::Error;
 use crate::io::{Destination, write_output};
 use crate::number::{format_fixed, format_mm};
 use crate::read::read_file;
 use crate::robot::Robot;
+use crate::search::compile;
 use crate::stability::{Extent, StabilityReport, check};
 
 pub const EXAMPLES: &str = "\

@@ -7,12 +7,13 @@ use rayon::prelude::*;
 
 use super::output::{OutputArgs, OutputConfig};
 use super::plan::{PlanArgs, chair_m};
-use crate::compile::{CompileRequest, Compiled, compile};
+use crate::compile::{CompileRequest, Compiled};
 use crate::emit::chair_box::{ChairBox, ChairPlan};
 use crate::emit::{OutputFormat, Written, cbl, chair_box, plan_notes, project, write_timeline};
 use crate::error::Error;
 use crate::io::{ensure_not_an_input, write_written};
 use crate::number::format_g;
+use crate::search::compile;
 use crate::stability::{StabilityReport, Verdict};
 use crate::stages::phase_plan::{Motion, PhaseSet};
 use crate::sweep::{heights, parse_range_cm};

@@ -5,10 +5,10 @@ use std::path::{Path, PathBuf};
 use clap::{Args, ValueEnum};
 
 use super::plan::{PlanArgs, chair_m};
-use crate::compile::compile;
 use crate::error::Error;
 use crate::io::{Destination, write_output};
 use crate::plot::{PlotData, PlotFormat, View, render};
+use crate::search::compile;
 use crate::stability::check;
 
 pub const EXAMPLES: &str = "\

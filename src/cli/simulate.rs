@@ -7,12 +7,12 @@ use clap::{Args, ValueEnum};
 
 use super::ReportFormat;
 use super::plan::PlanArgs;
-use crate::compile::compile;
 use crate::error::Error;
 use crate::io::write_file_atomic;
 use crate::number::format_mm;
 use crate::plot::{Phase, PlotData};
 use crate::robot::Robot;
+use crate::search::compile;
 use crate::simulate::{SimOptions, SimReport, SimVerdict, simulate, trace};
 use crate::stability::{CheckOptions, Extent, check};
 use crate::trials::{Outcome, TrialsReport, Uncertainty, Variation};

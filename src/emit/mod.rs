@@ -211,8 +211,9 @@ pub fn planned_placement(text: &str) -> Option<(ChairStyle, f64)> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::compile::{CompileRequest, compile};
+    use crate::compile::CompileRequest;
     use crate::robot::Robot;
+    use crate::search::compile;
 
     fn compiled(chair_m: f64, motion: Motion) -> Compiled {
         let mut request = CompileRequest::new(Robot::nao_v5(), chair_m);

@@ -542,7 +542,7 @@ mod tests {
         // compile searches only those.
         let mut request = crate::compile::CompileRequest::new(nao.clone(), 0.13);
         request.planner = planner;
-        let compiled = crate::compile::compile(&request).unwrap();
+        let compiled = crate::search::compile(&request).unwrap();
         assert!(kept.contains(&compiled.chair.hip_behind_edge_m));
     }
 
