@@ -44,6 +44,7 @@ pub mod compile;
 pub mod emit;
 pub mod error;
 pub mod io;
+pub mod json;
 pub mod number;
 pub mod plot;
 pub mod pose;

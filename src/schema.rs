@@ -15,7 +15,7 @@
 //!
 //! The conventions of every output (`docs/json-format.md`): field names
 //! carry their unit (`_m`, `_s`, `_rad`, `_rad_s`); every number is rounded
-//! to 10 significant digits ([`crate::emit::json::rounded`]); enumerations
+//! to 10 significant digits ([`crate::json::rounded`]); enumerations
 //! are kebab-case strings; a value that does not apply is left out rather
 //! than written as `null` (the schemas list such fields as not required).
 
@@ -24,8 +24,8 @@ use schemars::{JsonSchema, Schema};
 use serde::Serialize;
 use serde_json::Value;
 
-use crate::cli::inspect::Summary;
 use crate::emit::json::CompileReport;
+use crate::read::summary::Summary;
 use crate::simulate::SimReport;
 use crate::stability::{CheckSample, StabilityReport, Verdict};
 use crate::sweep::SweepRow;
@@ -89,12 +89,8 @@ pub struct KinematicCheck {
 /// What `stsc sweep --format json` writes: one row per chair height.
 pub type SweepOutput = Vec<SweepRow>;
 
-/// `value` as stsc writes JSON: numbers rounded, members that do not apply
-/// left out, pretty-printed, ending with a newline.
-pub fn to_json<T: Serialize>(value: &T) -> String {
-    let value = serde_json::to_value(value).expect("stsc's outputs serialise");
-    crate::emit::json::to_pretty(&crate::emit::json::rounded(value))
-}
+/// How every output here is written ([`crate::json`]).
+pub use crate::json::to_json;
 
 /// The schema of `T`, as committed under `docs/schema/`: JSON Schema
 /// 2020-12, a field that may be left out not required (and never `null`).

@@ -392,7 +392,7 @@ pub fn render(rows: &[SweepRow], format: TableFormat) -> String {
             }
             out
         }
-        TableFormat::Json => crate::schema::to_json(&rows),
+        TableFormat::Json => crate::json::to_json(&rows),
     }
 }
 
@@ -463,7 +463,7 @@ pub fn render_map(rows: &[SweepRow], format: TableFormat) -> String {
             }
             out
         }
-        TableFormat::Json => crate::schema::to_json(&rows),
+        TableFormat::Json => crate::json::to_json(&rows),
     }
 }
 

@@ -134,7 +134,7 @@ pub fn run(args: CheckCommandArgs) -> Result<(), Error> {
     let text = match format {
         ReportFormat::Json => {
             let samples = args.samples.then_some(report.samples.as_slice());
-            crate::schema::to_json(&crate::schema::CheckOutput {
+            crate::json::to_json(&crate::schema::CheckOutput {
                 report: &report,
                 ignored_joints: &ignored_joints,
                 samples,

@@ -282,7 +282,7 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
         write_file_atomic(path, crate::plot::simulation_svg(&data, &report).as_bytes())?;
     }
     let text = if config.format == ReportFormat::Json {
-        crate::schema::to_json(&SimulateOutput {
+        crate::json::to_json(&SimulateOutput {
             schema: "stsc-simulate/1",
             motion: &what,
             robot: &config.robot.name,
@@ -428,7 +428,7 @@ fn run_trials(
     let report = crate::trials::run(&config.robot, timeline, options, &config.model, seed, n, success, &|| bar.inc(1));
     bar.finish_and_clear();
     let text = if config.format == ReportFormat::Json {
-        crate::schema::to_json(&crate::schema::TrialsOutput {
+        crate::json::to_json(&crate::schema::TrialsOutput {
             schema: "stsc-simulate-trials/1",
             motion: what,
             robot: &config.robot.name,

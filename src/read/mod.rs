@@ -11,6 +11,7 @@
 pub mod archive;
 pub mod project;
 pub mod python;
+pub mod summary;
 pub mod webots;
 pub mod xap;
 pub mod xar;
