@@ -37,6 +37,37 @@
 //! rigid-body NAO on a rigid chair, [`trials`] repeats that over robots and
 //! chairs drawn from an uncertainty model, and [`plot`] draws all of it.
 //! `docs/algorithm.md` explains each equation's translation into code.
+//!
+//! # Layers
+//!
+//! Every module sits in one layer and uses (`crate::` paths, `super::`,
+//! its own submodules) only modules of its own layer and the layers below;
+//! within a layer, modules do not depend on each other in a circle.
+//! `tests/layers.rs` reads this table and every file of `src/` and fails on
+//! an import from a higher layer, on such a circle, and on a module the
+//! table does not place (a new module is placed here, deliberately). Tests
+//! (`#[cfg(test)]`) and comments may refer to anything.
+//! `docs/architecture.md` draws the same picture for a newcomer.
+//!
+//! | Layer | What | Modules |
+//! |---|---|---|
+//! | 1 | numbers and errors | `number`, `error` |
+//! | 2 | io, JSON text and the timeline IR | `io`, `json`, `timeline` |
+//! | 3 | robot, chair and pose data | `robot`, `chair`, `pose` |
+//! | 4 | kinematics, dynamics, robot descriptions | `robot::kinematics`, `robot::dynamics`, `robot::description` |
+//! | 5 | the stages, clearance, the check, the runtime controller | `stages`, `clearance`, `stability`, `controller` (to come) |
+//! | 6 | compile: the pipeline | `compile` |
+//! | 7 | the search: the planner | `search` |
+//! | 8 | simulate and trials | `simulate`, `trials` |
+//! | 9 | sweep | `sweep` |
+//! | 10 | readers and writers | `read`, `emit`, `schema` |
+//! | 11 | plot | `plot` |
+//! | 12 | the command line | `cli` |
+//!
+//! A module's submodules are in its layer unless the table names them
+//! (`robot::uncertainty` is robot data; `robot::kinematics` is a layer up).
+//! The crate root (this file's re-exports) and the binary (`main.rs`) sit
+//! above every layer.
 pub mod chair;
 pub mod clearance;
 pub mod cli;
