@@ -190,11 +190,10 @@ struct Use {
 }
 
 /// What a file holds: the paths it uses outside `#[cfg(test)]` items, and
-/// the submodules it declares in files (test-only ones apart).
+/// the test-only submodules it declares in files (`#[cfg(test)] mod x;`).
 #[derive(Debug, Default)]
 struct Scan {
     uses: Vec<Use>,
-    children: Vec<String>,
     test_children: Vec<String>,
 }
 
@@ -380,7 +379,7 @@ fn scan(source: &str, module: &[String]) -> Scan {
         }
         k = end.max(k + 1);
     }
-    Scan { uses, children, test_children }
+    Scan { uses, test_children }
 }
 
 // ---------------------------------------------------------------------------

@@ -2,8 +2,9 @@
 //! and whether the hips rest on it ([`seat_states`]), and how close every
 //! shell comes to the chair and the floor ([`clearances`]).
 
+use super::body::Kin;
 use super::trackers::ClosenessTracker;
-use super::{CheckSample, Closest, Kin, Rule, Violation};
+use super::{CheckSample, Closest, Rule, Violation};
 use crate::chair::Chair;
 use crate::clearance::Placed;
 use crate::robot::Robot;
