@@ -264,11 +264,17 @@ impl CompileRequest {
     }
 
     /// A request with the model's own settings for a stool `chair_height_m`
-    /// high (the [`crate::chair::defaults`]), checked on the built-in NAO V5:
+    /// high (the [`crate::chair::defaults`], the seat height's tolerance the
+    /// model's `chair_tolerance_m` if it gives one), checked on the built-in
+    /// NAO V5:
     /// 25 fps, a key every 5 frames, the first key after 0.8 s.
     pub fn new(model: Robot, chair_height_m: f64) -> CompileRequest {
+        let mut chair = Chair::new(ChairStyle::Stool, chair_height_m);
+        if let Some(t) = model.planner.chair_tolerance_m {
+            chair.height_tolerance_m = t;
+        }
         CompileRequest {
-            chair: Chair::new(ChairStyle::Stool, chair_height_m),
+            chair,
             motion: Motion::Stand,
             phases: PhaseSet::All,
             planner: model.planner.clone(),

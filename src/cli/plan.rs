@@ -34,7 +34,8 @@ pub struct PlanArgs {
     /// How well the seat height is known, centimetres either way: plans are
     /// made and motions checked for the lowest seat it allows (NAO rises
     /// from a higher seat the same way, but rocks back on its heels on a
-    /// lower one) [default: 0.5, or the chair file's].
+    /// lower one) [default: 0.5, or the chair file's; 0 with `--model
+    /// paper`, the paper's plan for the chair as given].
     #[arg(long, value_name = "CM")]
     chair_tolerance: Option<f64>,
 
@@ -187,6 +188,12 @@ impl PlanArgs {
             )));
         }
         let (robot, model) = self.robot_and_model()?;
+        let mut chair = chair;
+        // The model's own tolerance where neither the command line nor a
+        // chair file gives one (`--model paper`: none, the chair as given).
+        if let (None, None, Some(t)) = (self.chair_tolerance, &self.chair_file, model.planner.chair_tolerance_m) {
+            chair.height_tolerance_m = t;
+        }
         let ankle_from_edge_cm = self.ankle_from_edge_cm()?;
         let mut planner = model.planner.clone();
         if let Some(name) = self.final_posture {

@@ -406,6 +406,9 @@ fn build(file: RobotFile, origin: &str, text: &str) -> Result<Robot, Error> {
             format!("`planner.torque_margin` must be a fraction from 0 to below 1, got {}", p.torque_margin),
         ));
     }
+    if let Some(t) = p.chair_tolerance_m.filter(|t| !(t.is_finite() && (0.0..=0.02).contains(t))) {
+        return Err(bad(whole(), format!("`planner.chair_tolerance_m` must be 0 to 0.02 m, got {t}")));
+    }
     let seat_off_ok = p.seat_off_com_x_m.is_none_or(|x| x.is_finite() && x.abs() <= 0.2);
     let search_ok = p.search.hip_behind_edge_m.iter().all(|v| v.is_finite() && (-0.05..0.2).contains(v))
         && p.search.seat_off_com_x_m.iter().all(|v| v.is_finite() && v.abs() <= 0.2);
@@ -537,6 +540,15 @@ mod tests {
         assert!(err.contains("mine.toml:") && err.contains("`LKneePitch`") && err.contains("`LThighs`"), "{err}");
         let line = text.lines().position(|l| l.contains("name = \"LKneePitch\"")).unwrap() + 1;
         assert!(err.contains(&format!("mine.toml:{line}:")), "{err} should point at line {line}");
+    }
+
+    #[test]
+    fn a_planners_chair_tolerance_is_checked() {
+        assert_eq!(Robot::paper().planner.chair_tolerance_m, Some(0.0));
+        assert_eq!(Robot::nao_v5().planner.chair_tolerance_m, None);
+        let text = NAO_V5_TOML.replacen("torque_margin = 0.3", "torque_margin = 0.3\nchair_tolerance_m = 0.05", 1);
+        let err = Robot::from_toml(&text, "mine.toml").unwrap_err().to_string();
+        assert!(err.contains("`planner.chair_tolerance_m` must be 0 to 0.02 m, got 0.05"), "{err}");
     }
 
     #[test]

@@ -337,6 +337,13 @@ pub struct PlannerSettings {
     /// description: it is where NAO sits, not a property of the robot.
     #[serde(skip)]
     pub seated_ankle_from_edge_m: Option<f64>,
+    /// The seat height's tolerance this model plans with, m, where neither
+    /// the command line (`--chair-tolerance`) nor a chair file gives one;
+    /// left out: the chair's default (0.5 cm, plans for the lowest seat it
+    /// allows). The `paper` model sets 0: the paper's literal plan is for
+    /// the chair as given.
+    #[serde(default)]
+    pub chair_tolerance_m: Option<f64>,
 }
 
 impl PlannerSettings {
