@@ -655,16 +655,25 @@ fn written_chair_box_has_the_structure_of_real_boxes_with_parameters() {
             .collect::<Vec<_>>()
     };
     assert_eq!(kinds(&tar_entries(&mine[1].5)), kinds(&tar_entries(&theirs[1].5)), ".metadata, two boxes, xalinfo");
-    // stsc's own reader sees two boxes whose motion is in their scripts.
+    // stsc's own reader reads the plans back out of the boxes' scripts:
+    // one timeline per box and height, the plan's keys and notes.
     let read = archive::read_cbl(&ours, "ours.cbl").unwrap();
-    assert!(read.items.is_empty());
-    for b in &boxes {
-        assert!(
-            read.warnings.iter().any(|w| w.contains(&format!("box `{}` has no motion keys", b.name))),
-            "{:?}",
-            read.warnings
-        );
+    let expected: Vec<(String, &chair_box::ChairPlan)> =
+        boxes.iter().flat_map(|b| b.plans.iter().map(move |p| (b.name.clone(), p))).collect();
+    assert_eq!(read.items.len(), expected.len(), "{:?}", read.warnings);
+    for (item, (name, plan)) in read.items.iter().zip(&expected) {
+        let cm = stsc::number::format_g(plan.chair_height_m * 100.0, 6);
+        assert_eq!(item.name.as_deref(), Some(format!("{name} {cm} cm").as_str()));
+        let box_plan = item.plan.as_ref().unwrap();
+        assert_eq!((box_plan.group.as_str(), box_plan.chair_height_m), (name.as_str(), plan.chair_height_m));
+        assert_eq!(item.notes, plan.notes);
+        assert_eq!(item.timeline.curves.len(), plan.timeline.curves.len());
+        for (a, b) in item.timeline.curves.iter().zip(&plan.timeline.curves) {
+            assert_eq!(a.joint, b.joint);
+            assert!(a.keys.iter().zip(&b.keys).all(|(x, y)| within_print(x.value, y.value)), "{}", a.joint);
+        }
     }
+    assert!(!read.warnings.iter().any(|w| w.contains("no motion keys")), "{:?}", read.warnings);
 }
 
 // -------------------------------------------------------------- round trips

@@ -11,10 +11,10 @@ use crate::chair::Chair;
 use crate::error::Error;
 use crate::io::{Destination, write_output};
 use crate::number::{format_fixed, format_mm};
-use crate::read::read_file;
+use crate::read::{Item, read_file};
 use crate::robot::Robot;
 use crate::search::compile;
-use crate::stability::{Extent, StabilityReport, check};
+use crate::stability::{CheckOptions, Extent, StabilityReport, check};
 
 pub const EXAMPLES: &str = "\
 Examples:
@@ -37,7 +37,9 @@ pub struct CheckCommandArgs {
     chair: Option<f64>,
 
     /// The timeline to check when the file holds several (a box or pose
-    /// name) [default: the first].
+    /// name); a box stsc wrote with a plan per chair height by its name, its
+    /// plan nearest `--chair` [default: the first, or the first box's plan
+    /// nearest `--chair`].
     #[arg(long, value_name = "NAME")]
     item: Option<String>,
 
@@ -97,26 +99,13 @@ pub fn run(args: CheckCommandArgs) -> Result<(), Error> {
             (title, request.robot, compiled.check)
         }
         Some(path) => {
-            let (robot, options) = args.plan.check_setup(chair)?;
+            let chair_given = chair.is_some() || args.plan.has_chair_file();
+            let (robot, mut options) = args.plan.check_setup(chair)?;
             let motion = read_file(path)?;
-            let item = match &args.item {
-                Some(name) => {
-                    motion.items.iter().find(|i| i.name.as_deref() == Some(name.as_str())).ok_or_else(|| {
-                        let names: Vec<String> =
-                            motion.items.iter().filter_map(|i| i.name.clone()).map(|n| format!("`{n}`")).collect();
-                        Error::Usage(format!(
-                            "`{}` has no timeline `{name}`; it has {}",
-                            path.display(),
-                            names.join(", ")
-                        ))
-                    })?
-                }
-                None => motion
-                    .items
-                    .first()
-                    .ok_or_else(|| Error::Usage(format!("`{}` holds no motion timeline", path.display())))?,
-            };
+            let (item, warning) = super::item::pick_item(path, &motion.items, args.item.as_deref(), chair)?;
+            on_plan_chair(&mut options, item, chair_given);
             warnings.extend(motion.warnings.iter().cloned());
+            warnings.extend(warning);
             ignored_joints = super::unknown_joints(&robot, &item.timeline);
             let timeline = if args.drop_unknown_joints {
                 warnings.extend(super::dropped_joints_warning(&robot, &ignored_joints));
@@ -126,9 +115,13 @@ pub fn run(args: CheckCommandArgs) -> Result<(), Error> {
                 warnings.extend(super::ignored_joints_warning(&robot, &ignored_joints, hint));
                 item.timeline.clone()
             };
-            warnings.extend(placement_warning(path, &options.chair));
+            warnings.extend(placement_warning(path, item, &options.chair));
             let report = check(&robot, &timeline, &options);
-            (format!("`{}`", path.display()), robot, report)
+            let title = match (&item.plan, &item.name) {
+                (Some(_), Some(name)) => format!("`{}`, plan `{name}`", path.display()),
+                _ => format!("`{}`", path.display()),
+            };
+            (title, robot, report)
         }
     };
     let text = match format {
@@ -149,16 +142,35 @@ pub fn run(args: CheckCommandArgs) -> Result<(), Error> {
     require(args.require.map(RequireArg::verdict), &report, "")
 }
 
+/// A box's plan checked without a chair given (`--chair` or a chair file)
+/// is judged on the chair it was planned for, not one inferred from its
+/// first pose.
+pub(super) fn on_plan_chair(options: &mut CheckOptions, item: &Item, chair_given: bool) {
+    if let (false, Some(plan)) = (chair_given, &item.plan) {
+        options.chair_height_m = Some(plan.chair_height_m);
+        options.chair = options.chair.with_height(plan.chair_height_m);
+    }
+}
+
 /// A file stsc wrote says where its plan puts the chair (its `placement:`
-/// note): when the check's chair is another style, or its front edge is
-/// another distance from the hips, the check (or the simulation) judges a
-/// placement the plan was not made for, and the warning says how to judge
-/// it as planned.
-pub(super) fn placement_warning(path: &std::path::Path, chair: &Chair) -> Option<String> {
-    // (A folder or an unreadable file has no note; the reader has already
-    // said what is wrong with it.)
-    let bytes = std::fs::read(path).ok()?;
-    let (style, edge_m) = crate::emit::planned_placement(&String::from_utf8_lossy(&bytes))?;
+/// note, which the reader keeps with the timeline, or else anywhere in the
+/// file's text): when the check's chair is another style, or its front
+/// edge is another distance from the hips, the check (or the simulation)
+/// judges a placement the plan was not made for, and the warning says how
+/// to judge it as planned.
+pub(super) fn placement_warning(path: &std::path::Path, item: &Item, chair: &Chair) -> Option<String> {
+    let (style, edge_m) = if item.notes.is_empty() {
+        // (A folder or an unreadable file has no note; the reader has
+        // already said what is wrong with it.)
+        let bytes = std::fs::read(path).ok()?;
+        crate::emit::planned_placement(&String::from_utf8_lossy(&bytes))?
+    } else {
+        crate::emit::planned_placement(&item.notes.join("\n"))?
+    };
+    let what = match &item.plan {
+        Some(_) => format!("`{}` in `{}`", item.name.as_deref().unwrap_or_default(), path.display()),
+        None => format!("`{}`", path.display()),
+    };
     let mut options = Vec::new();
     if style != chair.style {
         options.push(format!("`--chair-style {}`", style.name()));
@@ -171,8 +183,7 @@ pub(super) fn placement_warning(path: &std::path::Path, chair: &Chair) -> Option
     }
     let cm = |m: f64| format_fixed(m * 100.0, 1);
     Some(format!(
-        "`{}` was planned for a {} with its front edge {} cm ahead of the hip axes (its `placement:` note), and is judged on a {} with {} cm: {} judges it as planned",
-        path.display(),
+        "{what} was planned for a {} with its front edge {} cm ahead of the hip axes (its `placement:` note), and is judged on a {} with {} cm: {} judges it as planned",
         style.name(),
         cm(edge_m),
         chair.style.name(),

@@ -5,6 +5,7 @@ mod check;
 mod compile;
 mod convert;
 pub(crate) mod inspect;
+mod item;
 mod manual;
 mod output;
 mod plan;

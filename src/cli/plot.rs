@@ -39,7 +39,9 @@ pub struct PlotArgs {
     #[arg(long, value_name = "CM", allow_negative_numbers = true)]
     chair: Option<f64>,
 
-    /// The timeline of FILE to plot, by name [default: the first].
+    /// The timeline of FILE to plot, by name; a box stsc wrote with a plan
+    /// per chair height by its name, its plan nearest `--chair` [default:
+    /// the first, or the first box's plan nearest `--chair`].
     #[arg(long, value_name = "NAME")]
     item: Option<String>,
 
@@ -150,12 +152,14 @@ pub fn run(args: PlotArgs) -> Result<(), Error> {
             (render(&data, view, format), title, compiled.check.verdict)
         }
         (Some(path), chair) => {
-            let (robot, options) = args.plan.check_setup(chair)?;
+            let chair_given = chair.is_some() || args.plan.has_chair_file();
+            let (robot, mut options) = args.plan.check_setup(chair)?;
             let motion = crate::read::read_file(path)?;
             warnings.extend(motion.warnings.iter().cloned());
-            warnings.extend(super::check::placement_warning(path, &options.chair));
-            let index = pick_item(path, &motion.items, args.item.as_deref())?;
-            let item = &motion.items[index];
+            let (item, warning) = super::item::pick_item(path, &motion.items, args.item.as_deref(), chair)?;
+            warnings.extend(warning);
+            super::check::on_plan_chair(&mut options, item, chair_given);
+            warnings.extend(super::check::placement_warning(path, item, &options.chair));
             let report = check(&robot, &item.timeline, &options);
             let title = match &item.name {
                 Some(name) => format!("`{}`, item `{name}`", path.display()),
@@ -218,27 +222,6 @@ fn run_sweep(args: &PlotArgs, output: &Destination, format: PlotFormat) -> Resul
     Ok(())
 }
 
-/// The index of the item to plot: the one named `wanted`, or the first.
-fn pick_item(path: &Path, items: &[crate::read::Item], wanted: Option<&str>) -> Result<usize, Error> {
-    if items.is_empty() {
-        return Err(Error::Invalid {
-            location: Some(crate::error::Location::file(&path.display().to_string())),
-            message: "the file holds no timeline to plot".into(),
-        });
-    }
-    let Some(wanted) = wanted else { return Ok(0) };
-    if let Some(i) = items.iter().position(|it| it.name.as_deref() == Some(wanted)) {
-        return Ok(i);
-    }
-    let names: Vec<String> = items.iter().filter_map(|it| it.name.as_ref()).map(|n| format!("`{n}`")).collect();
-    let known = if names.is_empty() {
-        "its timelines have no names".to_string()
-    } else {
-        format!("it has {}", names.join(", "))
-    };
-    Err(Error::Usage(format!("`--item`: `{}` has no timeline named `{wanted}`; {known}", path.display())))
-}
-
 /// The line saying what was written where: `stsc: wrote `x.svg`: SVG plot of ...`.
 fn announce(output: &Destination, format: PlotFormat, what: &str) {
     let target = match output.path() {
@@ -255,25 +238,6 @@ fn announce(output: &Destination, format: PlotFormat, what: &str) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::read::Item;
-    use crate::timeline::Timeline;
-
-    fn item(name: Option<&str>) -> Item {
-        Item { name: name.map(str::to_string), timeline: Timeline { fps: 25, start_frame: 0, curves: vec![] } }
-    }
-
-    #[test]
-    fn items_are_picked_by_name_or_first() {
-        let path = Path::new("lib.cbl");
-        let items = vec![item(Some("Sit")), item(Some("Stand"))];
-        assert_eq!(pick_item(path, &items, None).unwrap(), 0);
-        assert_eq!(pick_item(path, &items, Some("Stand")).unwrap(), 1);
-        let err = pick_item(path, &items, Some("Walk")).unwrap_err().to_string();
-        assert!(err.contains("`Walk`") && err.contains("`Sit`, `Stand`"), "{err}");
-        assert!(pick_item(path, &[], None).is_err());
-        let unnamed = pick_item(path, &[item(None)], Some("x")).unwrap_err().to_string();
-        assert!(unnamed.contains("no names"), "{unnamed}");
-    }
 
     #[test]
     fn extensions_pick_the_format() {

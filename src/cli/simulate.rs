@@ -50,6 +50,12 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "CM", allow_negative_numbers = true, required_unless_present = "chair_file")]
     chair: Option<f64>,
 
+    /// The timeline of FILE to simulate, by name; a box stsc wrote with a
+    /// plan per chair height by its name, its plan nearest the chair
+    /// [default: the first, or the first box's plan nearest the chair].
+    #[arg(long, value_name = "NAME", requires = "file")]
+    item: Option<String>,
+
     #[command(flatten)]
     plan: PlanArgs,
 
@@ -130,7 +136,8 @@ enum SimRequireArg {
 
 /// Where the motion came from.
 enum Source {
-    File(PathBuf, Box<CheckOptions>),
+    /// The file, the timeline `--item` names, the check's options.
+    File(PathBuf, Option<String>, Box<CheckOptions>),
     Compiled(Box<crate::compile::CompileRequest>),
 }
 
@@ -179,7 +186,7 @@ impl SimulateArgs {
         let (source, robot) = match self.file {
             Some(path) => {
                 let (robot, check) = self.plan.check_setup(chair_m)?;
-                (Source::File(path, Box::new(check)), robot)
+                (Source::File(path, self.item, Box::new(check)), robot)
             }
             None => {
                 let request = self.plan.into_request(chair_m)?;
@@ -218,16 +225,13 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
     // The timeline, its kinematic check (for a file, only when plotted) and
     // the plan's phases, what it is, and a title for the picture.
     let (timeline, check_report, phases, kinematic, what, title, chair, success) = match &config.source {
-        Source::File(path, check_options) => {
+        Source::File(path, wanted, check_options) => {
             let read = crate::read::read_file(path)?;
             warnings.extend(read.warnings.iter().cloned());
-            warnings.extend(super::check::placement_warning(path, &check_options.chair));
-            let Some(item) = read.items.into_iter().next() else {
-                return Err(Error::Invalid {
-                    location: Some(crate::error::Location::file(&path.display().to_string())),
-                    message: "the file holds no motion".into(),
-                });
-            };
+            let chair_m = config.options.chair.map(|c| c.height_m);
+            let (item, warning) = super::item::pick_item(path, &read.items, wanted.as_deref(), chair_m)?;
+            warnings.extend(warning);
+            warnings.extend(super::check::placement_warning(path, item, &check_options.chair));
             // ALMotion would refuse the motion; the physics plays the rest.
             ignored_joints = super::unknown_joints(&config.robot, &item.timeline);
             let hint = "`stsc convert --drop-unknown-joints` writes it without them";
@@ -239,7 +243,10 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
             // it succeeds by ending seated.
             let sits = report.as_ref().is_some_and(|r| r.seat_on_s.is_some());
             let success = if sits { Outcome::StillSeated } else { Outcome::Stood };
-            let what = format!("`{}`", path.display());
+            let what = match (&item.plan, &item.name) {
+                (Some(_), Some(name)) => format!("`{}`, plan `{name}`", path.display()),
+                _ => format!("`{}`", path.display()),
+            };
             (timeline, report, Vec::new(), None, what.clone(), what, config.options.chair, success)
         }
         Source::Compiled(request) => {

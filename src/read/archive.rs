@@ -26,7 +26,7 @@ use std::io::Read;
 use std::path::Path;
 
 use super::xml::printable;
-use super::{InputFormat, Item, ReadMotion, xar};
+use super::{BoxPlan, InputFormat, Item, ReadMotion, xar};
 use crate::error::{Error, Location, one_line};
 use crate::io::{MAX_MOTION_BYTES, read_bytes};
 
@@ -422,14 +422,18 @@ fn cbl_from(unpacked: Unpacked, origin: &str) -> Result<ReadMotion, Error> {
         if motion.items.is_empty() {
             warnings.push(format!("box `{folder}` has no motion keys; it gives no timeline"));
         }
+        // The box's root is the library's box: its name is the folder's
+        // (`root/Timeline` becomes `folder/Timeline`, a plan `root 10 cm`
+        // `folder 10 cm`).
+        let rename = |inner: &str| match inner.strip_prefix("root") {
+            Some("") => folder.to_string(),
+            Some(rest) if rest.starts_with('/') || rest.starts_with(' ') => format!("{folder}{rest}"),
+            _ => format!("{folder}/{inner}"),
+        };
         for item in motion.items {
-            let inner = item.name.unwrap_or_default();
-            let name = match inner.strip_prefix("root") {
-                Some("") => folder.to_string(),
-                Some(rest) if rest.starts_with('/') => format!("{folder}{rest}"),
-                _ => format!("{folder}/{inner}"),
-            };
-            items.push(Item { name: Some(name), timeline: item.timeline });
+            let name = rename(item.name.as_deref().unwrap_or_default());
+            let plan = item.plan.map(|p| BoxPlan { group: rename(&p.group), ..p });
+            items.push(Item { name: Some(name), plan, ..item });
         }
     }
     if boxes == 0 {

@@ -52,6 +52,31 @@ pub enum InputFormat {
 pub struct Item {
     pub name: Option<String>,
     pub timeline: Timeline,
+    /// When the timeline is one of the plans of a box stsc wrote (one plan
+    /// per chair height, the box plays the nearest): which box and height.
+    pub plan: Option<BoxPlan>,
+    /// The notes stsc wrote with the timeline (its `check:`, `balance:` and
+    /// `placement:` lines, without comment markers), in file order; empty
+    /// for a file stsc did not write.
+    pub notes: Vec<String>,
+}
+
+/// A plan of a box stsc wrote (`PLANS.append((cm, names, times, keys,
+/// ...))` in its script).
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
+pub struct BoxPlan {
+    /// The box, named as the file's timelines are (empty when the script
+    /// was read on its own); the item is named `<box> <height> cm`.
+    pub group: String,
+    /// The chair height the plan is for, m.
+    pub chair_height_m: f64,
+}
+
+impl Item {
+    /// A timeline with a name and nothing else known about it.
+    pub fn new(name: Option<String>, timeline: Timeline) -> Item {
+        Item { name, timeline, plan: None, notes: Vec::new() }
+    }
 }
 
 /// What a reader found.

@@ -13,7 +13,7 @@
 use std::path::{Path, PathBuf};
 
 use super::xml::{Node, XmlReader};
-use super::{InputFormat, Item, ReadMotion, xar};
+use super::{BoxPlan, InputFormat, Item, ReadMotion, xar};
 use crate::error::{Error, Location};
 use crate::io::{MAX_DESCRIPTION_BYTES, MAX_MOTION_BYTES, read_text};
 
@@ -146,12 +146,11 @@ fn read_pml(pml: &Path) -> Result<ReadMotion, Error> {
             generations.push(g);
         }
         warnings.extend(motion.warnings);
+        let prefix = |n: String| if several { format!("{}/{n}", b.src.trim_end_matches('/')) } else { n };
         for item in motion.items {
-            let name = match (several, item.name) {
-                (true, Some(n)) => Some(format!("{}/{n}", b.src.trim_end_matches('/'))),
-                (_, n) => n,
-            };
-            items.push(Item { name, timeline: item.timeline });
+            let name = item.name.map(prefix);
+            let plan = item.plan.map(|p| BoxPlan { group: prefix(p.group), ..p });
+            items.push(Item { name, plan, ..item });
         }
     }
     let generation = format!("{}; .pml format_version {}", generations.join("; "), format_version.unwrap_or_default());

@@ -54,6 +54,15 @@
 //!   is not public (formats.md §3.5); the rebuilt curve is the one
 //!   Choregraphe would show for the same keys.
 //!
+//! # stsc's own files
+//!
+//! The notes stsc writes above an export (`# check: ...`, `# balance:
+//! ...`, `# placement: ...`, [`crate::emit::plan_notes`]) are kept with
+//! it ([`Item::notes`]). A box script stsc wrote holds one export per chair
+//! height, each followed by `PLANS.append((cm, names, times, keys, ...))`;
+//! [`read_box_plans`] reads it, each export an item named `<cm> cm` with
+//! its [`BoxPlan`].
+//!
 //! # Checks
 //!
 //! Errors (one line, `file:line:column: what; what was expected`): as many
@@ -89,7 +98,7 @@ use std::cell::Cell;
 use std::collections::HashMap;
 
 use crate::error::{Error, Location};
-use crate::read::{InputFormat, Item, ReadMotion};
+use crate::read::{BoxPlan, InputFormat, Item, ReadMotion};
 use crate::timeline::{Curve, CurveUnit, Handle, Interpolation, Key, Timeline};
 
 /// The most appends and list items (times, keys) read from one file.
@@ -108,6 +117,18 @@ const OTHER_FPS: [u32; 9] = [10, 12, 15, 20, 24, 30, 50, 60, 100];
 /// file in messages.
 pub fn read(text: &str, origin: &str) -> Result<ReadMotion, Error> {
     let mut parser = Parser::new(text, origin);
+    parser.run()?;
+    parser.finish()
+}
+
+/// Reads the plans of a box's script that stsc wrote (`src/emit/python.rs`,
+/// `templates/python/box.py.j2`): one export per chair height, each
+/// followed by `PLANS.append((cm, names, times, keys, ...))`. Each plan
+/// gives an [`Item`] named `<cm> cm` with its [`BoxPlan`] (its group left
+/// empty for the caller) and the notes written above it.
+pub fn read_box_plans(text: &str, origin: &str) -> Result<ReadMotion, Error> {
+    let mut parser = Parser::new(text, origin);
+    parser.expect_header = false;
     parser.run()?;
     parser.finish()
 }
@@ -184,6 +205,11 @@ struct Export {
     names: Vec<(String, usize)>,
     times: Vec<(Vec<f64>, usize)>,
     keys: Vec<(KeyList, usize)>,
+    /// stsc's notes about the export (`# check: ...`), before its reset.
+    notes: Vec<String>,
+    /// The chair height of a box's plan, cm (`PLANS.append((cm, names,
+    /// ...))` after the appends).
+    plan_cm: Option<f64>,
 }
 
 impl Export {
@@ -211,6 +237,11 @@ struct Parser<'a> {
     styles: Styles,
     exports: Vec<Export>,
     pending_header: Option<(Form, usize)>,
+    /// stsc's notes seen since the last export's appends, for the next one.
+    pending_notes: Vec<String>,
+    /// Whether a missing Choregraphe header line is worth a warning (not in
+    /// a box's script, which has none).
+    expect_header: bool,
     /// The innermost `def` seen, with its indentation.
     def_scope: Option<(String, usize)>,
     warnings: Vec<String>,
@@ -235,6 +266,8 @@ impl<'a> Parser<'a> {
             styles: Styles::default(),
             exports: Vec::new(),
             pending_header: None,
+            pending_notes: Vec::new(),
+            expect_header: true,
             def_scope: None,
             warnings: Vec::new(),
             suppressed_warnings: 0,

@@ -32,6 +32,13 @@ pub struct TimelineSummary {
     pub joints: Vec<JointSummary>,
     /// Unknown joints and joint or speed limits exceeded on the robot.
     pub violations: Vec<Violation>,
+    /// For a plan of a box stsc wrote: the chair height it is for, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub plan_chair_height_m: Option<f64>,
+    /// The notes stsc wrote with the timeline (`check:`, `balance:`,
+    /// `placement:`), if any.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
 }
 
 /// One curve: how many keys, when, and the range of its key values
@@ -50,8 +57,15 @@ pub struct JointSummary {
 
 /// Summarises what a reader found.
 pub fn summarize(motion: &ReadMotion, robot: &Robot) -> Summary {
-    let timelines =
-        motion.items.iter().map(|item| summarize_timeline(item.name.clone(), &item.timeline, robot)).collect();
+    let timelines = motion
+        .items
+        .iter()
+        .map(|item| TimelineSummary {
+            plan_chair_height_m: item.plan.as_ref().map(|p| p.chair_height_m),
+            notes: item.notes.clone(),
+            ..summarize_timeline(item.name.clone(), &item.timeline, robot)
+        })
+        .collect();
     Summary {
         format: motion.format,
         format_name: motion.format.describe(),
@@ -88,6 +102,8 @@ fn summarize_timeline(name: Option<String>, timeline: &Timeline, robot: &Robot) 
         keys: timeline.curves.iter().map(|c| c.keys.len()).sum(),
         joints,
         violations: violations(robot, timeline),
+        plan_chair_height_m: None,
+        notes: Vec::new(),
     }
 }
 
@@ -136,6 +152,12 @@ pub fn render_text(summary: &Summary) -> String {
             t.joints.len(),
             t.keys
         ));
+        if let Some(h) = t.plan_chair_height_m {
+            out.push_str(&format!("  plan for a chair {} cm high\n", crate::number::format_g(h * 100.0, 6)));
+        }
+        for note in &t.notes {
+            out.push_str(&format!("  {note}\n"));
+        }
         out.push_str(&format!(
             "  {:<16} {:>5} {:>8} {:>8} {:>9} {:>9}\n",
             "joint", "keys", "first s", "last s", "min", "max"

@@ -199,7 +199,7 @@ pub fn read(text: &str, origin: &str) -> Result<ReadMotion, Error> {
     Ok(ReadMotion {
         format: InputFormat::WebotsMotion,
         generation: Some(generation.into()),
-        items: vec![Item { name: None, timeline }],
+        items: vec![Item::new(None, timeline)],
         warnings,
     })
 }

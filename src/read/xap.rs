@@ -124,7 +124,7 @@ pub fn read(text: &str, origin: &str) -> Result<ReadMotion, Error> {
                         if p.motors.is_empty() {
                             warnings.push(format!("position `{name}` has no motors"));
                         }
-                        items.push(Item { name: Some(name), timeline: pose_timeline(&p.motors, radian) });
+                        items.push(Item::new(Some(name), pose_timeline(&p.motors, radian)));
                     }
                 }
                 continue;
@@ -156,7 +156,7 @@ pub fn read(text: &str, origin: &str) -> Result<ReadMotion, Error> {
                     degrees += 1;
                     let name = format!("position {count}");
                     warnings.push(format!("position `{name}` has no motors"));
-                    items.push(Item { name: Some(name), timeline: pose_timeline(&[], false) });
+                    items.push(Item::new(Some(name), pose_timeline(&[], false)));
                     continue;
                 }
                 position = Some((stack.len(), Position::default()));

@@ -45,7 +45,7 @@ mod tests;
 use std::f64::consts::PI;
 
 use super::xml::{Attr, Element, Node, XmlReader};
-use super::{InputFormat, Item, ReadMotion};
+use super::{BoxPlan, InputFormat, Item, ReadMotion};
 use crate::error::Error;
 use crate::io::{MAX_MOTION_BYTES, read_text};
 use crate::number::parse_decimal;
@@ -91,8 +91,17 @@ enum Ctx {
     ActuatorList(Option<usize>),
     Curve,
     Key,
+    /// A box's `<script>`.
+    Script,
     Content,
     Other,
+}
+
+/// The text of a box's script (its `<content>`), where it starts.
+struct Script {
+    path: String,
+    offset: usize,
+    text: String,
 }
 
 struct TimelineState {
@@ -175,6 +184,10 @@ struct Parser<'a> {
     markers: Markers,
     warnings: Vec<String>,
     orphan_keys: usize,
+    /// The box script being read, if inside one's `<content>`.
+    script: Option<Script>,
+    scripts: Vec<Script>,
+    origin: &'a str,
 }
 
 impl<'a> Parser<'a> {
@@ -191,6 +204,9 @@ impl<'a> Parser<'a> {
             markers: Markers::default(),
             warnings: Vec::new(),
             orphan_keys: 0,
+            script: None,
+            scripts: Vec::new(),
+            origin,
         }
     }
 
@@ -211,10 +227,15 @@ impl<'a> Parser<'a> {
                     let ctx = self.stack.pop().unwrap_or(Ctx::Other);
                     if ctx == Ctx::Content && name == "content" {
                         self.note_content_indent(offset);
+                        self.scripts.extend(self.script.take());
                     }
                     self.close(ctx)?;
                 }
-                Node::Text { .. } => {}
+                Node::Text { text, .. } => {
+                    if let Some(script) = &mut self.script {
+                        script.text.push_str(&text.get());
+                    }
+                }
                 Node::Eof => break,
             }
         }
@@ -265,6 +286,12 @@ impl<'a> Parser<'a> {
                 self.curve_start(e, owner)?;
                 Ctx::Curve
             }
+            ("script", Ctx::Box) => Ctx::Script,
+            ("content", Ctx::Script) => {
+                let path = self.boxes.join("/");
+                self.script = Some(Script { path, offset: e.offset, text: String::new() });
+                Ctx::Content
+            }
             ("content", _) => Ctx::Content,
             _ => Ctx::Other,
         })
@@ -278,7 +305,7 @@ impl<'a> Parser<'a> {
             }
             Ctx::Key => self.key_end()?,
             Ctx::Curve => self.curve_end()?,
-            Ctx::Root | Ctx::Timeline(_) | Ctx::ActuatorList(_) | Ctx::Content | Ctx::Other => {}
+            Ctx::Root | Ctx::Timeline(_) | Ctx::ActuatorList(_) | Ctx::Script | Ctx::Content | Ctx::Other => {}
         }
         Ok(())
     }
@@ -349,7 +376,7 @@ impl<'a> Parser<'a> {
     }
 
     fn finish(mut self) -> Result<ReadMotion, Error> {
-        let mut items = Vec::new();
+        let mut items: Vec<(usize, Item)> = Vec::new();
         let mut used_names: Vec<String> = Vec::new();
         let mut warnings = std::mem::take(&mut self.warnings);
         for tl in std::mem::take(&mut self.timelines) {
@@ -398,13 +425,54 @@ impl<'a> Parser<'a> {
                     .push(format!("`{name}`: muted curves (kept, marked muted, never played): {}", muted.join(", ")));
             }
             let timeline = Timeline { fps: tl.fps.unwrap_or(25), start_frame, curves: tl.curves };
-            items.push(Item { name: Some(name), timeline });
+            items.push((tl.offset, Item::new(Some(name), timeline)));
         }
+        for script in std::mem::take(&mut self.scripts) {
+            items.extend(self.box_plans(script, &mut warnings));
+        }
+        // In file order: a box's plans where its script is.
+        items.sort_by_key(|(offset, _)| *offset);
+        let items = items.into_iter().map(|(_, item)| item).collect();
         if self.orphan_keys > 0 {
             warnings.push(format!("{} key(s) in an ActuatorList outside any Timeline were not read", self.orphan_keys));
         }
         let warnings = warnings.iter().map(|w| super::xml::printable(w)).collect();
         Ok(ReadMotion { format: InputFormat::Xar, generation: Some(self.markers.classify()), items, warnings })
+    }
+}
+
+impl Parser<'_> {
+    /// The plans of a box stsc wrote (its script holds one export per chair
+    /// height and `PLANS.append((cm, names, times, keys, ...))` for each,
+    /// [`super::python::read_box_plans`]), each an item named `<box> <cm>
+    /// cm`, with the script's offset; nothing for any other script. A
+    /// script that cannot be read is a warning: the box still loads.
+    fn box_plans(&self, script: Script, warnings: &mut Vec<String>) -> Vec<(usize, Item)> {
+        if !script.text.contains("\nPLANS.append((") {
+            return Vec::new();
+        }
+        let origin = format!("{} (the script of box `{}`)", self.origin, script.path);
+        let motion = match super::python::read_box_plans(&script.text, &origin) {
+            Ok(m) => m,
+            Err(e) => {
+                warnings.push(format!("box `{}`: its plans could not be read: {e}", script.path));
+                return Vec::new();
+            }
+        };
+        warnings.extend(motion.warnings.into_iter().map(|w| format!("box `{}`: {w}", script.path)));
+        let path = &script.path;
+        motion
+            .items
+            .into_iter()
+            .filter_map(|item| {
+                let plan = item.plan.clone()?;
+                let name = format!("{path} {}", item.name.as_deref().unwrap_or_default());
+                Some((
+                    script.offset,
+                    Item { name: Some(name), plan: Some(BoxPlan { group: path.clone(), ..plan }), ..item },
+                ))
+            })
+            .collect()
     }
 }
 

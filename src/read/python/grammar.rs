@@ -25,6 +25,7 @@ impl<'a> Parser<'a> {
                     let start = self.pos;
                     self.skip_to_eol();
                     self.header_comment(start);
+                    self.note_comment(start);
                     self.skip_newline();
                     line_start = true;
                     continue;
@@ -56,6 +57,10 @@ impl<'a> Parser<'a> {
                         }
                         Some(_) => return Err(self.expected(self.pos, "`;` or the end of the line")),
                     }
+                }
+                Some("PLANS") if line_start && self.text[start..].starts_with("PLANS.append((") => {
+                    self.plan_height(start);
+                    self.skip_statement()?;
                 }
                 Some("def") if line_start => {
                     self.pos = start + 3;
@@ -138,9 +143,11 @@ impl<'a> Parser<'a> {
             if export.header.is_none() {
                 export.header = self.pending_header.take();
             }
+            export.notes.append(&mut self.pending_notes);
         } else {
             let name = self.def_scope.as_ref().filter(|(_, d)| indent > *d).map(|(n, _)| n.clone());
-            self.exports.push(Export { at, name, header: self.pending_header.take(), ..Export::default() });
+            let notes = std::mem::take(&mut self.pending_notes);
+            self.exports.push(Export { at, name, header: self.pending_header.take(), notes, ..Export::default() });
         }
     }
 
@@ -149,7 +156,8 @@ impl<'a> Parser<'a> {
         if self.exports.is_empty() {
             self.implicit_start = true;
             let header = self.pending_header.take();
-            self.exports.push(Export { at, header, ..Export::default() });
+            let notes = std::mem::take(&mut self.pending_notes);
+            self.exports.push(Export { at, header, notes, ..Export::default() });
         }
         let last = self.exports.len() - 1;
         &mut self.exports[last]
@@ -167,6 +175,37 @@ impl<'a> Parser<'a> {
             Some(export) if !export.has_appends() && export.header.is_none() => export.header = Some((form, start)),
             _ => self.pending_header = Some((form, start)),
         }
+    }
+
+    /// A comment holding one of stsc's notes about a plan (`# check: ...`,
+    /// `# balance: ...`, `# placement: ...`, as [`crate::emit::plan_notes`]
+    /// writes them): kept for the export it stands before.
+    pub(super) fn note_comment(&mut self, start: usize) {
+        let line = self.text[start + 1..self.pos].trim();
+        if !["check: ", "balance: ", "placement: "].iter().any(|p| line.starts_with(p)) {
+            return;
+        }
+        match self.exports.last_mut() {
+            Some(export) if !export.has_appends() => export.notes.push(line.to_string()),
+            _ => self.pending_notes.push(line.to_string()),
+        }
+    }
+
+    /// `PLANS.append((cm, names, times, keys, ...))` at `start`: the chair
+    /// height of the export just read, if the statement says one (anything
+    /// else is left to skip as someone else's code).
+    pub(super) fn plan_height(&mut self, start: usize) {
+        self.pos = start + "PLANS.append((".len();
+        self.skip_inline_ws();
+        let height = self.number("a chair height").ok().filter(|h| h.is_finite() && *h > 0.0);
+        self.skip_inline_ws();
+        let plan = height.filter(|_| self.text[self.pos..].starts_with(", names, times, keys"));
+        if let (Some(cm), Some(export)) = (plan, self.exports.last_mut()) {
+            if export.has_appends() && export.plan_cm.is_none() {
+                export.plan_cm = Some(cm);
+            }
+        }
+        self.pos = start;
     }
 
     pub(super) fn append(&mut self, list: &str, start: usize) -> Result<(), Error> {

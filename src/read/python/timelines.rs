@@ -37,7 +37,7 @@ impl<'a> Parser<'a> {
             items.push(item);
         }
         let form = file_form.unwrap_or(Form::Bezier);
-        if !any_header {
+        if !any_header && self.expect_header {
             self.warn(
                 None,
                 format!(
@@ -183,7 +183,14 @@ impl<'a> Parser<'a> {
             }
         }
         let timeline = Timeline { fps, start_frame, curves };
-        Ok((Item { name: export.name, timeline }, form))
+        let (name, plan) = match export.plan_cm {
+            Some(cm) => (
+                Some(format!("{} cm", crate::number::format_g(cm, 6))),
+                Some(BoxPlan { group: String::new(), chair_height_m: cm / 100.0 }),
+            ),
+            None => (export.name, None),
+        };
+        Ok((Item { name, timeline, plan, notes: export.notes }, form))
     }
 
     pub(super) fn curve_warnings(
