@@ -20,6 +20,7 @@ pub const EXAMPLES: &str = "\
 Examples:
   stsc check stand.py --chair 11          a Choregraphe export, on an 11 cm chair
   stsc check behavior.xar                 the chair is inferred from a seated first pose
+  stsc check StandUp.cbl --chair 11       the plan a box library of stsc plays on that chair
   stsc check --chair 10 --model paper     compile, then check
   stsc check sit.py --chair 11 --format json --samples > report.json
   stsc check pepper.xar --drop-unknown-joints   without the joints NAO does not have";

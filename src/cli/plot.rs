@@ -18,7 +18,7 @@ Examples:
   stsc plot --chair 11 --view balance -o balance.svg
   stsc plot --chair 11 --motion sit --model paper -o sit.svg
   stsc plot stand.py -o stand.svg                     a motion file (the chair is inferred)
-  stsc plot library.cbl --item StandUp --chair 11 -o stand.html
+  stsc plot StandUp.cbl --item \"Sit down on chair\" --chair 11 -o sit.html
   stsc plot sweep.json -o rate.svg                    a sweep's JSON: success rate, map
   stsc plot stool.json box.json --view rate -o rate.svg   one series per file
 

@@ -23,6 +23,7 @@ Examples:
   stsc simulate --chair 10 --chair-style box      a solid chair: the feet cannot go under it
   stsc simulate --chair 11 --rise-time 2 --format json   the report as JSON
   stsc simulate stand.py --chair 11 --trace t.csv a motion file; a CSV row per 10 ms
+  stsc simulate StandUp.cbl --chair 11            the plan a box library plays on that chair
   stsc simulate --chair 9 --require stood         exit status 3 unless it stands up
   stsc simulate --chair 11 --plot sim.svg         CoM, CoP and heights against the check
   stsc simulate --chair 10 --trials 200 --seed 7  robustness trials: the success rate
