@@ -7,12 +7,12 @@ use clap::{Args, ValueEnum};
 
 use super::ReportFormat;
 use super::plan::PlanArgs;
-use crate::compile::compile;
 use crate::error::Error;
 use crate::io::write_file_atomic;
 use crate::number::format_mm;
 use crate::plot::{Phase, PlotData};
 use crate::robot::Robot;
+use crate::search::compile;
 use crate::simulate::{Program, SimOptions, SimReport, SimVerdict, simulate_program, trace};
 use crate::stability::{CheckOptions, Extent, check};
 use crate::trials::{Outcome, TrialsReport, Uncertainty, Variation};
@@ -23,6 +23,7 @@ Examples:
   stsc simulate --chair 10 --chair-style box      a solid chair: the feet cannot go under it
   stsc simulate --chair 11 --rise-time 2 --format json   the report as JSON
   stsc simulate stand.py --chair 11 --trace t.csv a motion file; a CSV row per 10 ms
+  stsc simulate StandUp.cbl --chair 11            the plan a box library plays on that chair
   stsc simulate --chair 9 --require stood         exit status 3 unless it stands up
   stsc simulate --chair 11 --plot sim.svg         CoM, CoP and heights against the check
   stsc simulate --chair 10 --trials 200 --seed 7  robustness trials: the success rate
@@ -49,6 +50,12 @@ pub struct SimulateArgs {
     /// Seat height above the floor, centimetres [default: the chair file's].
     #[arg(long, value_name = "CM", allow_negative_numbers = true, required_unless_present = "chair_file")]
     chair: Option<f64>,
+
+    /// The timeline of FILE to simulate, by name; a box stsc wrote with a
+    /// plan per chair height by its name, its plan nearest the chair
+    /// [default: the first, or the first box's plan nearest the chair].
+    #[arg(long, value_name = "NAME", requires = "file")]
+    item: Option<String>,
 
     #[command(flatten)]
     plan: PlanArgs,
@@ -135,7 +142,8 @@ enum SimRequireArg {
 
 /// Where the motion came from.
 enum Source {
-    File(PathBuf, Box<CheckOptions>),
+    /// The file, the timeline `--item` names, the check's options.
+    File(PathBuf, Option<String>, Box<CheckOptions>),
     Compiled(Box<crate::compile::CompileRequest>),
 }
 
@@ -185,7 +193,7 @@ impl SimulateArgs {
         let (source, robot) = match self.file {
             Some(path) => {
                 let (robot, check) = self.plan.check_setup(chair_m)?;
-                (Source::File(path, Box::new(check)), robot)
+                (Source::File(path, self.item, Box::new(check)), robot)
             }
             None => {
                 let request = self.plan.into_request(chair_m)?;
@@ -225,16 +233,13 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
     // The timeline, its kinematic check (for a file, only when plotted) and
     // the plan's phases, what it is, and a title for the picture.
     let (timeline, check_report, phases, kinematic, what, title, chair, success, controller) = match &config.source {
-        Source::File(path, check_options) => {
+        Source::File(path, wanted, check_options) => {
             let read = crate::read::read_file(path)?;
             warnings.extend(read.warnings.iter().cloned());
-            warnings.extend(super::check::placement_warning(path, &check_options.chair));
-            let Some(item) = read.items.into_iter().next() else {
-                return Err(Error::Invalid {
-                    location: Some(crate::error::Location::file(&path.display().to_string())),
-                    message: "the file holds no motion".into(),
-                });
-            };
+            let chair_m = config.options.chair.map(|c| c.height_m);
+            let (item, warning) = super::item::pick_item(path, &read.items, wanted.as_deref(), chair_m)?;
+            warnings.extend(warning);
+            warnings.extend(super::check::placement_warning(path, item, &check_options.chair));
             // ALMotion would refuse the motion; the physics plays the rest.
             ignored_joints = super::unknown_joints(&config.robot, &item.timeline);
             let hint = "`stsc convert --drop-unknown-joints` writes it without them";
@@ -246,8 +251,13 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
             // it succeeds by ending seated.
             let sits = report.as_ref().is_some_and(|r| r.seat_on_s.is_some());
             let success = if sits { Outcome::StillSeated } else { Outcome::Stood };
-            let what = format!("`{}`", path.display());
-            let controller = if config.open_loop { None } else { file_controller(path)? };
+            let what = match (&item.plan, &item.name) {
+                (Some(_), Some(name)) => format!("`{}`, plan `{name}`", path.display()),
+                _ => format!("`{}`", path.display()),
+            };
+            // A script stsc wrote carries its runtime controller (a box
+            // library's plans are played open loop here).
+            let controller = if config.open_loop || item.plan.is_some() { None } else { file_controller(path)? };
             (timeline, report, Vec::new(), None, what.clone(), what, config.options.chair, success, controller)
         }
         Source::Compiled(request) => {
@@ -304,7 +314,7 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
         write_file_atomic(path, crate::plot::simulation_svg(&data, &report).as_bytes())?;
     }
     let text = if config.format == ReportFormat::Json {
-        crate::schema::to_json(&SimulateOutput {
+        crate::json::to_json(&SimulateOutput {
             schema: "stsc-simulate/1",
             motion: &what,
             robot: &config.robot.name,
@@ -486,7 +496,7 @@ fn run_trials(
     let report = crate::trials::run(&config.robot, program, options, &config.model, seed, n, success, &|| bar.inc(1));
     bar.finish_and_clear();
     let text = if config.format == ReportFormat::Json {
-        crate::schema::to_json(&crate::schema::TrialsOutput {
+        crate::json::to_json(&crate::schema::TrialsOutput {
             schema: "stsc-simulate-trials/1",
             motion: what,
             robot: &config.robot.name,
