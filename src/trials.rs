@@ -92,7 +92,7 @@ pub fn draw(model: &Uncertainty, robot: &Robot, seed: u64) -> Variation {
     let seat_friction = model.seat_friction.at(u());
     let motor_torque_scale = model.motor_torque_scale.at(u());
     let servo_latency_s = model.servo_latency_s.at(u());
-    let seated_pose_offset_rad = robot
+    let mut seated_pose_offset_rad: Vec<f64> = robot
         .joints
         .iter()
         .map(|j| {
@@ -100,6 +100,7 @@ pub fn draw(model: &Uncertainty, robot: &Robot, seed: u64) -> Variation {
             if j.unit == CurveUnit::Radian { v } else { 0.0 }
         })
         .collect();
+    mirror_legs(robot, &mut seated_pose_offset_rad);
     let floor_tilt_rad = [model.floor_tilt_rad.at(u()), model.floor_tilt_rad.at(u())];
     Variation {
         seed,
@@ -115,6 +116,24 @@ pub fn draw(model: &Uncertainty, robot: &Robot, seed: u64) -> Variation {
         servo_latency_s,
         seated_pose_offset_rad,
         floor_tilt_rad,
+    }
+}
+
+/// The right leg's seated offsets mirror the left's (pitch joints alike,
+/// roll joints opposite): NAO seated by hand has both soles on the floor,
+/// and two legs bent independently by a few degrees each would put one
+/// sole centimetres into the floor or above it. The arms and head keep
+/// their own.
+fn mirror_legs(robot: &Robot, offsets: &mut [f64]) {
+    for (i, joint) in robot.joints.iter().enumerate() {
+        let Some(rest) = joint.name.strip_prefix('R') else { continue };
+        let leg = ["HipPitch", "KneePitch", "AnklePitch", "HipRoll", "AnkleRoll", "HipYawPitch"];
+        if !leg.contains(&rest) {
+            continue;
+        }
+        let Some(left) = robot.joint_index(&format!("L{rest}")) else { continue };
+        let sign = if rest.ends_with("Roll") { -1.0 } else { 1.0 };
+        offsets[i] = sign * offsets[left];
     }
 }
 

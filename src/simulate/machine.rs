@@ -521,6 +521,7 @@ pub(super) fn start_lift(
             if let Ok(Some(c)) = contact {
                 if c.dist < 0.0 {
                     let n = c.normal2;
+
                     if *thing == world::Thing::Chair && n.z.abs() < 0.5 && n.x > 0.0 {
                         // Against a face of the chair that looks forward.
                         shift = shift.max(-c.dist / n.x.max(0.2));
