@@ -100,6 +100,20 @@ pub fn read(text: &str, origin: &str) -> Result<ReadMotion, Error> {
     parser.finish()
 }
 
+/// The frame rate the keys' times fit: 25 fps if every time is a whole
+/// number of 25 fps frames, else the smallest of [`OTHER_FPS`] that fits,
+/// else `None` (the reader then assumes 25 with a warning).
+pub fn frame_rate(curves: &[Curve]) -> Option<u32> {
+    let fits = |fps: u32| {
+        let fps = f64::from(fps);
+        curves.iter().flat_map(|c| &c.keys).all(|k| {
+            let frames = k.time_s * fps;
+            (frames - frames.round()).abs() <= (1e-3_f64).max(frames.abs() * 6e-6)
+        })
+    };
+    std::iter::once(25).chain(OTHER_FPS).find(|&f| fits(f))
+}
+
 /// Bezier keys or plain values.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Form {
@@ -1190,17 +1204,7 @@ impl<'a> Parser<'a> {
     }
 
     fn infer_fps(&mut self, curves: &[Curve], at: usize) -> u32 {
-        let fits = |fps: u32| {
-            let fps = f64::from(fps);
-            curves.iter().flat_map(|c| &c.keys).all(|k| {
-                let frames = k.time_s * fps;
-                (frames - frames.round()).abs() <= (1e-3_f64).max(frames.abs() * 6e-6)
-            })
-        };
-        if fits(25) {
-            return 25;
-        }
-        if let Some(&fps) = OTHER_FPS.iter().find(|&&f| fits(f)) {
+        if let Some(fps) = frame_rate(curves) {
             return fps;
         }
         self.warn(Some(at), "the key times are not on the frame grid of any usual frame rate; assumed 25 fps".into());

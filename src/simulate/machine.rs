@@ -232,6 +232,12 @@ impl<'a> Machine<'a> {
         }
     }
 
+    /// Sets simulated joint `k`'s motor torque cap, N m (a joint without a
+    /// motor of its own has none to set).
+    pub(crate) fn set_torque_cap(&mut self, k: usize, cap_n_m: f64) {
+        self.model.set_motor_cap(&mut self.world, self.link_ids[k], k, cap_n_m);
+    }
+
     /// The speed cap of each simulated joint's reference, rad/s.
     pub(crate) fn max_speeds(&self) -> Vec<f64> {
         self.refs.iter().map(|r| r.max_speed()).collect()

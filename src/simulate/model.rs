@@ -382,6 +382,18 @@ impl Model {
         }
     }
 
+    /// Sets the torque cap of simulated joint `k`'s motor, N m (NAOqi's
+    /// stiffness scales it).
+    pub(crate) fn set_motor_cap(&mut self, world: &mut PhysicsWorld, link_id: usize, k: usize, cap_n_m: f64) {
+        let Some(spec) = self.joints[k].motor.as_mut() else { return };
+        spec.cap_n_m = cap_n_m;
+        if let Some(mb) = world.multibody_joints.get_multibody_mut(self.multibody) {
+            if let Some(link) = mb.link_mut(link_id) {
+                link.joint.data.set_motor_max_force(JointAxis::AngX, cap_n_m);
+            }
+        }
+    }
+
     /// The world pose of every robot link (identity for links left out).
     pub(crate) fn link_poses(&self, world: &PhysicsWorld, out: &mut Vec<Isometry3<f64>>) {
         out.clear();
