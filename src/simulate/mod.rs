@@ -41,6 +41,7 @@ mod control;
 mod machine;
 mod model;
 mod motion;
+pub mod naoqi;
 mod report;
 pub mod sensors;
 pub mod trace;
