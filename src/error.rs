@@ -11,6 +11,7 @@
 //! | 2 | bad input: command line, unreadable or invalid files, unreachable chair |
 //! | 3 | the motion failed a check the command line required (`--require`) |
 //! | 4 | the output could not be written |
+//! | 5 | `stsc simulate --run`: the script could not be started, or ran past a time limit |
 
 use std::fmt;
 
@@ -101,6 +102,10 @@ pub enum Error {
     /// The output could not be written.
     #[error("cannot write `{path}`: {reason}")]
     Write { path: String, reason: String },
+    /// A script run under the simulated NAO could not start or did not
+    /// finish in time (`stsc simulate --run`).
+    #[error("{0}")]
+    Script(String),
 }
 
 impl Error {
@@ -110,6 +115,7 @@ impl Error {
             Error::Usage(_) | Error::Read { .. } | Error::Invalid { .. } => 2,
             Error::CheckFailed(_) => 3,
             Error::Write { .. } => 4,
+            Error::Script(_) => 5,
         }
     }
 

@@ -77,6 +77,25 @@ pub struct TrialsOutput<'a> {
     pub trials: &'a crate::trials::TrialsReport,
 }
 
+/// What `stsc simulate --run SCRIPT --format json` writes.
+#[derive(Serialize, JsonSchema)]
+pub struct RunOutput<'a> {
+    /// `stsc-simulate-run/1`.
+    pub schema: &'static str,
+    /// The script, in backticks.
+    pub script: &'a str,
+    /// The robot description simulated.
+    pub robot: &'a str,
+    /// What NAO's start pose came from: `the script's motion`, a file in
+    /// backticks, or a posture.
+    pub start_from: &'a str,
+    /// With `--trial-seed`: the values that trial drew.
+    pub trial: Option<&'a crate::trials::Variation>,
+    pub simulation: &'a SimReport,
+    /// What the script did.
+    pub run: &'a crate::simulate::naoqi::ScriptOutcome,
+}
+
 /// The kinematic check's verdict on a compiled plan, beside the simulation's.
 #[derive(Debug, Clone, Serialize, JsonSchema)]
 pub struct KinematicCheck {
@@ -175,6 +194,7 @@ pub fn schemas() -> Vec<(&'static str, &'static str, String)> {
         ("sweep.schema.json", "stsc sweep --format json", schema_of::<SweepOutput>()),
         ("simulate.schema.json", "stsc simulate --format json", schema_of::<SimulateOutput<'static>>()),
         ("trials.schema.json", "stsc simulate --trials N --format json", schema_of::<TrialsOutput<'static>>()),
+        ("run.schema.json", "stsc simulate --run SCRIPT --format json", schema_of::<RunOutput<'static>>()),
     ];
     entries
         .into_iter()

@@ -9,6 +9,7 @@ mod manual;
 mod output;
 mod plan;
 mod plot;
+mod run;
 mod simulate;
 mod sweep;
 mod terminal;

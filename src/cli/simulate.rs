@@ -46,8 +46,9 @@ pub struct SimulateArgs {
     )]
     file: Option<PathBuf>,
 
-    /// Seat height above the floor, centimetres [default: the chair file's].
-    #[arg(long, value_name = "CM", allow_negative_numbers = true, required_unless_present = "chair_file")]
+    /// Seat height above the floor, centimetres [default: the chair file's;
+    /// with `--run` and neither, no chair].
+    #[arg(long, value_name = "CM", allow_negative_numbers = true, required_unless_present_any = ["chair_file", "run"])]
     chair: Option<f64>,
 
     #[command(flatten)]
@@ -111,6 +112,9 @@ pub struct SimulateArgs {
     /// Print no warnings (and no progress bar).
     #[arg(short, long)]
     quiet: bool,
+
+    #[command(flatten)]
+    run: super::run::RunArgs,
 }
 
 /// Checks a `--trials` count.
@@ -148,6 +152,7 @@ struct SimulateConfig {
     trials: Option<(usize, u64)>,
     trial_seed: Option<u64>,
     model: Uncertainty,
+    run: super::run::RunArgs,
 }
 
 impl SimulateArgs {
@@ -158,7 +163,9 @@ impl SimulateArgs {
             )));
         }
         let chair_m = self.chair.map(|cm| cm / 100.0);
-        let chair = self.plan.chair(chair_m)?;
+        // `--run` without a chair: NAO on an empty floor.
+        let no_chair = self.run.run && chair_m.is_none() && !self.plan.has_chair_file();
+        let chair = if no_chair { None } else { Some(self.plan.chair(chair_m)?) };
         for (flag, v, lo, hi) in [
             ("--settle", self.settle, 0.0, 60.0),
             ("--hold", self.hold, 0.0, 60.0),
@@ -169,7 +176,7 @@ impl SimulateArgs {
             }
         }
         let options = SimOptions {
-            chair: Some(chair),
+            chair,
             step_s: self.step,
             settle_s: self.settle,
             hold_s: self.hold,
@@ -206,6 +213,7 @@ impl SimulateArgs {
             trials: self.trials.map(|n| (n, self.seed)),
             trial_seed: self.trial_seed,
             model,
+            run: self.run,
         })
     }
 }
@@ -213,6 +221,21 @@ impl SimulateArgs {
 /// Runs `stsc simulate`.
 pub fn run(args: SimulateArgs) -> Result<(), Error> {
     let config = args.into_config()?;
+    if let (true, Source::File(path, check)) = (config.run.run, &config.source) {
+        let context = super::run::RunContext {
+            script: path,
+            robot: &config.robot,
+            options: &config.options,
+            format: config.format,
+            trace: config.trace.as_deref(),
+            require: config.require,
+            quiet: config.quiet,
+            trial_seed: config.trial_seed,
+            model: &config.model,
+            warnings: super::check::placement_warning(path, &check.chair).into_iter().collect(),
+        };
+        return super::run::run(context, &config.run);
+    }
     let mut warnings: Vec<String> = Vec::new();
     let mut ignored_joints: Vec<String> = Vec::new();
     // The timeline, its kinematic check (for a file, only when plotted) and
@@ -320,7 +343,7 @@ fn extent_mm(e: &Extent) -> String {
 }
 
 /// The text report.
-fn describe(r: &SimReport, what: &str, kinematic: Option<&KinematicCheck>) -> String {
+pub(super) fn describe(r: &SimReport, what: &str, kinematic: Option<&KinematicCheck>) -> String {
     let mut out = Vec::new();
     let chair = r.chair.map_or(String::from("no chair"), |c| {
         format!(
@@ -500,7 +523,7 @@ fn describe_trials(r: &TrialsReport, what: &str, options: &SimOptions) -> String
 }
 
 /// What a replayed trial varied.
-fn describe_variation(v: &Variation) -> String {
+pub(super) fn describe_variation(v: &Variation) -> String {
     let g = |x: f64| crate::number::format_g(x, 4);
     let signed = |x: f64| if x >= 0.0 { format!("+{}", g(x)) } else { g(x) };
     let max_abs = |xs: &mut dyn Iterator<Item = f64>| xs.fold(0.0f64, |m, x| m.max(x.abs()));
