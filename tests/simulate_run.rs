@@ -52,10 +52,17 @@ fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     path
 }
 
-/// `stsc compile` of a stand-up plan to a NAOqi script.
-fn compile(dir: &Path, chair: &str, style: &str) -> PathBuf {
-    let path = dir.join(format!("stand-{style}-{chair}.py"));
-    stsc().args(["compile", "--chair", chair, "--chair-style", style, "--quiet", "-o"]).arg(&path).assert().success();
+/// `stsc compile` of a stand-up plan to a NAOqi script (with `extra`
+/// options).
+fn compile(dir: &Path, chair: &str, style: &str, extra: &[&str]) -> PathBuf {
+    let path = dir.join(format!("stand-{style}-{chair}{}.py", extra.join("")));
+    stsc()
+        .args(["compile", "--chair", chair, "--chair-style", style, "--quiet"])
+        .args(extra)
+        .arg("-o")
+        .arg(&path)
+        .assert()
+        .success();
     path
 }
 
@@ -63,9 +70,10 @@ fn compile(dir: &Path, chair: &str, style: &str) -> PathBuf {
 fn the_open_loop_script_through_run_gives_the_outcome_of_simulating_it() {
     let Some(_) = python("the_open_loop_script_through_run_gives_the_outcome_of_simulating_it") else { return };
     let dir = tempfile::tempdir().unwrap();
-    let script = compile(dir.path(), "11", "stool");
+    let script = compile(dir.path(), "11", "stool", &["--open-loop"]);
     let played =
         json(&stsc().arg("simulate").arg(&script).args(["--chair", "11", "--json", "--quiet"]).assert().success());
+    assert!(played["simulation"]["control"].is_null(), "an --open-loop script plays open loop");
     let run = json(
         &stsc()
             .args(["simulate", "--run"])
@@ -109,8 +117,8 @@ fn generated_scripts_stand_up_through_run_on_stools_and_boxes() {
     let Some(_) = python("generated_scripts_stand_up_through_run_on_stools_and_boxes") else { return };
     let dir = tempfile::tempdir().unwrap();
     for style in ["stool", "box"] {
-        for chair in ["9.5", "13"] {
-            let script = compile(dir.path(), chair, style);
+        for chair in ["9.5", "11", "13"] {
+            let script = compile(dir.path(), chair, style, &[]);
             let out = stsc()
                 .args(["simulate", "--run"])
                 .arg(&script)
@@ -119,6 +127,15 @@ fn generated_scripts_stand_up_through_run_on_stools_and_boxes() {
             let run = json(&out);
             assert_eq!(run["simulation"]["verdict"], "stood", "{style} {chair} cm: {:#}", run["simulation"]["reason"]);
             assert_eq!(run["run"]["status"], 0, "{style} {chair} cm: {:#}", run["run"]);
+            assert_eq!(
+                run["run"]["first_motion"]["call"], "ALMotion.setAngles",
+                "the closed-loop script drives the joints"
+            );
+            let stderr = run["run"]["stderr"].as_array().unwrap();
+            assert!(
+                stderr.iter().any(|l| l.as_str().unwrap().contains("gate-passed `seat-off`")),
+                "{style} {chair} cm: the controller passed its seat-off gate: {stderr:?}"
+            );
             out.success();
         }
     }
@@ -369,4 +386,149 @@ fn a_limp_robot_falls_and_the_simulation_stops_the_script() {
     assert_eq!(run["run"]["end"], "fell");
     let fall = run["simulation"]["fall"]["time_s"].as_f64().unwrap();
     assert!((run["run"]["end_s"].as_f64().unwrap() - fall - 0.5).abs() < 0.011, "{:#}", run["run"]);
+}
+
+/// The controller's gates and aborts as the script reports them on stderr
+/// (`controller: 3.08 s (plan 3.00 s): gate-passed ...`): (kind, time since
+/// the controller started, what).
+fn script_events(stderr: &[String]) -> Vec<(String, f64, String)> {
+    stderr
+        .iter()
+        .filter_map(|l| {
+            let rest = l.strip_prefix("controller: ")?;
+            let (t, rest) = rest.split_once(" s (plan ")?;
+            let (_, rest) = rest.split_once(" s): ")?;
+            let (kind, detail) = rest.split_once(' ')?;
+            Some((kind.to_string(), t.parse().ok()?, detail.to_string()))
+        })
+        .collect()
+}
+
+/// The Rust controller's gates and aborts, as [`script_events`].
+fn rust_events(report: &stsc::simulate::SimReport) -> Vec<(String, f64, String)> {
+    let control = report.control.as_ref().expect("a closed-loop run");
+    control
+        .events
+        .iter()
+        .filter(|e| e.kind == "gate-passed" || e.kind == "abort")
+        .map(|e| (e.kind.clone(), e.time_s, e.detail.clone()))
+        .collect()
+}
+
+/// The script's runtime controller and the Rust one on the same world: the
+/// script stiffens NAO for a second before its controller starts, so the
+/// Rust run settles that much longer (and reads the same sensor records
+/// when it starts).
+struct BothWays {
+    robot: Robot,
+    timeline: stsc::timeline::Timeline,
+    controller: stsc::controller::Controller,
+    script: PathBuf,
+    python: String,
+}
+
+impl BothWays {
+    fn new(dir: &Path, python: String) -> BothWays {
+        let script = compile(dir, "11", "stool", &[]);
+        let text = std::fs::read_to_string(&script).unwrap();
+        let controller = stsc::read::controller::from_python(&text, "stand.py").expect("a controller").unwrap();
+        let timeline = stsc::read::read_file(&script).unwrap().items.remove(0).timeline;
+        BothWays { robot: Robot::nao_v5(), timeline, controller, script, python }
+    }
+
+    /// (the script's run, the Rust run) on `robot` under `options`.
+    fn run(
+        &self,
+        robot: &Robot,
+        options: &SimOptions,
+    ) -> (stsc::simulate::naoqi::ScriptRun, stsc::simulate::SimReport) {
+        let spec = ScriptSpec {
+            python: self.python.clone().into(),
+            script: self.script.clone(),
+            args: Vec::new(),
+            wall_timeout_s: 120.0,
+            max_time_s: 60.0,
+            stdout_to_stderr: true,
+            echo_stderr: false,
+        };
+        let run = run_script(robot, &self.timeline, options, &spec).unwrap();
+        let first = run.script.first_motion.as_ref().expect("the script moved").time_s;
+        let aligned = SimOptions { settle_s: options.settle_s + first, ..options.clone() };
+        let rust = stsc::simulate::simulate_controlled(robot, &self.timeline, &self.controller, &aligned).unwrap();
+        (run, rust)
+    }
+}
+
+/// Both ways take the same decisions: the same gates and aborts within a
+/// cycle (20 ms), the same exit status and the same verdict.
+fn same_decisions(what: &str, run: &stsc::simulate::naoqi::ScriptRun, rust: &stsc::simulate::SimReport) {
+    let (script, python) = (rust_events(rust), script_events(&run.script.stderr));
+    assert!(!script.is_empty(), "{what}: a rise passes or fails its seat-off gate");
+    assert_eq!(script.len(), python.len(), "{what}: the Rust controller {script:?}, the script {python:?}");
+    for (a, b) in script.iter().zip(&python) {
+        assert_eq!(a.0, b.0, "{what}: {script:?} against {python:?}");
+        let gate = |d: &str| d.split('`').nth(1).unwrap_or(d).to_string();
+        assert_eq!(gate(&a.2), gate(&b.2), "{what}: {script:?} against {python:?}");
+        assert!((a.1 - b.1).abs() <= 0.02 + 1e-9, "{what}: {script:?} against {python:?}");
+    }
+    let status = rust.control.as_ref().unwrap().exit.as_ref().map(|x| i32::from(x.status));
+    assert_eq!(run.script.status, status, "{what}: {:?}", run.script.stderr);
+    assert_eq!(run.report.verdict, rust.verdict, "{what}: {} against {}", run.report.reason, rust.reason);
+}
+
+#[test]
+fn the_closed_loop_script_through_run_takes_the_rust_controller_s_decisions() {
+    let Some(python) = python("the_closed_loop_script_through_run_takes_the_rust_controller_s_decisions") else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let both = BothWays::new(dir.path(), python);
+    let options = SimOptions::with_chair(stsc::simulate::ChairStyle::Stool, 0.11);
+    let (run, rust) = both.run(&both.robot, &options);
+    same_decisions("11 cm", &run, &rust);
+    assert_eq!(run.report.verdict, stsc::simulate::SimVerdict::Stood, "{}", run.report.reason);
+    let first = run.script.first_motion.as_ref().unwrap().time_s;
+    let (a, b) = (run.report.first_seat_off_s.unwrap() - first, rust.first_seat_off_s.unwrap());
+    assert!((a - b).abs() <= 0.02 + 1e-9, "seat-off {a} s into the script's controller, {b} s into the Rust one's");
+}
+
+#[test]
+fn twenty_closed_loop_trials_take_the_same_decisions_both_ways() {
+    let Some(python) = python("twenty_closed_loop_trials_take_the_same_decisions_both_ways") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let both = BothWays::new(dir.path(), python);
+    // The issue's wide model: a little wider than the robot's own.
+    let model = both
+        .robot
+        .trials
+        .with_toml(
+            "chair_height_m = [-0.012, 0.005]\nseated_pose_rad = [-0.0698, 0.0698]\nmotor_torque_scale = [0.5, 1.0]\n\
+             servo_latency_s = [0.02, 0.06]\nsole_friction = [0.3, 1.0]\ncom_offset_m = [-0.008, 0.008]\n",
+            "wide.toml",
+        )
+        .unwrap();
+    let nominal = SimOptions::with_chair(stsc::simulate::ChairStyle::Stool, 0.11);
+    let verdicts: Vec<String> = std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..2u64)
+            .map(|w| {
+                let (both, model, nominal) = (&both, &model, &nominal);
+                scope.spawn(move || {
+                    (0..20u64)
+                        .filter(|i| i % 2 == w)
+                        .map(|i| {
+                            let seed = stsc::trials::trial_seed(1, i);
+                            let variation = stsc::trials::draw(model, &both.robot, seed);
+                            let (robot, mut options) = variation.apply(&both.robot, nominal);
+                            options.sensors.seed = seed;
+                            let (run, rust) = both.run(&robot, &options);
+                            same_decisions(&format!("trial {i} (seed {seed})"), &run, &rust);
+                            run.report.verdict.name().to_string()
+                        })
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        workers.into_iter().flat_map(|w| w.join().unwrap()).collect()
+    });
+    assert_eq!(verdicts.len(), 20);
 }

@@ -10,7 +10,6 @@ import sys
 import threading
 import time as _time
 
-_REAL_TIME = _time.time
 # Clock reads the script may make without simulated time passing; after
 # that each read asks stsc to let a millisecond pass (a loop that waits on
 # the clock without sleeping would otherwise never end).
@@ -98,8 +97,12 @@ def note(text):
     link().request({"op": "note", "text": text})
 
 
-# The simulation's clock.
-_epoch = float(int(_REAL_TIME()))
+# The simulation's clock: seconds of simulated time since the script
+# started. time.time() counts from the script's start too (not from 1970):
+# a date would leave a double only about 0.2 us of resolution, and a
+# script's time arithmetic (and its controller's decisions) would then
+# depend on rounding.
+_epoch = 0.0
 
 
 def _now():

@@ -121,6 +121,7 @@ pub(crate) struct SimulatedNao<'a> {
     applied: Vec<f64>,
     chair: Option<PlacedChair>,
     lift: f64,
+    tilt: f64,
     warnings: Vec<String>,
     /// Calls since the clock last moved.
     idle_calls: u32,
@@ -146,7 +147,7 @@ impl<'a> SimulatedNao<'a> {
     ) -> Result<SimulatedNao<'a>, SimError> {
         let s = setup(robot, start, options)?;
         let begin = Start { actual_pose: &s.pose_start, chair: s.chair, duration_s: f64::INFINITY };
-        let mut machine = Machine::new(robot, options, begin, s.lift)?;
+        let mut machine = Machine::new(robot, options, begin, s.placement)?;
         let playback = Playback::new(robot, &machine.model, &s.curves, &s.pose0, options);
         let hold = playback.at(0.0);
         machine.reset_references(&hold);
@@ -173,6 +174,7 @@ impl<'a> SimulatedNao<'a> {
             applied,
             chair: s.chair,
             lift: s.lift,
+            tilt: s.tilt,
             warnings: s.warnings,
             idle_calls: 0,
             calls: 0,
@@ -282,7 +284,7 @@ impl<'a> SimulatedNao<'a> {
         }
         let mut warnings = std::mem::take(&mut self.warnings);
         warnings.extend(self.services.warnings.iter().cloned());
-        self.machine.report(self.chair, self.lift, warnings)
+        self.machine.report(self.chair, self.lift, self.tilt, warnings)
     }
 
     /// The robot's joints.

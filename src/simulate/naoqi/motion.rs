@@ -38,8 +38,9 @@ use crate::timeline::Curve;
 pub(crate) type TaskId = i64;
 
 /// Slack on times compared across the script's clock and the machine's, s
-/// (a script's `time.time()` holds the clock to about 0.2 us).
-pub(crate) const TIME_EPS_S: f64 = 1e-6;
+/// (as [`crate::simulate::simulate_controlled`] compares a command's time
+/// with a period's).
+pub(crate) const TIME_EPS_S: f64 = 1e-9;
 
 /// What the motors of one joint are asked to do over a control period.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -428,7 +428,12 @@ fn answer(nao: &mut SimulatedNao<'_>, request: &Value) -> Result<Value, Stop> {
             let s = request["s"].as_f64().filter(|s| s.is_finite() && *s >= 0.0).unwrap_or(0.0);
             nao.calls += 1;
             nao.note_call("time.sleep");
-            let t = nao.now() + s;
+            // Asleep at least `s`, as the script's clock computes it.
+            let now = nao.now();
+            let mut t = now + s;
+            while t - now < s {
+                t = f64::from_bits(t.to_bits() + 1);
+            }
             nao.advance_to(t)?;
             return Ok(json!({"t": nao.now(), "ok": null}));
         }
