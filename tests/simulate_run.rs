@@ -532,3 +532,56 @@ fn twenty_closed_loop_trials_take_the_same_decisions_both_ways() {
     });
     assert_eq!(verdicts.len(), 20);
 }
+
+#[test]
+fn the_script_s_refusal_and_abort_happen_in_the_loop() {
+    let Some(python) = python("the_script_s_refusal_and_abort_happen_in_the_loop") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let both = BothWays::new(dir.path(), python.clone());
+    // A knee motor reporting "very hot": the script reads it from ALMemory
+    // and refuses before anything moves.
+    let mut options = SimOptions::with_chair(stsc::simulate::ChairStyle::Stool, 0.11);
+    options.condition.hot_motors.push(stsc::simulate::HotMotor {
+        joint: "RKneePitch".into(),
+        status: 2,
+        temperature_c: 85.0,
+    });
+    let spec = ScriptSpec {
+        python: python.into(),
+        script: both.script.clone(),
+        args: Vec::new(),
+        wall_timeout_s: 120.0,
+        max_time_s: 60.0,
+        stdout_to_stderr: true,
+        echo_stderr: false,
+    };
+    let run = run_script(&both.robot, &both.timeline, &options, &spec).unwrap();
+    assert_eq!(run.script.status, Some(4), "{:?}", run.script.stderr);
+    assert!(
+        run.script.stderr.iter().any(|l| l.contains("RKneePitch motor is very hot (85 C, status 2)")),
+        "{:?}",
+        run.script.stderr
+    );
+    assert!(run.script.first_motion.is_none(), "nothing moved: {:?}", run.script.first_motion);
+    assert_eq!(run.report.verdict, stsc::simulate::SimVerdict::StillSeated);
+    let (first, last) = (&run.report.samples[0], run.report.samples.last().unwrap());
+    for (k, name) in run.report.joint_names.iter().enumerate() {
+        assert!((first.actual_rad[k] - last.actual_rad[k]).abs() < 0.01, "{name} moved");
+    }
+
+    // The 11 cm script on a seat 2 cm lower: the seat-off gate fails and
+    // NAO sits back down (exit 3), never falling.
+    let out = stsc()
+        .args(["simulate", "--run"])
+        .arg(&both.script)
+        .args(["--chair", "9", "--json", "--quiet"])
+        .assert()
+        .success();
+    let run = json(&out);
+    assert_eq!(run["simulation"]["verdict"], "still-seated", "{:#}", run["simulation"]["reason"]);
+    assert_eq!(run["run"]["status"], 3);
+    let stderr: Vec<String> =
+        run["run"]["stderr"].as_array().unwrap().iter().map(|l| l.as_str().unwrap().to_string()).collect();
+    let events = script_events(&stderr);
+    assert!(events.iter().any(|e| e.0 == "abort" && e.2.starts_with("sit-back")), "{stderr:?}");
+}
