@@ -585,3 +585,21 @@ fn the_script_s_refusal_and_abort_happen_in_the_loop() {
     let events = script_events(&stderr);
     assert!(events.iter().any(|e| e.0 == "abort" && e.2.starts_with("sit-back")), "{stderr:?}");
 }
+
+#[test]
+fn the_readme_quotes_a_current_run() {
+    let Some(_) = python("the_readme_quotes_a_current_run") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let script = dir.path().join("stand.py");
+    stsc().args(["compile", "--chair", "11", "--quiet", "-o"]).arg(&script).assert().success();
+    let out = stsc().args(["simulate", "--run"]).arg(&script).args(["--chair", "11", "--quiet"]).assert().success();
+    let report = String::from_utf8_lossy(&out.get_output().stdout).into_owned();
+    let readme = std::fs::read_to_string(common::root().join("README.md")).unwrap();
+    let section = readme.split("### The script itself in the loop").nth(1).expect("README has the --run section");
+    let quoted = section.split("```").nth(1).expect("a quoted report");
+    let lines: Vec<&str> = quoted.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 3, "{quoted}");
+    for line in lines {
+        assert!(report.lines().any(|l| l == line), "README line not in the report: {line}\n{report}");
+    }
+}

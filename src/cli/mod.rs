@@ -34,7 +34,8 @@ Examples:
   stsc simulate --chair 11                             does it stand up on a physics model?
 
 Exit status: 0 success (warnings go to stderr), 1 internal error, 2 bad input,
-3 a required check failed, 4 the output could not be written.";
+3 a required check failed, 4 the output could not be written,
+5 a script `simulate --run` ran did not start or finish in time.";
 
 /// stsc compiles sit-to-stand motions for the NAO humanoid: a chair height
 /// and a seated pose in, Choregraphe timelines out.

@@ -27,10 +27,11 @@ Examples:
   stsc simulate --chair 11 --plot sim.svg         CoM, CoP and heights against the check
   stsc simulate --chair 10 --trials 200 --seed 7  robustness trials: the success rate
   stsc simulate --chair 10 --trial-seed K --plot worst.svg   replay one trial alone
+  stsc simulate --run stand.py --chair 11         run the script itself (its Python!) against the simulated NAO
 
 With FILE the plan options (--motion, --pose, --rise-time, ...) do not apply.
 Exit status: 0 the simulation ran (whatever the verdict), 2 bad input,
-3 `--require stood` and it did not stand, 4 the trace or plot could not be\nwritten.";
+3 `--require stood` and it did not stand, 4 the trace or plot could not be\nwritten, 5 `--run`: the script could not start or ran past a time limit.";
 
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
