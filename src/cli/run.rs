@@ -59,8 +59,10 @@ pub(super) struct RunContext<'a> {
     pub quiet: bool,
     pub trial_seed: Option<u64>,
     pub model: &'a Uncertainty,
-    /// Warnings so far (the placement note).
-    pub warnings: Vec<String>,
+    /// `--item`: which motion of the file NAO starts as.
+    pub item: Option<&'a str>,
+    /// The chair the check would judge (for the placement note).
+    pub check_chair: &'a crate::chair::Chair,
 }
 
 /// Runs `stsc simulate --run`.
@@ -76,7 +78,7 @@ pub(super) fn run(ctx: RunContext<'_>, args: &RunArgs) -> Result<(), Error> {
         Ok(_) => return Err(read_error(script, "it is not a file")),
         Err(e) => return Err(read_error(script, &e.to_string())),
     }
-    let mut warnings = ctx.warnings.clone();
+    let mut warnings = Vec::new();
     let (start, start_what) = start_timeline(&ctx, args, &mut warnings)?;
     let (robot, mut options, variation) = match ctx.trial_seed {
         Some(seed) => {
@@ -162,12 +164,16 @@ fn start_timeline(
 ) -> Result<(Timeline, String), Error> {
     let from_file = |path: &Path, warnings: &mut Vec<String>| -> Result<Timeline, Error> {
         let read = crate::read::read_file(path)?;
-        let Some(item) = read.items.into_iter().next() else {
+        if read.items.is_empty() {
             return Err(Error::invalid(Location::file(&path.display().to_string()), "the file holds no motion"));
-        };
+        }
+        let chair_m = ctx.options.chair.map(|c| c.height_m);
+        let (item, warning) = super::item::pick_item(path, &read.items, ctx.item, chair_m)?;
+        warnings.extend(read.warnings.iter().cloned());
+        warnings.extend(warning);
+        warnings.extend(super::check::placement_warning(path, item, ctx.check_chair));
         // Only the start matters; joints the robot lacks are left out
         // (ALMotion would refuse the script's call on them).
-        warnings.extend(read.warnings.iter().cloned());
         let unknown = super::unknown_joints(ctx.robot, &item.timeline);
         Ok(super::drop_joints(&item.timeline, &unknown))
     };

@@ -14,6 +14,8 @@ use serde::Serialize;
 
 use crate::chair::ChairStyle;
 use crate::compile::Compiled;
+/// The writers' products are io's ([`crate::io::write_written`] writes them).
+pub use crate::io::{OutputFile, Written};
 use crate::number::{format_fixed, format_g, format_mm};
 use crate::stages::phase_plan::Motion;
 
@@ -81,17 +83,10 @@ impl OutputFormat {
     }
 }
 
-/// What a writer produced: one file's bytes, or a folder's files.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum Written {
-    File(Vec<u8>),
-    Folder(Vec<OutputFile>),
-}
-
 /// How [`write_timeline`] writes each format.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EmitOptions {
-    /// Python exports (number style, runtime, monitor, comments); the export
+    /// Python exports (number style, runtime, controller, comments); the export
     /// kind follows the format.
     pub python: python::PythonOptions,
     /// The Timeline box of `.xar`, project and `.cbl` outputs.
@@ -129,13 +124,6 @@ pub fn write_timeline(
             ));
         }
     })
-}
-
-/// One file of a multi-file output, relative to the output folder.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct OutputFile {
-    pub path: String,
-    pub bytes: Vec<u8>,
 }
 
 /// The header comment lines every writer puts at the top of the scripts and
@@ -223,8 +211,9 @@ pub fn planned_placement(text: &str) -> Option<(ChairStyle, f64)> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::compile::{CompileRequest, compile};
+    use crate::compile::CompileRequest;
     use crate::robot::Robot;
+    use crate::search::compile;
 
     fn compiled(chair_m: f64, motion: Motion) -> Compiled {
         let mut request = CompileRequest::new(Robot::nao_v5(), chair_m);

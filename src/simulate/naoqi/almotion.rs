@@ -175,8 +175,7 @@ fn timed(values: &Value, times: &Value, n: usize, method: &str) -> Result<Vec<Ve
     };
     let nested = |v: &Value| matches!(v, Value::Array(items) if !items.is_empty() && items.iter().all(Value::is_array));
     let values: Vec<Vec<f64>> = match values {
-        v if nested(v) => {
-            let items = v.as_array().expect("nested");
+        Value::Array(items) if nested(values) => {
             if items.len() != n {
                 return Err(bad(method, format!("{} lists of values for {n} joints", items.len())));
             }
@@ -188,8 +187,7 @@ fn timed(values: &Value, times: &Value, n: usize, method: &str) -> Result<Vec<Ve
         x => vec![list(x, "value")?; n],
     };
     let times: Vec<Vec<f64>> = match times {
-        v if nested(v) => {
-            let items = v.as_array().expect("nested");
+        Value::Array(items) if nested(times) => {
             if items.len() != n {
                 return Err(bad(method, format!("{} lists of times for {n} joints", items.len())));
             }
@@ -520,5 +518,64 @@ fn speed_fraction(args: &[Value], i: usize, method: &str) -> Result<f64, Fault> 
         Ok(f)
     } else {
         Err(bad(method, format!("fractionMaxSpeed must be above 0 and at most 1, got {f}")))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn err(r: Result<impl std::fmt::Debug, Fault>) -> String {
+        match r {
+            Err(Fault::Error(m)) => m,
+            other => panic!("expected an error, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn names_are_joints_chains_or_lists_in_naoqi_order() {
+        let robot = Robot::nao_v5();
+        let leg = expand(&robot, "LLeg", false).unwrap();
+        let names: Vec<&str> = leg.iter().map(|&j| robot.joints[j].name.as_str()).collect();
+        assert_eq!(names, ["LHipYawPitch", "LHipRoll", "LHipPitch", "LKneePitch", "LAnklePitch", "LAnkleRoll"]);
+        assert_eq!(expand(&robot, "Body", false).unwrap().len(), robot.joints.len());
+        assert!(expand(&robot, "Legs", false).is_none(), "`Legs` only for breathing and idle posture");
+        assert_eq!(expand(&robot, "Legs", true).unwrap().len(), 12);
+        let both = joints(&robot, &json!(["HeadYaw", "RArm"]), "M.x", false).unwrap();
+        assert_eq!(both.len(), 7);
+        assert!(err(joints(&robot, &json!(["Head", "HeadYaw"]), "M.x", false)).contains("`HeadYaw` is named twice"));
+        assert!(err(joints(&robot, &json!("Tail"), "M.x", false)).starts_with("M.x: `Tail` is not a joint or chain"));
+    }
+
+    #[test]
+    fn timed_keys_take_naoqi_s_shapes() {
+        // One joint: a number, or lists of its keys.
+        assert_eq!(timed(&json!(0.5), &json!(1.0), 1, "m").unwrap(), vec![vec![(1.0, 0.5)]]);
+        assert_eq!(timed(&json!([0.1, 0.2]), &json!([1.0, 2.0]), 1, "m").unwrap(), vec![vec![(1.0, 0.1), (2.0, 0.2)]]);
+        // Two joints: one key each, or lists per joint with their own or
+        // shared times.
+        assert_eq!(
+            timed(&json!([0.1, 0.2]), &json!([1.0, 2.0]), 2, "m").unwrap(),
+            vec![vec![(1.0, 0.1)], vec![(2.0, 0.2)]]
+        );
+        let shared = timed(&json!([[0.1, 0.2], [0.3, 0.4]]), &json!([1.0, 2.0]), 2, "m").unwrap();
+        assert_eq!(shared, vec![vec![(1.0, 0.1), (2.0, 0.2)], vec![(1.0, 0.3), (2.0, 0.4)]]);
+        assert!(err(timed(&json!([0.1, 0.2, 0.3]), &json!(1.0), 2, "m")).contains("3 values for 2 joints"));
+        assert!(err(timed(&json!([[0.1, 0.2]]), &json!([[1.0]]), 1, "m")).contains("2 values and 1 times"));
+        assert!(err(timed(&json!([0.1, 0.2]), &json!([2.0, 1.0]), 1, "m")).contains("positive and increasing"));
+        assert!(err(timed(&json!("x"), &json!(1.0), 1, "m")).contains("must be a finite number"));
+    }
+
+    #[test]
+    fn bezier_keys_are_checked_as_the_reader_checks_them() {
+        let key = bezier_key(&json!([0.5, [3, -0.2, 0.0], [3, 0.3, 0.1]]), 1.0, "m").unwrap();
+        assert_eq!((key.time_s, key.value, key.right.dt_s, key.right.dv), (1.0, 0.5, 0.3, 0.1));
+        assert!(err(bezier_key(&json!([0.5, [3, 0.2, 0.0], [3, 0.3, 0.1]]), 1.0, "m")).contains("left handle's time"));
+        assert!(
+            err(bezier_key(&json!([0.5, [7, -0.2, 0.0], [3, 0.3, 0.1]]), 1.0, "m")).contains("type must be 0 to 3")
+        );
+        assert!(err(bezier_key(&json!([0.5, [3, -0.2]]), 1.0, "m")).contains("a key must be"));
+        assert_eq!(per_joint(&json!(0.2), 3, "m", "angle").unwrap(), vec![0.2; 3]);
+        assert!(err(per_joint(&json!([0.1, 0.2]), 3, "m", "angle")).contains("2 angles for 3 joints"));
     }
 }
