@@ -461,6 +461,8 @@ mod tests {
         let speed = robot.joints[j].velocity_rad_s * 0.5;
         let (_, end) = m.set_angles(0.0, &[(j, 1.0)], 0.5);
         assert!((end - 1.0 / speed).abs() < 1e-12);
-        assert!((m.value(j, 0.5) - 0.5 * speed).abs() < 1e-12);
+        assert!(speed * 0.1 < 1.0);
+        assert!((m.value(j, 0.1) - 0.1 * speed).abs() < 1e-12);
+        assert_eq!(m.value(j, end + 0.1), 1.0);
     }
 }
