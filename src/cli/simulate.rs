@@ -28,10 +28,11 @@ Examples:
   stsc simulate --chair 11 --plot sim.svg         CoM, CoP and heights against the check
   stsc simulate --chair 10 --trials 200 --seed 7  robustness trials: the success rate
   stsc simulate --chair 10 --trial-seed K --plot worst.svg   replay one trial alone
+  stsc simulate --run stand.py --chair 11         run the script itself (its Python!) against the simulated NAO
 
 With FILE the plan options (--motion, --pose, --rise-time, ...) do not apply.
 Exit status: 0 the simulation ran (whatever the verdict), 2 bad input,
-3 `--require stood` and it did not stand, 4 the trace or plot could not be\nwritten.";
+3 `--require stood` and it did not stand, 4 the trace or plot could not be\nwritten, 5 `--run`: the script could not start or ran past a time limit.";
 
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
@@ -47,8 +48,9 @@ pub struct SimulateArgs {
     )]
     file: Option<PathBuf>,
 
-    /// Seat height above the floor, centimetres [default: the chair file's].
-    #[arg(long, value_name = "CM", allow_negative_numbers = true, required_unless_present = "chair_file")]
+    /// Seat height above the floor, centimetres [default: the chair file's;
+    /// with `--run` and neither, no chair].
+    #[arg(long, value_name = "CM", allow_negative_numbers = true, required_unless_present_any = ["chair_file", "run"])]
     chair: Option<f64>,
 
     /// The timeline of FILE to simulate, by name; a box stsc wrote with a
@@ -123,6 +125,9 @@ pub struct SimulateArgs {
     /// Print no warnings (and no progress bar).
     #[arg(short, long)]
     quiet: bool,
+
+    #[command(flatten)]
+    run: super::run::RunArgs,
 }
 
 /// Checks a `--trials` count.
@@ -162,6 +167,7 @@ struct SimulateConfig {
     trial_seed: Option<u64>,
     model: Uncertainty,
     open_loop: bool,
+    run: super::run::RunArgs,
 }
 
 impl SimulateArgs {
@@ -172,7 +178,9 @@ impl SimulateArgs {
             )));
         }
         let chair_m = self.chair.map(|cm| cm / 100.0);
-        let chair = self.plan.chair(chair_m)?;
+        // `--run` without a chair: NAO on an empty floor.
+        let no_chair = self.run.run && chair_m.is_none() && !self.plan.has_chair_file();
+        let chair = if no_chair { None } else { Some(self.plan.chair(chair_m)?) };
         for (flag, v, lo, hi) in [
             ("--settle", self.settle, 0.0, 60.0),
             ("--hold", self.hold, 0.0, 60.0),
@@ -183,7 +191,7 @@ impl SimulateArgs {
             }
         }
         let options = SimOptions {
-            chair: Some(chair),
+            chair,
             step_s: self.step,
             settle_s: self.settle,
             hold_s: self.hold,
@@ -221,6 +229,7 @@ impl SimulateArgs {
             trial_seed: self.trial_seed,
             model,
             open_loop: self.open_loop,
+            run: self.run,
         })
     }
 }
@@ -228,6 +237,22 @@ impl SimulateArgs {
 /// Runs `stsc simulate`.
 pub fn run(args: SimulateArgs) -> Result<(), Error> {
     let config = args.into_config()?;
+    if let (true, Source::File(path, item, check)) = (config.run.run, &config.source) {
+        let context = super::run::RunContext {
+            script: path,
+            robot: &config.robot,
+            options: &config.options,
+            format: config.format,
+            trace: config.trace.as_deref(),
+            require: config.require,
+            quiet: config.quiet,
+            trial_seed: config.trial_seed,
+            model: &config.model,
+            item: item.as_deref(),
+            check_chair: &check.chair,
+        };
+        return super::run::run(context, &config.run);
+    }
     let mut warnings: Vec<String> = Vec::new();
     let mut ignored_joints: Vec<String> = Vec::new();
     // The timeline, its kinematic check (for a file, only when plotted) and
@@ -385,7 +410,7 @@ fn extent_mm(e: &Extent) -> String {
 }
 
 /// The text report.
-fn describe(r: &SimReport, what: &str, kinematic: Option<&KinematicCheck>) -> String {
+pub(super) fn describe(r: &SimReport, what: &str, kinematic: Option<&KinematicCheck>) -> String {
     let mut out = Vec::new();
     let chair = r.chair.map_or(String::from("no chair"), |c| {
         format!(
@@ -559,7 +584,7 @@ fn describe_trials(r: &TrialsReport, what: &str, options: &SimOptions) -> String
 }
 
 /// What a replayed trial varied.
-fn describe_variation(v: &Variation) -> String {
+pub(super) fn describe_variation(v: &Variation) -> String {
     let g = |x: f64| crate::number::format_g(x, 4);
     let signed = |x: f64| if x >= 0.0 { format!("+{}", g(x)) } else { g(x) };
     let max_abs = |xs: &mut dyn Iterator<Item = f64>| xs.fold(0.0f64, |m, x| m.max(x.abs()));

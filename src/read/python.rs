@@ -121,6 +121,20 @@ pub fn read(text: &str, origin: &str) -> Result<ReadMotion, Error> {
     parser.finish()
 }
 
+/// The frame rate the keys' times fit: 25 fps if every time is a whole
+/// number of 25 fps frames, else the smallest of [`OTHER_FPS`] that fits,
+/// else `None` (the reader then assumes 25 with a warning).
+pub fn frame_rate(curves: &[Curve]) -> Option<u32> {
+    let fits = |fps: u32| {
+        let fps = f64::from(fps);
+        curves.iter().flat_map(|c| &c.keys).all(|k| {
+            let frames = k.time_s * fps;
+            (frames - frames.round()).abs() <= (1e-3_f64).max(frames.abs() * 6e-6)
+        })
+    };
+    std::iter::once(25).chain(OTHER_FPS).find(|&f| fits(f))
+}
+
 /// Reads the plans of a box's script that stsc wrote (`src/emit/python.rs`,
 /// `templates/python/box.py.j2`): one export per chair height, each
 /// followed by `PLANS.append((cm, names, times, keys, ...))`. Each plan

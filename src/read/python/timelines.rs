@@ -234,17 +234,7 @@ impl<'a> Parser<'a> {
     }
 
     pub(super) fn infer_fps(&mut self, curves: &[Curve], at: usize) -> u32 {
-        let fits = |fps: u32| {
-            let fps = f64::from(fps);
-            curves.iter().flat_map(|c| &c.keys).all(|k| {
-                let frames = k.time_s * fps;
-                (frames - frames.round()).abs() <= (1e-3_f64).max(frames.abs() * 6e-6)
-            })
-        };
-        if fits(25) {
-            return 25;
-        }
-        if let Some(&fps) = OTHER_FPS.iter().find(|&&f| fits(f)) {
+        if let Some(fps) = frame_rate(curves) {
             return fps;
         }
         self.warn(Some(at), "the key times are not on the frame grid of any usual frame rate; assumed 25 fps".into());
