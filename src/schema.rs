@@ -3,7 +3,7 @@
 //! Every `--format json` output is one of the types here or in
 //! [`crate::emit::json`], serialised by [`to_json`]; its schema under
 //! `docs/schema/` is generated from the same type ([`schemas`]) and compared
-//! with the committed file by `tests/json_schema.rs`, which also validates
+//! with the committed file by `tests/suite/json_schema.rs`, which also validates
 //! real outputs against it. After changing an output type, regenerate the
 //! files with
 //!

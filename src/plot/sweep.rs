@@ -9,7 +9,7 @@
 //! a sweep's array of rows is a one-line error naming the row and field).
 //! Points and cells carry their data in `data-*` attributes and both axes
 //! carry tick marks with their values, so a test can check every mark
-//! against the data (`tests/plot.rs`).
+//! against the data (`tests/suite/plot.rs`).
 
 use serde_json::Value;
 use svg::node::element::Group;

@@ -5,7 +5,7 @@
 //! asked to drop them, `simulate` plays the rest and says so, and
 //! `inspect` keeps reporting them.
 
-mod common;
+use crate::common;
 
 use assert_cmd::Command;
 use serde_json::Value;

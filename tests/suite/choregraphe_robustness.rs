@@ -3,7 +3,7 @@
 //! truncation), must give `Ok` or an `Err`, nothing else. Errors must stay
 //! one line and carry the origin.
 
-mod common;
+use crate::common;
 
 use common::splice;
 use proptest::prelude::*;

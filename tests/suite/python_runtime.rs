@@ -10,7 +10,7 @@
 //! Python 2.7 is found (`$STSC_PYTHON2`, `python2.7` or `python2`), the
 //! NAOqi scripts are also run under it.
 
-mod common;
+use crate::common;
 
 use std::path::PathBuf;
 use std::process::{Command, Output};

@@ -1,10 +1,10 @@
 //! The Choregraphe readers against the real third-party files of the corpus
-//! (`../shared/corpus`, or `$STSC_CORPUS`; see `tests/common`). Expected
+//! (`../shared/corpus`, or `$STSC_CORPUS`; see `tests/suite/common`). Expected
 //! counts are computed here independently, with roxmltree over the same XML
 //! (which skips comments), and archives are unpacked here with the `ar`,
 //! `flate2` and `tar` crates directly.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeMap;
 use std::f64::consts::PI;

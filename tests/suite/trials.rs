@@ -5,7 +5,7 @@
 //! Each simulation takes a few seconds in the dev profile; the trials here
 //! are short (0.2 s settling, 0.3 s hold) and few.
 
-mod common;
+use crate::common;
 
 use stsc::robot::Robot;
 use stsc::simulate::{ChairStyle, SimOptions, SimReport, simulate};

@@ -7,7 +7,7 @@
 //! All messages are snapshotted together, so any change to a message is a
 //! reviewable diff.
 
-mod common;
+use crate::common;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};

@@ -10,7 +10,7 @@
 //! qi==3.1.5`); without it the tests print that they were skipped, unless
 //! `STSC_REQUIRE_QI=1` (as `.ci/run` sets), which makes them fail.
 
-mod common;
+use crate::common;
 
 use std::io::{BufRead, BufReader};
 use std::process::{Child, Command, Output, Stdio};

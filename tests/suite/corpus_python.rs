@@ -4,7 +4,7 @@
 //! here from the text with simple line splitting, independently of the
 //! readers.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

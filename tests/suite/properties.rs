@@ -3,7 +3,7 @@
 //! times from one frame on, cubic boundary conditions, and keys that
 //! reproduce the planned cubics as ALMotion evaluates them.
 
-mod common;
+use crate::common;
 
 use common::splice;
 use proptest::prelude::*;
@@ -189,7 +189,7 @@ proptest! {
         for candidate in [text.clone(), splice(pose_json, at, cut, &noise)] {
             one_line(stsc::pose::parse_json(&candidate, "p.json", &robot), "p.json")?;
         }
-        let robot_file = include_str!("../robots/nao-v5.toml");
+        let robot_file = include_str!("../../robots/nao-v5.toml");
         for candidate in [text.clone(), splice(robot_file, at, cut, &noise)] {
             if let Ok(r) = Robot::from_toml(&candidate, "r.toml") {
                 // A description that parses must also compile or refuse.

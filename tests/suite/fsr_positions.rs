@@ -5,7 +5,7 @@
 //! the x the generated script holds for each ALMemory key must match, as
 //! must the description's frames (x, y, and z on the sole).
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeMap;
 

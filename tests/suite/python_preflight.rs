@@ -7,7 +7,7 @@
 //! Every run turns breathing, the idle posture and Autonomous Life's
 //! abilities off before anything moves and back on afterwards.
 
-mod common;
+use crate::common;
 
 use assert_cmd::Command;
 use common::Sandbox;

@@ -2,7 +2,7 @@
 //! same numbers Choregraphe itself exported from them, and malformed inputs
 //! are clear errors that write nothing.
 
-mod common;
+use crate::common;
 
 use assert_cmd::Command;
 use predicates::prelude::*;

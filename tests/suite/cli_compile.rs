@@ -1,7 +1,7 @@
 //! `stsc compile` through the real binary: the README's commands, bad
 //! input, exit statuses, atomic output.
 
-mod common;
+use crate::common;
 
 use assert_cmd::Command;
 use predicates::prelude::*;

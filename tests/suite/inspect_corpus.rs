@@ -3,7 +3,7 @@
 //! snapshotted, so any change in how stsc reads real Choregraphe and Webots
 //! files shows up as a diff.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

@@ -4,7 +4,7 @@
 //! in the dev profile (whose dependencies, rapier among them, are built at
 //! opt-level 2); `cargo test --release --test simulate` is the quick way.
 
-mod common;
+use crate::common;
 
 use stsc::pose::Pose;
 use stsc::robot::Robot;

@@ -5,7 +5,7 @@
 //! After changing an output type, regenerate the committed schemas with
 //! `STSC_UPDATE_SCHEMAS=1 cargo test --test json_schema` and review the diff.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

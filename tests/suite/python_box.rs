@@ -6,7 +6,7 @@
 //! parameter values in and out of the range, the preflight's three modes
 //! and an `onStop` while the motion plays.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::Output;

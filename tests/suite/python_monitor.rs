@@ -5,7 +5,7 @@
 //! feet, and after the motion correct the ankles by bounded steps towards
 //! the Middle region. Before the motion, both feet must carry load.
 
-mod common;
+use crate::common;
 
 use common::Sandbox;
 use serde_json::Value;

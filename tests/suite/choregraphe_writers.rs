@@ -14,9 +14,9 @@
 //!   without `Translations`, and its tooltips are its own text.
 //! * **round trips** through the readers: times exact, values and handles
 //!   within the 6 significant digits the xar holds;
-//! * **snapshots** of the bytes (insta, `tests/snapshots/`).
+//! * **snapshots** of the bytes (insta, `tests/suite/snapshots/`).
 
-mod common;
+use crate::common;
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::io::Read;

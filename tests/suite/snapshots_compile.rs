@@ -1,6 +1,6 @@
 //! Snapshots of `compile`'s JSON report for a handful of fixtures. A change
 //! in any stage shows up here as a reviewable diff (`cargo insta review`, or
-//! `INSTA_UPDATE=always cargo test` and `git diff tests/snapshots/`).
+//! `INSTA_UPDATE=always cargo test` and `git diff tests/suite/snapshots/`).
 
 use stsc::robot::Robot;
 use stsc::stages::phase_plan::Motion;
