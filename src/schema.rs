@@ -8,7 +8,7 @@
 //! files with
 //!
 //! ```sh
-//! STSC_UPDATE_SCHEMAS=1 cargo test --test json_schema
+//! STSC_UPDATE_SCHEMAS=1 cargo test --test suite json_schema
 //! ```
 //!
 //! and review the diff as a snapshot's.

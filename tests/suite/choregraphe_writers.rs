@@ -176,24 +176,25 @@ struct References {
     listening: String,
 }
 
-fn references(test: &str) -> Option<References> {
-    let dir = common::corpus(test)?;
+fn references() -> References {
+    let dir = common::corpus();
     let read = |p: &str| std::fs::read_to_string(dir.join(p)).unwrap();
     let crg = dir.join("xar/matteonestola_DanceBot__CRG_Positions-arm_dance.crg");
     let unpacked = archive::unpack(&std::fs::read(crg).unwrap(), "arm_dance.crg", &Default::default()).unwrap();
     let arm_dance =
         String::from_utf8(unpacked.data.iter().find(|f| f.path == "behavior.xar").unwrap().bytes.clone()).unwrap();
-    Some(References {
+    References {
         jishnu: read("projects/JishnuSetia_Nao-Dance-GAD-V1/behavior_1/behavior.xar"),
         qicore: read("projects/aldebaran_libqicore__xarconverter-tests-behavior1/behavior.xar"),
         arm_dance,
         listening: read("xar/rsait_Silverbotak__animations-Sit-BodyTalk-Listening-Listening_4-behavior.xar"),
-    })
+    }
 }
 
 #[test]
+#[cfg_attr(not(stsc_corpus), ignore = "needs the corpus, ../shared/corpus or $STSC_CORPUS")]
 fn written_xar_has_the_structure_of_real_2x_files() {
-    let Some(r) = references("written_xar_has_the_structure_of_real_2x_files") else { return };
+    let r = references();
     let (jishnu, qicore, arm, listening) = (
         roxmltree::Document::parse(&r.jishnu).unwrap(),
         roxmltree::Document::parse(&r.qicore).unwrap(),
@@ -279,8 +280,9 @@ fn written_xar_has_the_structure_of_real_2x_files() {
 }
 
 #[test]
+#[cfg_attr(not(stsc_corpus), ignore = "needs the corpus, ../shared/corpus or $STSC_CORPUS")]
 fn written_project_has_the_structure_of_the_2_8_project() {
-    let Some(dir) = common::corpus("written_project_has_the_structure_of_the_2_8_project") else { return };
+    let dir = common::corpus();
     let real = dir.join("projects/JishnuSetia_Nao-Dance-GAD-V1");
     let files = project::write(&sample(), "Stand up", &options()).unwrap();
     let paths: Vec<&str> = files.iter().map(|f| f.path.as_str()).collect();
@@ -393,8 +395,9 @@ fn tar_fixed_fields(h: &[u8]) -> Vec<Vec<u8>> {
 }
 
 #[test]
+#[cfg_attr(not(stsc_corpus), ignore = "needs the corpus, ../shared/corpus or $STSC_CORPUS")]
 fn written_cbl_has_the_byte_layout_of_the_real_library() {
-    let Some(dir) = common::corpus("written_cbl_has_the_byte_layout_of_the_real_library") else { return };
+    let dir = common::corpus();
     let real = std::fs::read(dir.join("other/Tailor993_Pepper_waltz__boxlibraries-chachacha.cbl")).unwrap();
     let ours = cbl::write(&sample(), "stsc motions", &options()).unwrap();
     let (theirs, mine) = (ar_members(&real), ar_members(&ours));
@@ -517,9 +520,10 @@ fn chair_boxes() -> Vec<chair_box::ChairBox> {
 /// "Goto Posture", the 2.0 archive's "Wait" and LED boxes, the box
 /// library's "Move Along".
 #[test]
+#[cfg_attr(not(stsc_corpus), ignore = "needs the corpus, ../shared/corpus or $STSC_CORPUS")]
 fn written_chair_box_has_the_structure_of_real_boxes_with_parameters() {
-    let Some(r) = references("written_chair_box_has_the_structure_of_real_boxes_with_parameters") else { return };
-    let dir = common::corpus("chair box").unwrap();
+    let r = references();
+    let dir = common::corpus();
     let library = std::fs::read(dir.join("other/Tailor993_Pepper_waltz__boxlibraries-chachacha.cbl")).unwrap();
     let unpacked = archive::unpack(&library, "chachacha.cbl", &Default::default()).unwrap();
     let their_boxes: Vec<String> = unpacked

@@ -155,8 +155,8 @@ fn pipes_get_no_escape_codes_and_no_progress() {
 }
 
 /// Runs `stsc args` on a pseudo-terminal (util-linux `script`) with
-/// `TERM=xterm` and `NO_COLOR` as given; `None` where `script` is missing.
-fn on_a_terminal(args: &str, no_color: Option<&str>) -> Option<Vec<u8>> {
+/// `TERM=xterm` and `NO_COLOR` as given.
+fn on_a_terminal(args: &str, no_color: Option<&str>) -> Vec<u8> {
     let binary = assert_cmd::cargo::cargo_bin("stsc");
     let mut cmd = std::process::Command::new("script");
     cmd.args(["-qec", &format!("'{}' {args}", binary.display()), "/dev/null"])
@@ -167,24 +167,22 @@ fn on_a_terminal(args: &str, no_color: Option<&str>) -> Option<Vec<u8>> {
         None => cmd.env_remove("NO_COLOR"),
     };
     match cmd.output() {
-        Ok(out) if out.status.success() => Some(out.stdout),
+        Ok(out) if out.status.success() => out.stdout,
         Ok(out) => panic!("`script` failed: {}", String::from_utf8_lossy(&out.stderr)),
-        Err(_) => {
-            eprintln!("on_a_terminal: skipped, `script` (util-linux) is not installed");
-            None
-        }
+        Err(e) => panic!("this test needs util-linux's `script`: {e}"),
     }
 }
 
 #[test]
+#[cfg_attr(not(stsc_script), ignore = "needs util-linux's `script`")]
 fn terminals_get_progress_and_colour_unless_no_color() {
-    let Some(help) = on_a_terminal("--help", None) else { return };
+    let help = on_a_terminal("--help", None);
     assert!(has_sgr(&help), "help on a terminal is styled");
-    let plain = on_a_terminal("--help", Some("1")).unwrap();
+    let plain = on_a_terminal("--help", Some("1"));
     assert!(!has_sgr(&plain), "NO_COLOR=1: no colour in help");
-    assert_eq!(on_a_terminal("--help", Some("")).map(|h| has_sgr(&h)), Some(true), "an empty NO_COLOR is unset");
+    assert!(has_sgr(&on_a_terminal("--help", Some(""))), "an empty NO_COLOR is unset");
     for no_color in [None, Some("1")] {
-        let sweep = on_a_terminal("sweep --chair 10..11 --step 0.5 --format csv", no_color).unwrap();
+        let sweep = on_a_terminal("sweep --chair 10..11 --step 0.5 --format csv", no_color);
         let text = String::from_utf8_lossy(&sweep);
         assert!(text.contains("sweep ["), "a progress bar on a terminal: {text}");
         assert!(!has_sgr(&sweep), "the bar has no colour (NO_COLOR={no_color:?}): {text:?}");

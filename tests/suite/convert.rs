@@ -41,7 +41,7 @@ fn close(a: f64, b: f64) -> bool {
 }
 
 fn compare(crg: &str, export: &str, simplified: bool) {
-    let Some(corpus) = common::corpus("compare") else { return };
+    let corpus = common::corpus();
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("converted.py");
     let mut cmd = stsc();
@@ -75,6 +75,7 @@ fn compare(crg: &str, export: &str, simplified: bool) {
 }
 
 #[test]
+#[cfg_attr(not(stsc_corpus), ignore = "needs the corpus, ../shared/corpus or $STSC_CORPUS")]
 fn arm_dance_crg_converts_to_choregraphes_bezier_export() {
     compare(
         "xar/matteonestola_DanceBot__CRG_Positions-arm_dance.crg",
@@ -84,6 +85,7 @@ fn arm_dance_crg_converts_to_choregraphes_bezier_export() {
 }
 
 #[test]
+#[cfg_attr(not(stsc_corpus), ignore = "needs the corpus, ../shared/corpus or $STSC_CORPUS")]
 fn disco_crg_converts_to_choregraphes_simplified_export() {
     compare(
         "xar/matteonestola_DanceBot__CRG_Positions-disco.crg",
@@ -141,8 +143,9 @@ fn malformed_inputs_are_located_errors_and_write_nothing() {
 }
 
 #[test]
+#[cfg_attr(not(stsc_corpus), ignore = "needs the corpus, ../shared/corpus or $STSC_CORPUS")]
 fn pose_library_items_are_chosen_by_name() {
-    let Some(corpus) = common::corpus("pose_library_items_are_chosen_by_name") else { return };
+    let corpus = common::corpus();
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("standinit.py");
     let xap = corpus.join("other/ros-naoqi_nao_robot__nao_pose-config-basic.xap");

@@ -14,8 +14,8 @@ use std::path::{Path, PathBuf};
 use stsc::read::{InputFormat, ReadMotion, archive, project, xap, xar};
 use stsc::timeline::{CurveUnit, Interpolation};
 
-fn corpus_file(test: &str, rel: &str) -> Option<PathBuf> {
-    common::corpus(test).map(|dir| dir.join(rel))
+fn corpus_file(rel: &str) -> PathBuf {
+    common::corpus().join(rel)
 }
 
 /// Every file under `dir` with extension `ext`, sorted.
@@ -107,8 +107,9 @@ fn expected_generation(name: &str) -> &'static str {
 }
 
 #[test]
+#[cfg_attr(not(stsc_corpus), ignore = "needs the corpus, ../shared/corpus or $STSC_CORPUS")]
 fn every_xar_and_crg_reads_with_independent_counts() {
-    let Some(dir) = common::corpus("every_xar_and_crg_reads_with_independent_counts") else { return };
+    let dir = common::corpus();
     let dir = dir.join("xar");
     let mut seen = 0;
     for path in files(&dir, "xar").into_iter().chain(files(&dir, "crg")) {
@@ -134,12 +135,9 @@ fn every_xar_and_crg_reads_with_independent_counts() {
 }
 
 #[test]
+#[cfg_attr(not(stsc_corpus), ignore = "needs the corpus, ../shared/corpus or $STSC_CORPUS")]
 fn crg_and_its_extracted_xar_read_the_same() {
-    let Some(path) =
-        corpus_file("crg_and_its_extracted_xar_read_the_same", "xar/matteonestola_DanceBot__CRG_Positions-bow.crg")
-    else {
-        return;
-    };
+    let path = corpus_file("xar/matteonestola_DanceBot__CRG_Positions-bow.crg");
     let from_archive = archive::read_crg_path(&path).unwrap();
     let direct = xar::read(&xar_of_crg(&path), "bow.xar").unwrap();
     assert_eq!(from_archive.items, direct.items);
@@ -200,14 +198,12 @@ fn close(a: f64, b: f64) -> bool {
 }
 
 #[test]
+#[cfg_attr(not(stsc_corpus), ignore = "needs the corpus, ../shared/corpus or $STSC_CORPUS")]
 fn arm_dance_converts_to_the_numbers_choregraphe_exported() {
-    let test = "arm_dance_converts_to_the_numbers_choregraphe_exported";
-    let (Some(crg), Some(py)) = (
-        corpus_file(test, "xar/matteonestola_DanceBot__CRG_Positions-arm_dance.crg"),
-        corpus_file(test, "python-bezier/matteonestola_DanceBot__positions-i_arm_dance.py"),
-    ) else {
-        return;
-    };
+    let (crg, py) = (
+        corpus_file("xar/matteonestola_DanceBot__CRG_Positions-arm_dance.crg"),
+        corpus_file("python-bezier/matteonestola_DanceBot__positions-i_arm_dance.py"),
+    );
     let motion = archive::read_crg_path(&crg).unwrap();
     let tl = &motion.items[0].timeline;
     let export = python_export(&std::fs::read_to_string(py).unwrap());
@@ -240,14 +236,12 @@ fn arm_dance_converts_to_the_numbers_choregraphe_exported() {
 }
 
 #[test]
+#[cfg_attr(not(stsc_corpus), ignore = "needs the corpus, ../shared/corpus or $STSC_CORPUS")]
 fn disco_converts_to_its_simplified_export() {
-    let test = "disco_converts_to_its_simplified_export";
-    let (Some(crg), Some(py)) = (
-        corpus_file(test, "xar/matteonestola_DanceBot__CRG_Positions-disco.crg"),
-        corpus_file(test, "python-simplified/matteonestola_DanceBot__positions-i_disco.py"),
-    ) else {
-        return;
-    };
+    let (crg, py) = (
+        corpus_file("xar/matteonestola_DanceBot__CRG_Positions-disco.crg"),
+        corpus_file("python-simplified/matteonestola_DanceBot__positions-i_disco.py"),
+    );
     let motion = archive::read_crg_path(&crg).unwrap();
     let tl = &motion.items[0].timeline;
     let export = python_export(&std::fs::read_to_string(py).unwrap());
@@ -265,13 +259,9 @@ fn disco_converts_to_its_simplified_export() {
 }
 
 #[test]
+#[cfg_attr(not(stsc_corpus), ignore = "needs the corpus, ../shared/corpus or $STSC_CORPUS")]
 fn listening_4_explicit_tangents_come_through_exactly() {
-    let Some(path) = corpus_file(
-        "listening_4_explicit_tangents_come_through_exactly",
-        "xar/rsait_Silverbotak__animations-Sit-BodyTalk-Listening-Listening_4-behavior.xar",
-    ) else {
-        return;
-    };
+    let path = corpus_file("xar/rsait_Silverbotak__animations-Sit-BodyTalk-Listening-Listening_4-behavior.xar");
     let text = std::fs::read_to_string(&path).unwrap();
     let motion = xar::read(&text, "Listening_4").unwrap();
     let tl = &motion.items[0].timeline;
@@ -305,13 +295,9 @@ fn listening_4_explicit_tangents_come_through_exactly() {
 }
 
 #[test]
+#[cfg_attr(not(stsc_corpus), ignore = "needs the corpus, ../shared/corpus or $STSC_CORPUS")]
 fn center_strong_commented_curves_are_not_read() {
-    let Some(path) = corpus_file(
-        "center_strong_commented_curves_are_not_read",
-        "xar/rsait_Silverbotak__animations-Stand-Exclamation-NAO-Center_Strong_EXC_03-behavior.xar",
-    ) else {
-        return;
-    };
+    let path = corpus_file("xar/rsait_Silverbotak__animations-Stand-Exclamation-NAO-Center_Strong_EXC_03-behavior.xar");
     let text = std::fs::read_to_string(&path).unwrap();
     let motion = xar::read(&text, "Center_Strong_EXC_03").unwrap();
     let doc = roxmltree::Document::parse(&text).unwrap();
@@ -345,8 +331,9 @@ fn center_strong_commented_curves_are_not_read() {
 }
 
 #[test]
+#[cfg_attr(not(stsc_corpus), ignore = "needs the corpus, ../shared/corpus or $STSC_CORPUS")]
 fn projects_read_from_folder_and_pml() {
-    let Some(dir) = common::corpus("projects_read_from_folder_and_pml") else { return };
+    let dir = common::corpus();
     let jishnu = dir.join("projects/JishnuSetia_Nao-Dance-GAD-V1");
     let from_folder = project::read_path(&jishnu).unwrap();
     let from_pml = project::read_path(&jishnu.join("Nao-Dance-GAD-V1.pml")).unwrap();
@@ -379,12 +366,9 @@ fn projects_read_from_folder_and_pml() {
 }
 
 #[test]
+#[cfg_attr(not(stsc_corpus), ignore = "needs the corpus, ../shared/corpus or $STSC_CORPUS")]
 fn pose_library_reads_degrees_and_radians() {
-    let Some(path) =
-        corpus_file("pose_library_reads_degrees_and_radians", "other/ros-naoqi_nao_robot__nao_pose-config-basic.xap")
-    else {
-        return;
-    };
+    let path = corpus_file("other/ros-naoqi_nao_robot__nao_pose-config-basic.xap");
     let text = std::fs::read_to_string(&path).unwrap();
     let m = xap::read(&text, "basic.xap").unwrap();
     let doc = roxmltree::Document::parse(&text).unwrap();
@@ -419,13 +403,9 @@ fn pose_library_reads_degrees_and_radians() {
 }
 
 #[test]
+#[cfg_attr(not(stsc_corpus), ignore = "needs the corpus, ../shared/corpus or $STSC_CORPUS")]
 fn box_library_reads_without_motion_items() {
-    let Some(path) = corpus_file(
-        "box_library_reads_without_motion_items",
-        "other/Tailor993_Pepper_waltz__boxlibraries-chachacha.cbl",
-    ) else {
-        return;
-    };
+    let path = corpus_file("other/Tailor993_Pepper_waltz__boxlibraries-chachacha.cbl");
     let m = archive::read_cbl_path(&path).unwrap();
     assert_eq!(m.format, InputFormat::Cbl);
     assert!(m.items.is_empty(), "Move Along boxes hold no joint curves");

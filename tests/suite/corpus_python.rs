@@ -120,24 +120,27 @@ fn check_python_file(path: &Path, format: InputFormat) {
 }
 
 #[test]
+#[cfg_attr(not(stsc_corpus), ignore = "needs the corpus, ../shared/corpus or $STSC_CORPUS")]
 fn every_bezier_export_parses() {
-    let Some(corpus) = common::corpus("every_bezier_export_parses") else { return };
+    let corpus = common::corpus();
     for path in files(&corpus.join("python-bezier"), "py") {
         check_python_file(&path, InputFormat::PythonBezier);
     }
 }
 
 #[test]
+#[cfg_attr(not(stsc_corpus), ignore = "needs the corpus, ../shared/corpus or $STSC_CORPUS")]
 fn every_simplified_export_parses() {
-    let Some(corpus) = common::corpus("every_simplified_export_parses") else { return };
+    let corpus = common::corpus();
     for path in files(&corpus.join("python-simplified"), "py") {
         check_python_file(&path, InputFormat::PythonSimplified);
     }
 }
 
 #[test]
+#[cfg_attr(not(stsc_corpus), ignore = "needs the corpus, ../shared/corpus or $STSC_CORPUS")]
 fn known_files_have_their_known_generation_and_start_frame() {
-    let Some(corpus) = common::corpus("known_files_have_their_known_generation_and_start_frame") else { return };
+    let corpus = common::corpus();
     // (file, generation, fps, start frame, item name), from SOURCES.md and
     // formats.md §2.6 and §8.
     let cases = [
@@ -197,8 +200,9 @@ fn rewrite(timeline: &Timeline, export: PythonExport, numbers: NumberStyle) -> S
 /// single change, so writing what was read gives back their blocks, byte
 /// for byte (times, values and handles).
 #[test]
+#[cfg_attr(not(stsc_corpus), ignore = "needs the corpus, ../shared/corpus or $STSC_CORPUS")]
 fn choregraphe_2x_files_round_trip_token_for_token() {
-    let Some(corpus) = common::corpus("choregraphe_2x_files_round_trip_token_for_token") else { return };
+    let corpus = common::corpus();
     let cases = [
         ("python-bezier/matteonestola_DanceBot__positions-i_arm_dance.py", PythonExport::Bezier),
         ("python-bezier/matteonestola_DanceBot__positions-i_front_arms.py", PythonExport::Bezier),
@@ -226,8 +230,9 @@ fn choregraphe_2x_files_round_trip_token_for_token() {
 /// layout: no space after `[`, alphabetical blocks, and `-0.00000` written
 /// as `0.00000`.
 #[test]
+#[cfg_attr(not(stsc_corpus), ignore = "needs the corpus, ../shared/corpus or $STSC_CORPUS")]
 fn fixed5_files_round_trip_their_numbers() {
-    let Some(corpus) = common::corpus("fixed5_files_round_trip_their_numbers") else { return };
+    let corpus = common::corpus();
     let cases = [
         ("python-bezier/Rctue_nao-lib__gestures-Neutral.py", PythonExport::Bezier),
         (
@@ -260,8 +265,9 @@ fn read_webots(path: &Path) -> (String, ReadMotion) {
 }
 
 #[test]
+#[cfg_attr(not(stsc_corpus), ignore = "needs the corpus, ../shared/corpus or $STSC_CORPUS")]
 fn every_webots_motion_parses_and_plays_linearly() {
-    let Some(corpus) = common::corpus("every_webots_motion_parses_and_plays_linearly") else { return };
+    let corpus = common::corpus();
     for path in files(&corpus.join("webots"), "motion") {
         let (text, motion) = read_webots(&path);
         let file = name(&path);
@@ -322,8 +328,9 @@ fn every_webots_motion_parses_and_plays_linearly() {
 }
 
 #[test]
+#[cfg_attr(not(stsc_corpus), ignore = "needs the corpus, ../shared/corpus or $STSC_CORPUS")]
 fn both_webots_layouts_of_turn_left_60_read_the_same() {
-    let Some(corpus) = common::corpus("both_webots_layouts_of_turn_left_60_read_the_same") else { return };
+    let corpus = common::corpus();
     let (_, old) = read_webots(&corpus.join("webots/GiorgosMethe_TucAgent3D__motions-TurnLeft60.motion"));
     let (_, new) =
         read_webots(&corpus.join("webots/cyberbotics_webots__projects-robots-softbank-nao-motions-TurnLeft60.motion"));

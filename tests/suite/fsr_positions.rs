@@ -62,9 +62,9 @@ fn pose_in(origins: &BTreeMap<String, Origin>, link: &str, root: &str) -> (Vecto
 }
 
 #[test]
+#[cfg_attr(not(stsc_reference), ignore = "needs ../shared/reference/nao-v5.urdf")]
 fn monitor_sensor_positions_are_the_urdf_fsr_frames() {
-    let test = "monitor_sensor_positions_are_the_urdf_fsr_frames";
-    let Some(path) = common::reference(test, "nao-v5.urdf") else { return };
+    let path = common::reference("nao-v5.urdf");
     let (child_of, origins) = joints(&std::fs::read_to_string(path).unwrap());
 
     // Each FSR in the frame of its foot's sole (the URDF's `l_sole` and

@@ -26,8 +26,9 @@ fn inputs(corpus: &Path) -> Vec<PathBuf> {
 }
 
 #[test]
+#[cfg_attr(not(stsc_corpus), ignore = "needs the corpus, ../shared/corpus or $STSC_CORPUS")]
 fn every_corpus_file_inspects_and_matches_its_snapshot() {
-    let Some(corpus) = common::corpus("every_corpus_file_inspects_and_matches_its_snapshot") else { return };
+    let corpus = common::corpus();
     let files = inputs(&corpus);
     assert!(files.len() >= 20, "the corpus has {} inputs", files.len());
     for rel in &files {

@@ -3,7 +3,7 @@
 //! and real outputs of every command validated against them.
 //!
 //! After changing an output type, regenerate the committed schemas with
-//! `STSC_UPDATE_SCHEMAS=1 cargo test --test json_schema` and review the diff.
+//! `STSC_UPDATE_SCHEMAS=1 cargo test --test suite json_schema` and review the diff.
 
 use crate::common;
 
@@ -39,7 +39,7 @@ fn committed_schemas_are_the_generated_ones() {
     assert!(
         stale.is_empty(),
         "{stale:?} differ from the schemas the output types give; review and run \
-         `STSC_UPDATE_SCHEMAS=1 cargo test --test json_schema`"
+         `STSC_UPDATE_SCHEMAS=1 cargo test --test suite json_schema`"
     );
 }
 
@@ -198,29 +198,41 @@ fn check_outputs_match_their_schema() {
     assert_valid("check.schema.json", "check --chair", &run(&["check", "--chair", "10", "--format", "json"]));
 }
 
-#[test]
-fn inspect_outputs_match_their_schema() {
-    let dir = tempfile::tempdir().unwrap();
-    let xar = dir.path().join("stand.xar");
-    stsc().args(["compile", "--chair", "11", "-q", "-o"]).arg(&xar).assert().success();
-    let mut files: Vec<PathBuf> = vec![xar];
-    if let Some(corpus) = common::corpus("inspect_outputs_match_their_schema") {
-        for sub in ["xar", "python-bezier", "other"] {
-            let mut some: Vec<PathBuf> =
-                std::fs::read_dir(corpus.join(sub)).into_iter().flatten().flatten().map(|e| e.path()).collect();
-            some.sort();
-            files.extend(some.into_iter().take(6));
-        }
-    }
+/// `stsc inspect --format json` of each file matches the schema; returns
+/// how many inspected (a file stsc cannot read is skipped).
+fn inspect_outputs_are_valid(files: &[PathBuf]) -> usize {
     let mut checked = 0;
-    for file in &files {
+    for file in files {
         let out = stsc().args(["inspect", "--format", "json"]).arg(file).output().unwrap();
         if out.status.success() {
             assert_valid("inspect.schema.json", &format!("inspect {}", file.display()), &out.stdout);
             checked += 1;
         }
     }
-    assert!(checked >= 1, "no file inspected among {files:?}");
+    checked
+}
+
+#[test]
+fn inspect_outputs_match_their_schema() {
+    let dir = tempfile::tempdir().unwrap();
+    let xar = dir.path().join("stand.xar");
+    stsc().args(["compile", "--chair", "11", "-q", "-o"]).arg(&xar).assert().success();
+    assert_eq!(inspect_outputs_are_valid(&[xar]), 1, "the compiled behaviour inspects");
+}
+
+#[test]
+#[cfg_attr(not(stsc_corpus), ignore = "needs the corpus, ../shared/corpus or $STSC_CORPUS")]
+fn inspect_outputs_of_corpus_files_match_their_schema() {
+    let corpus = common::corpus();
+    let mut files: Vec<PathBuf> = Vec::new();
+    for sub in ["xar", "python-bezier", "other"] {
+        let mut some: Vec<PathBuf> =
+            std::fs::read_dir(corpus.join(sub)).into_iter().flatten().flatten().map(|e| e.path()).collect();
+        some.sort();
+        files.extend(some.into_iter().take(6));
+    }
+    let checked = inspect_outputs_are_valid(&files);
+    assert!(checked >= 6, "only {checked} of the corpus files {files:?} inspected");
 }
 
 #[test]

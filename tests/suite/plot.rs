@@ -479,16 +479,17 @@ fn odd_timelines_still_draw() {
 }
 
 #[test]
+#[cfg_attr(not(stsc_chromium), ignore = "needs chromium")]
 fn rendering_with_chromium_gives_a_png() {
-    let Some(chromium) = ["chromium", "chromium-browser", "google-chrome"].into_iter().find(|c| {
-        std::process::Command::new("sh")
-            .args(["-c", &format!("command -v {c}")])
-            .output()
-            .is_ok_and(|o| o.status.success())
-    }) else {
-        eprintln!("rendering_with_chromium_gives_a_png: skipped, chromium is not installed");
-        return;
-    };
+    let chromium = ["chromium", "chromium-browser", "google-chrome"]
+        .into_iter()
+        .find(|c| {
+            std::process::Command::new("sh")
+                .args(["-c", &format!("command -v {c}")])
+                .output()
+                .is_ok_and(|o| o.status.success())
+        })
+        .expect("this test needs chromium, chromium-browser or google-chrome on the path");
     let dir = tempfile::tempdir().unwrap();
     let svg = dir.path().join("balance.svg");
     std::fs::write(&svg, plot::svg(&data(), View::Balance)).unwrap();

@@ -505,11 +505,9 @@ fn behaviours_and_projects_hold_the_box_of_the_motion() {
 
 /// NAOqi 2.x runs boxes under Python 2.7: the box script does too.
 #[test]
-fn the_box_runs_under_python_2_7_when_available() {
-    let Some(python) = std::env::var("STSC_PYTHON2").ok() else {
-        eprintln!("the_box_runs_under_python_2_7_when_available: skipped, set STSC_PYTHON2 to a Python 2.7");
-        return;
-    };
+#[cfg_attr(not(stsc_python2), ignore = "needs a Python 2.7 (STSC_PYTHON2, python2.7 or python2)")]
+fn the_box_runs_under_python_2_7() {
+    let python = common::python2();
     let dir = tempfile::tempdir().unwrap();
     let b = stand_box(dir.path());
     let angles = start(10.5, &[]);

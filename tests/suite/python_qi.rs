@@ -7,8 +7,8 @@
 //! test then checks what the services received.
 //!
 //! Needs `python3` with `qi` importable (`python3 -m pip install
-//! qi==3.1.5`); without it the tests print that they were skipped, unless
-//! `STSC_REQUIRE_QI=1` (as `.ci/run` sets), which makes them fail.
+//! qi==3.1.5`); where `build.rs` found none the tests are ignored, and run
+//! anyway (`--include-ignored`, as `.ci/run` does) they fail without it.
 
 use crate::common;
 
@@ -23,20 +23,14 @@ use stsc::robot::Robot;
 use stsc::timeline::Timeline;
 use stsc::{CompileRequest, compile};
 
-/// `true` if the real `qi` can be imported; else prints the skip (or fails
-/// with `STSC_REQUIRE_QI=1`).
-fn have_qi(test: &str) -> bool {
+/// Fails the calling test unless the real `qi` can be imported.
+fn require_qi() {
     let ok = Command::new("python3")
         .args(["-c", "import qi, sys; sys.exit(0 if qi.__version__.startswith('3.') else 1)"])
         .env_remove("PYTHONPATH")
         .output()
         .is_ok_and(|o| o.status.success());
-    if !ok {
-        let required = std::env::var_os("STSC_REQUIRE_QI").is_some_and(|v| v == "1");
-        assert!(!required, "{test}: the real qi is required (STSC_REQUIRE_QI=1) but `import qi` fails in python3");
-        eprintln!("{test}: skipped, PyPI's qi is not installed (python3 -m pip install qi==3.1.5)");
-    }
-    ok
+    assert!(ok, "this test needs PyPI's qi 3.x for python3 (python3 -m pip install qi==3.1.5)");
 }
 
 /// A stand-in robot behind a real qi session; killed when dropped.
@@ -135,10 +129,9 @@ fn lists(sandbox: &Sandbox, text: &str) -> Value {
 }
 
 #[test]
+#[cfg_attr(not(stsc_qi), ignore = "needs PyPI's qi 3.x (python3 -m pip install qi==3.1.5)")]
 fn qi_scripts_play_over_a_real_session() {
-    if !have_qi("qi_scripts_play_over_a_real_session") {
-        return;
-    }
+    require_qi();
     let sandbox = Sandbox::new();
     let timeline = stand_up();
     let ready = common::start_angles(&timeline, &[("LKneePitch", 0.03)]);
@@ -180,10 +173,9 @@ fn qi_scripts_play_over_a_real_session() {
 }
 
 #[test]
+#[cfg_attr(not(stsc_qi), ignore = "needs PyPI's qi 3.x (python3 -m pip install qi==3.1.5)")]
 fn qi_scripts_refuse_a_robot_out_of_pose_over_a_real_session() {
-    if !have_qi("qi_scripts_refuse_a_robot_out_of_pose_over_a_real_session") {
-        return;
-    }
+    require_qi();
     let sandbox = Sandbox::new();
     let timeline = stand_up();
     let off = common::start_angles(&timeline, &[("RAnklePitch", -10f64.to_radians())]);

@@ -5,10 +5,10 @@
 //! Python 2.7 (with parso 0.7's grammar) and Python 3.
 //!
 //! Needs `python3` (CI has it). The Python 2.7 grammar check needs the PyPI
-//! package `parso==0.7.1`; without it the check prints that it was skipped,
-//! unless `STSC_REQUIRE_PY2_CHECK=1`, which makes it fail. When a real
-//! Python 2.7 is found (`$STSC_PYTHON2`, `python2.7` or `python2`), the
-//! NAOqi scripts are also run under it.
+//! package `parso==0.7.1`, and running the scripts under Python 2.7 a real
+//! one (`$STSC_PYTHON2`, `python2.7` or `python2`); where `build.rs` found
+//! them missing those tests are ignored, and run anyway
+//! (`--include-ignored`, as `.ci/run` does) they fail without them.
 
 use crate::common;
 
@@ -362,11 +362,9 @@ fn all_variants() -> Vec<(String, String)> {
 }
 
 #[test]
-fn generated_scripts_are_valid_python_2_7_and_3() {
+fn generated_scripts_are_valid_python_3() {
     let sandbox = Sandbox::new();
     let scripts: Vec<PathBuf> = all_variants().iter().map(|(name, text)| sandbox.script(name, text)).collect();
-
-    // Python 3: compile every variant.
     let compile =
         sandbox.script("compile3.py", "import sys\nfor p in sys.argv[1:]:\n    compile(open(p).read(), p, 'exec')\n");
     let output = Command::new("python3").arg(&compile).args(&scripts).output().unwrap();
@@ -376,8 +374,14 @@ fn generated_scripts_are_valid_python_2_7_and_3() {
         sandbox.script("choregraphe_footer.py", "try:\n  pass\nexcept BaseException, err:\n  print err\n");
     let output = Command::new("python3").arg(&compile).arg(&choregraphe).output().unwrap();
     assert!(!output.status.success(), "Python 3 must refuse Choregraphe's Python 2 footer");
+}
 
-    // Python 2.7: parso 0.7's grammar.
+#[test]
+#[cfg_attr(not(stsc_parso07), ignore = "needs parso 0.7 for python3 (python3 -m pip install parso==0.7.1)")]
+fn generated_scripts_are_valid_python_2_7() {
+    let sandbox = Sandbox::new();
+    let scripts: Vec<PathBuf> = all_variants().iter().map(|(name, text)| sandbox.script(name, text)).collect();
+    // parso 0.7's grammar (0.8 dropped Python 2.7's).
     let checker = sandbox.script(
         "check27.py",
         "import sys\n\
@@ -392,17 +396,11 @@ fn generated_scripts_are_valid_python_2_7_and_3() {
          sys.exit(1 if bad else 0)\n",
     );
     let output = Command::new("python3").arg(&checker).args(&scripts).output().unwrap();
-    if output.status.code() == Some(3) {
-        let required = std::env::var_os("STSC_REQUIRE_PY2_CHECK").is_some_and(|v| v == "1");
-        assert!(
-            !required,
-            "the Python 2.7 grammar check is required (STSC_REQUIRE_PY2_CHECK=1) but parso 0.7 is not importable"
-        );
-        eprintln!(
-            "generated_scripts_are_valid_python_2_7_and_3: Python 2.7 grammar check skipped, parso 0.7 is not installed (pip install parso==0.7.1)"
-        );
-        return;
-    }
+    assert_ne!(
+        output.status.code(),
+        Some(3),
+        "this test needs parso 0.7 for python3 (python3 -m pip install parso==0.7.1)"
+    );
     assert!(output.status.success(), "{}{}", String::from_utf8_lossy(&output.stdout), stderr(&output));
     // The check can fail: Python-3-only syntax is refused.
     let py3_only = sandbox.script("py3_only.py", "def f(*, a):\n    return a\nprint(1, end='')\n");
@@ -410,26 +408,10 @@ fn generated_scripts_are_valid_python_2_7_and_3() {
     assert_eq!(output.status.code(), Some(1), "parso's 2.7 grammar must refuse keyword-only arguments");
 }
 
-/// A Python 2.7 interpreter, if this machine has one.
-fn python2() -> Option<String> {
-    let mut candidates: Vec<String> = std::env::var("STSC_PYTHON2").ok().into_iter().collect();
-    candidates.extend(["python2.7".to_string(), "python2".to_string()]);
-    candidates.into_iter().find(|p| {
-        Command::new(p)
-            .args(["-c", "import sys; sys.exit(0 if sys.version_info[:2] == (2, 7) else 1)"])
-            .output()
-            .is_ok_and(|o| o.status.success())
-    })
-}
-
 #[test]
-fn naoqi_scripts_run_under_python_2_7_when_available() {
-    let Some(python) = python2() else {
-        eprintln!(
-            "naoqi_scripts_run_under_python_2_7_when_available: skipped, no Python 2.7 interpreter (set STSC_PYTHON2)"
-        );
-        return;
-    };
+#[cfg_attr(not(stsc_python2), ignore = "needs a Python 2.7 (STSC_PYTHON2, python2.7 or python2)")]
+fn naoqi_scripts_run_under_python_2_7() {
+    let python = common::python2();
     let sandbox = Sandbox::new();
     let timeline = whole_body();
     for export in [PythonExport::Bezier, PythonExport::Simplified] {

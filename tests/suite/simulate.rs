@@ -2,7 +2,7 @@
 //!
 //! Each simulation takes a fraction of a second in release and a few seconds
 //! in the dev profile (whose dependencies, rapier among them, are built at
-//! opt-level 2); `cargo test --release --test simulate` is the quick way.
+//! opt-level 2); `cargo test --release --test suite simulate::` is the quick way.
 
 use crate::common;
 

@@ -13,36 +13,44 @@ pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// The third-party corpus (`../shared/corpus`, or `$STSC_CORPUS`), if present.
+/// The third-party corpus (`$STSC_CORPUS`, or `../shared/corpus` beside
+/// the checkout).
 ///
-/// Absent on a user's machine: the calling test prints that it was skipped
-/// and returns. With `STSC_REQUIRE_CORPUS=1` (as `.ci/run` sets) a missing
-/// corpus fails the test instead.
-pub fn corpus(test: &str) -> Option<PathBuf> {
+/// The tests that read it are `#[cfg_attr(not(stsc_corpus), ignore =
+/// "...")]`: where `build.rs` found no corpus, `cargo test` reports them as
+/// ignored. Run anyway (`cargo test -- --include-ignored`), a test without
+/// the corpus fails here: nothing passes that did not run.
+pub fn corpus() -> PathBuf {
     let dir = std::env::var_os("STSC_CORPUS").map(PathBuf::from).unwrap_or_else(|| root().join("../shared/corpus"));
-    present_or_skipped(test, "the corpus", dir.is_dir(), dir)
-}
-
-/// `path` if it is there; otherwise `None` after saying the test was
-/// skipped, or a failure under `STSC_REQUIRE_CORPUS=1`.
-fn present_or_skipped(test: &str, what: &str, present: bool, path: PathBuf) -> Option<PathBuf> {
-    if present {
-        return Some(path);
-    }
-    if std::env::var_os("STSC_REQUIRE_CORPUS").is_some_and(|v| v == "1") {
-        panic!("{test}: {what} is required (STSC_REQUIRE_CORPUS=1) but {} does not exist", path.display());
-    }
-    eprintln!("{test}: skipped, {what} {} is not on this machine", path.display());
-    None
+    assert!(dir.is_dir(), "this test needs the corpus of third-party files, {} (or $STSC_CORPUS)", dir.display());
+    dir
 }
 
 /// A file of `../shared/reference` (facts the tests may check against,
-/// never copied into the repository), if present; absent, the calling test
-/// prints that it was skipped, or fails under `STSC_REQUIRE_CORPUS=1` as
-/// [`corpus`] does.
-pub fn reference(test: &str, name: &str) -> Option<PathBuf> {
+/// never copied into the repository); the tests that read one are ignored
+/// without it (`stsc_reference`, `build.rs`) and fail if run anyway, as
+/// [`corpus`] says.
+pub fn reference(name: &str) -> PathBuf {
     let path = root().join("../shared/reference").join(name);
-    present_or_skipped(test, "the reference file", path.is_file(), path)
+    assert!(path.is_file(), "this test needs the reference file {}", path.display());
+    path
+}
+
+/// A Python 2.7 interpreter: `$STSC_PYTHON2`, `python2.7` or `python2`,
+/// the first that runs. The tests that need one are ignored where
+/// `build.rs` found none (`stsc_python2`) and fail here if run anyway.
+pub fn python2() -> String {
+    let mut candidates: Vec<String> = std::env::var("STSC_PYTHON2").ok().into_iter().collect();
+    candidates.extend(["python2.7".to_string(), "python2".to_string()]);
+    candidates
+        .into_iter()
+        .find(|p| {
+            Command::new(p)
+                .args(["-c", "import sys; sys.exit(0 if sys.version_info[:2] == (2, 7) else 1)"])
+                .output()
+                .is_ok_and(|o| o.status.success())
+        })
+        .expect("this test needs a Python 2.7: set STSC_PYTHON2, or put python2.7 on the path")
 }
 
 fn limits_json(robot: &Robot) -> String {
