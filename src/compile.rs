@@ -163,22 +163,50 @@ pub fn compile(request: &CompileRequest) -> Result<Compiled, Error> {
     let edges = &request.search.hip_behind_edge_m;
     let reachable =
         crate::stages::seated_pose::reachable_setbacks(&request.model, &request.planner, &request.chair, edges);
+    let setbacks =
+        if reachable.len() < edges.len() && !reachable.is_empty() { Some(reachable) } else { perch_setbacks(request) };
     let restricted;
-    let request = if reachable.len() < edges.len() && !reachable.is_empty() {
-        restricted = CompileRequest {
-            search: SearchSpace { hip_behind_edge_m: reachable, ..request.search.clone() },
-            ..request.clone()
-        };
-        &restricted
-    } else {
-        request
+    let request = match setbacks {
+        Some(setbacks) => {
+            restricted = CompileRequest {
+                search: SearchSpace { hip_behind_edge_m: setbacks, ..request.search.clone() },
+                ..request.clone()
+            };
+            &restricted
+        }
+        None => request,
     };
-    if crate::search::candidates(request).len() <= 1 {
-        return pipeline(request);
+    if let [only] = crate::search::candidates(request)[..] {
+        return pipeline(&crate::search::fixed(request, only));
     }
     let (mut compiled, report) = crate::search::search(request, pipeline)?;
     compiled.search = Some(report);
     Ok(compiled)
+}
+
+/// On a seat so high that from none of the setbacks the search may choose
+/// the thighs rest on it (shanks vertical, they would cross its front
+/// edge), the perch setbacks at which they do: NAO perches on the edge
+/// (`[planner.search] perch_hip_behind_edge_m`); `None` where the usual
+/// setbacks serve, or nothing is searched.
+fn perch_setbacks(request: &CompileRequest) -> Option<Vec<f64>> {
+    let search = &request.search;
+    if request.planner.seated_ankle_from_edge_m.is_some()
+        || search.hip_behind_edge_m.is_empty()
+        || search.perch_hip_behind_edge_m.is_empty()
+    {
+        return None;
+    }
+    let lowest = request.chair.lowest();
+    let rests = |setback: f64| {
+        let chair = Chair { hip_behind_edge_m: setback, ..lowest };
+        crate::stages::seated_pose::thighs_rest_on_seat(&request.model, &request.planner, &chair)
+    };
+    if search.hip_behind_edge_m.iter().any(|&b| rests(b)) {
+        return None;
+    }
+    let perches: Vec<f64> = search.perch_hip_behind_edge_m.iter().copied().filter(|&b| rests(b)).collect();
+    (!perches.is_empty()).then_some(perches)
 }
 
 /// The stages and the check, for a request with nothing left open.
@@ -191,6 +219,9 @@ fn pipeline(request: &CompileRequest) -> Result<Compiled, Error> {
     // The stages plan for the lowest seat the measurement allows; the check
     // lowers the measured chair the same way.
     let chair = &request.chair.lowest();
+    if let Some(e) = out_of_reach(request) {
+        return Err(e);
+    }
     let seated = seated_pose(model, planner, chair, &request.pose_overrides, &mut warnings).map_err(|e| match e {
         // The stage speaks of the seat it planned for: say where it came from.
         Error::Usage(m) if request.chair.height_tolerance_m > 0.0 => Error::Usage(format!(
@@ -259,6 +290,41 @@ fn pipeline(request: &CompileRequest) -> Result<Compiled, Error> {
         search: None,
         warnings,
     })
+}
+
+/// The error for a chair the model's legs cannot sit on with the shanks
+/// vertical (the thigh cannot span seat to knee within the knee limits,
+/// [`crate::stages::seated_pose::reachable_chair_heights`]), naming the
+/// height as given (the plan is for its lowest seat, the tolerance lower);
+/// `None` for a chair they can, or feet placed by `--ankle-from-edge`
+/// (whose own reach the stage checks).
+pub fn out_of_reach(request: &CompileRequest) -> Option<Error> {
+    if request.planner.seated_ankle_from_edge_m.is_some() {
+        return None;
+    }
+    let (low, high) = crate::stages::seated_pose::reachable_chair_heights(&request.model, &request.planner);
+    let planned = request.chair.lowest().height_m;
+    let why = if planned < low {
+        "too low: its knees cannot bend far enough"
+    } else if planned > high {
+        "too high: its thighs cannot reach down from the seat to the knees with the feet on the floor"
+    } else {
+        return None;
+    };
+    let measured = if request.chair.height_tolerance_m > 0.0 {
+        format!(
+            " (planned for its lowest seat, {} cm lower)",
+            crate::number::format_g(request.chair.height_tolerance_m * 100.0, 6)
+        )
+    } else {
+        String::new()
+    };
+    Some(Error::Usage(format!(
+        "`{}` cannot sit on the {} cm {}{measured}: it is {why}",
+        request.model.name,
+        crate::number::format_g(request.chair.height_m * 100.0, 6),
+        request.chair.style.name()
+    )))
 }
 
 /// The verdict a motion must earn: standing up `stands`, sitting down

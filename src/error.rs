@@ -9,7 +9,7 @@
 //! | 0 | success (warnings, if any, went to stderr) |
 //! | 1 | an internal error (a bug in stsc) |
 //! | 2 | bad input: command line, unreadable or invalid files, unreachable chair |
-//! | 3 | the motion failed a check the command line required (`--require`) |
+//! | 3 | the motion failed its check (what the motion asks for, or `--require`): nothing written, unless `--allow-infeasible` |
 //! | 4 | the output could not be written |
 
 use std::fmt;
@@ -95,7 +95,8 @@ pub enum Error {
     /// Malformed or invalid input.
     #[error("{}{message}", location.as_ref().map(|l| format!("{l}: ")).unwrap_or_default())]
     Invalid { location: Option<Location>, message: String },
-    /// The motion failed a check the command line required.
+    /// The motion failed its check (the verdict the motion asks for, or
+    /// `--require`): nothing was written.
     #[error("{0}")]
     CheckFailed(String),
     /// The output could not be written.

@@ -95,6 +95,9 @@ pub struct SweepResult {
     pub min_chair_clearance: Option<crate::stability::Closest>,
     pub verdict: Verdict,
     pub reason: String,
+    /// The rule that made the verdict `infeasible` (the earliest broken).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rule: Option<crate::stability::Rule>,
     /// The physics simulation's verdict (`stsc sweep --simulate`).
     pub simulated: Option<Simulated>,
 }
@@ -278,6 +281,7 @@ pub fn sweep_with(
                 hip_behind_edge_m: c.chair.hip_behind_edge_m,
                 min_chair_clearance: c.check.min_chair_clearance_unseated.clone(),
                 verdict: c.check.verdict,
+                rule: c.check.violations.first().map(|v| v.rule),
                 reason: c.check.reason,
             });
             if trials.is_none() || simulation.is_none() {
@@ -351,7 +355,10 @@ fn cells(row: &SweepRow) -> Vec<String> {
             format_fixed(r.hip_behind_edge_m * 100.0, 1),
             r.min_chair_clearance.as_ref().map_or("-".into(), |c| format_fixed(c.distance_m * 1000.0, 1)),
             r.min_chair_clearance.as_ref().map_or("-".into(), |c| format!("{} / {}", c.shell, c.part)),
-            r.verdict.name().to_string(),
+            match r.rule {
+                Some(rule) => format!("{} ({})", r.verdict.name(), rule_name(rule)),
+                None => r.verdict.name().to_string(),
+            },
             r.simulated.as_ref().map_or("-".into(), |s| s.verdict.name().to_string()),
             r.simulated.as_ref().and_then(|s| s.trials.as_ref()).map_or("-".into(), |t| {
                 format!(
@@ -364,6 +371,11 @@ fn cells(row: &SweepRow) -> Vec<String> {
             }),
         ],
     }
+}
+
+/// A rule's name as the JSON spells it (`hip-below-seat`).
+fn rule_name(rule: crate::stability::Rule) -> String {
+    serde_json::to_value(rule).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default()
 }
 
 /// Renders the rows as a table.
@@ -508,7 +520,7 @@ mod tests {
         });
         assert_eq!(count.into_inner(), 3);
         assert_eq!(rows.iter().map(|r| r.chair_height_m).collect::<Vec<_>>(), heights);
-        assert!(rows[0].result().unwrap_err().error.contains("outside what"));
+        assert!(rows[0].result().unwrap_err().error.contains("cannot sit on the 4 cm stool"), "{:?}", rows[0]);
         let md = render(&rows, TableFormat::Markdown);
         assert_eq!(md.lines().count(), 2 + 3);
         assert!(md.lines().nth(2).unwrap().starts_with("| 4.00 | - |"));

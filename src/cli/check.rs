@@ -238,11 +238,11 @@ pub fn text_report(title: &str, robot: &Robot, r: &StabilityReport) -> String {
         "seat-off",
         match (r.seat_off_s, r.seat_off_force_s) {
             (Some(lift), Some(force)) if force < lift => format!(
-                "{} (the hips lift); the feet can hold the body from {} s, judged standing from then",
+                "{}, when the hips lift; the feet alone can hold the body from {} s, so the standing rules judge it from then",
                 t(Some(lift)),
                 format_fixed(force, 2)
             ),
-            (Some(lift), _) => format!("{} (the hips lift)", t(Some(lift))),
+            (Some(lift), _) => format!("{}, when the hips lift", t(Some(lift))),
             (None, _) => "-".into(),
         },
     );

@@ -4,6 +4,7 @@
 mod check;
 mod compile;
 mod convert;
+mod feasible;
 pub(crate) mod inspect;
 mod manual;
 mod output;
@@ -25,7 +26,7 @@ const EXAMPLES: &str = "\
 Examples:
   stsc compile --chair 11 -o stand.py                  stand up from an 11 cm chair (NAOqi script)
   stsc compile --chair 10.5 --pose my-seated.toml --final standinit -o stand.py
-  stsc compile --chair 11 --model paper --phases transfer -o halfway.py
+  stsc compile --chair 11 --model paper --phases transfer --allow-infeasible -o halfway.py
   stsc compile --chair 11 --motion sit -o sit.py       sit down instead
   stsc compile --chair 11 --format json -o plan.json   every stage's values
   stsc compile --chair 11 -o - | less                  to standard output
@@ -33,7 +34,7 @@ Examples:
   stsc simulate --chair 11                             does it stand up on a physics model?
 
 Exit status: 0 success (warnings go to stderr), 1 internal error, 2 bad input,
-3 a required check failed, 4 the output could not be written.";
+3 the motion failed its check (nothing written), 4 the output could not be written.";
 
 /// stsc compiles sit-to-stand motions for the NAO humanoid: a chair height
 /// and a seated pose in, Choregraphe timelines out.
@@ -343,9 +344,24 @@ impl CheckArgs {
     }
 }
 
-/// Prints warnings to stderr, one per line.
+/// Prints warnings to stderr, one per line, each after `warning: `; a line
+/// that already starts with `note: ` ([`plan_messages`]) is printed as it
+/// is.
 pub(crate) fn print_warnings<'a>(warnings: impl IntoIterator<Item = &'a str>) {
     for w in warnings {
-        eprintln!("warning: {w}");
+        if w.starts_with(NOTE) {
+            eprintln!("{w}");
+        } else {
+            eprintln!("warning: {w}");
+        }
     }
+}
+
+const NOTE: &str = "note: ";
+
+/// The planner's messages as [`print_warnings`] prints them: a warning for
+/// what the user should act on, a `note: ` for what the plan already dealt
+/// with ([`crate::stages::Warning::is_note`]).
+pub(crate) fn plan_messages(warnings: &[crate::stages::Warning]) -> impl Iterator<Item = String> + '_ {
+    warnings.iter().map(|w| if w.is_note() { format!("{NOTE}{}", w.message) } else { w.message.clone() })
 }

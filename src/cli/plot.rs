@@ -144,7 +144,7 @@ pub fn run(args: PlotArgs) -> Result<(), Error> {
             }
             let request = args.plan.into_request(chair)?;
             let compiled = compile(&request)?;
-            warnings.extend(compiled.warnings.iter().map(|w| w.message.clone()));
+            warnings.extend(super::plan_messages(&compiled.warnings));
             let title = super::compile::describe(&request);
             let data = PlotData::compiled(&request.robot, &compiled, &title);
             (render(&data, view, format), title, compiled.check.verdict)

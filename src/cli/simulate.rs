@@ -244,7 +244,7 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
         }
         Source::Compiled(request) => {
             let compiled = compile(request)?;
-            warnings.extend(compiled.warnings.iter().map(|w| w.message.clone()));
+            warnings.extend(super::plan_messages(&compiled.warnings));
             let check = &compiled.check;
             let kinematic =
                 KinematicCheck { verdict: check.verdict, reason: check.reason.clone(), seat_off_s: check.seat_off_s };
@@ -273,13 +273,17 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
     };
     let report = simulate(&robot, &timeline, &options)?;
     warnings.extend(report.warnings.iter().cloned());
+    let mut written = Vec::new();
     if let Some(path) = &config.trace {
         write_file_atomic(path, trace::csv(&report).as_bytes())?;
+        written.push(format!("stsc: wrote `{}`: the simulation's trace (CSV)", path.display()));
     }
     if let (Some(path), Some(check_report)) = (&config.plot, &check_report) {
         let mut data = PlotData::new(&config.robot, &timeline, check_report, &title);
         data.phases = phases;
         write_file_atomic(path, crate::plot::simulation_svg(&data, &report).as_bytes())?;
+        written
+            .push(format!("stsc: wrote `{}`: SVG plot of the simulation against the kinematic check", path.display()));
     }
     let text = if config.format == ReportFormat::Json {
         crate::schema::to_json(&SimulateOutput {
@@ -301,6 +305,9 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
     crate::io::write_output(&crate::io::Destination::Stdout, text.as_bytes())?;
     if !config.quiet {
         super::print_warnings(warnings.iter().map(String::as_str));
+        for line in &written {
+            eprintln!("{line}");
+        }
     }
     if let Some(required) = config.require {
         if report.verdict != required {
@@ -482,12 +489,37 @@ fn describe_trials(r: &TrialsReport, what: &str, options: &SimOptions) -> String
             w.seed
         ));
     }
-    let ranges: Vec<String> =
-        r.model.ranges().iter().map(|(name, s)| format!("{name} {} .. {}", g(s.lo), g(s.hi))).collect();
+    let ranges: Vec<String> = r.model.ranges().iter().map(|&(name, s)| human_range(name, s.lo, s.hi)).collect();
     out.push(format!("model: {}", ranges.join(", ")));
     let mut text = out.join("\n");
     text.push('\n');
     text
+}
+
+/// One range of the uncertainty model for people: its field's name in
+/// words, lengths in mm (below 1 cm) or cm, times in ms, angles in deg,
+/// scales as factors (`chair height +/- 5 mm`, `board thickness 1.5 .. 4
+/// cm`, `shell scale x0.8 .. x1.2`); the JSON keeps the SI field.
+fn human_range(name: &str, lo: f64, hi: f64) -> String {
+    let g = |v: f64| crate::number::format_g(crate::number::round_significant(v, 9), 4);
+    let (words, unit, factor, times) = if let Some(w) = name.strip_suffix("_m") {
+        if lo.abs().max(hi.abs()) < 0.01 { (w, " mm", 1000.0, "") } else { (w, " cm", 100.0, "") }
+    } else if let Some(w) = name.strip_suffix("_s") {
+        (w, " ms", 1000.0, "")
+    } else if let Some(w) = name.strip_suffix("_rad") {
+        (w, " deg", 180.0 / std::f64::consts::PI, "")
+    } else if name.ends_with("_scale") {
+        (name, "", 1.0, "x")
+    } else {
+        (name, "", 1.0, "")
+    };
+    let words = words.replace('_', " ").replace("com ", "CoM ");
+    let (lo, hi) = (lo * factor, hi * factor);
+    if times.is_empty() && lo < 0.0 && (lo + hi).abs() <= 1e-9 * hi.abs() {
+        format!("{words} +/- {}{unit}", g(hi))
+    } else {
+        format!("{words} {times}{} .. {times}{}{unit}", g(lo), g(hi))
+    }
 }
 
 /// What a replayed trial varied.
@@ -515,4 +547,20 @@ fn describe_variation(v: &Variation) -> String {
         g(v.floor_tilt_rad[0].to_degrees()),
         g(v.floor_tilt_rad[1].to_degrees()),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::human_range;
+
+    #[test]
+    fn uncertainty_ranges_read_in_human_units() {
+        assert_eq!(human_range("chair_height_m", -0.005, 0.005), "chair height +/- 5 mm");
+        assert_eq!(human_range("board_thickness_m", 0.015, 0.04), "board thickness 1.5 .. 4 cm");
+        assert_eq!(human_range("servo_latency_s", 0.0, 0.04), "servo latency 0 .. 40 ms");
+        assert_eq!(human_range("floor_tilt_rad", -0.01745329252, 0.01745329252), "floor tilt +/- 1 deg");
+        assert_eq!(human_range("shell_scale", 0.8, 1.2), "shell scale x0.8 .. x1.2");
+        assert_eq!(human_range("com_offset_m", -0.005, 0.005), "CoM offset +/- 5 mm");
+        assert_eq!(human_range("sole_friction", 0.4, 1.0), "sole friction 0.4 .. 1");
+    }
 }

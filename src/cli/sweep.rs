@@ -67,7 +67,7 @@ pub struct SweepArgs {
     #[arg(long, value_name = "PATH", requires = "trials")]
     trials_file: Option<std::path::PathBuf>,
 
-    /// No progress bar.
+    /// No progress bar, and no line saying which file was written.
     #[arg(short, long)]
     quiet: bool,
 }
@@ -123,5 +123,15 @@ pub fn run(mut args: SweepArgs) -> Result<(), Error> {
         TableArg::Json => TableFormat::Json,
     };
     let text = if distances.is_some() { render_map(&rows, format) } else { render(&rows, format) };
-    write_output(&output, text.as_bytes())
+    write_output(&output, text.as_bytes())?;
+    if let (Some(path), false) = (output.path(), args.quiet) {
+        let kind = match format {
+            TableFormat::Markdown => "Markdown table",
+            TableFormat::Csv => "CSV table",
+            TableFormat::Json => "JSON rows",
+        };
+        let what = if distances.is_some() { "cells of chair height by ankle distance" } else { "chair heights" };
+        eprintln!("stsc: wrote `{}`: {kind} of {} {what}", path.display(), rows.len());
+    }
+    Ok(())
 }

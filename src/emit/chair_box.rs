@@ -163,7 +163,7 @@ impl ChairBox {
             self.range_text()
         );
         if let Some(failed) = self.failed_heights() {
-            text += &format!("\n\nPlans that failed stsc's check: {failed}.");
+            text += &format!("\n\nHeights whose plan failed stsc's check, which the box refuses: {failed}.");
         }
         text
     }
@@ -173,7 +173,7 @@ impl ChairBox {
         let mut comments = vec![format!("{}: a Choregraphe box written by stsc (Python 2.7 and 3).", self.name)];
         comments.push(format!("Plans for {}; the box plays the nearest.", self.range_text()));
         if let Some(failed) = self.failed_heights() {
-            comments.push(format!("Plans that failed stsc's check: {failed}."));
+            comments.push(format!("Heights whose plan failed stsc's check, which the box refuses: {failed}."));
         }
         comments.extend(self.comments.iter().cloned());
         let plans: Vec<BoxPlan<'_>> = self
@@ -375,7 +375,9 @@ mod tests {
         assert_eq!(chair_box(&[8.0, 8.5, 9.0], &[]).failed_heights(), None);
         let b = chair_box(&[8.0, 8.5, 9.0], &[8.0, 8.5]);
         assert_eq!(b.failed_heights().as_deref(), Some("8 cm (infeasible), 8.5 cm (infeasible)"));
-        assert!(b.tooltip().ends_with("Plans that failed stsc's check: 8 cm (infeasible), 8.5 cm (infeasible)."));
+        assert!(b.tooltip().ends_with(
+            "Heights whose plan failed stsc's check, which the box refuses: 8 cm (infeasible), 8.5 cm (infeasible)."
+        ));
         assert_eq!(b.range_text(), "3 heights from 8 to 9 cm");
         assert_eq!(chair_box(&[11.0], &[]).range_text(), "one height, 11 cm");
     }

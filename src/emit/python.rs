@@ -466,8 +466,8 @@ pub struct BoxPlan<'a> {
     pub timeline: &'a Timeline,
     /// What stsc said about the plan ([`super::plan_notes`]), one line each.
     pub notes: &'a [String],
-    /// Why the plan failed its check, if it did: the box plays it with a
-    /// warning in the robot's log.
+    /// Why the plan failed its check, if it did: the box never plays it
+    /// (its timeline may then be empty: the plan left out).
     pub check_failed: Option<&'a str>,
 }
 
@@ -516,7 +516,8 @@ pub fn box_script(b: &BoxScript<'_>) -> Result<String, PythonError> {
         if !plan.chair_height_cm.is_finite() || (i > 0 && plan.chair_height_cm <= b.plans[i - 1].chair_height_cm) {
             return Err(PythonError::Template("the box's plans must have increasing, finite chair heights".into()));
         }
-        let curves = validate(plan.timeline, PythonExport::Bezier)?;
+        let left_out = plan.check_failed.is_some() && plan.timeline.curves.is_empty();
+        let curves = if left_out { Vec::new() } else { validate(plan.timeline, PythonExport::Bezier)? };
         joints.extend(curves.iter().map(|c| c.joint.as_str()));
         let blocks =
             curves.iter().map(|c| format_block(c, b.numbers, PythonExport::Bezier)).collect::<Result<Vec<_>, _>>()?;
@@ -771,17 +772,19 @@ mod tests {
         let text = write(&t, &options(PythonExport::Bezier, NumberStyle::G6, Runtime::Naoqi)).unwrap();
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines[0], "# Choregraphe bezier export in Python.");
-        assert_eq!(lines[1], "from naoqi import ALProxy");
-        assert_eq!(&lines[2..6], ["names = list()", "times = list()", "keys = list()", ""]);
+        // Choregraphe's import, guarded: `--help` answers without the SDK.
+        assert_eq!(&lines[1..4], ["try:", "    from naoqi import ALProxy", "except ImportError:"]);
+        let names = lines.iter().position(|l| *l == "names = list()").unwrap();
+        assert_eq!(&lines[names..names + 4], ["names = list()", "times = list()", "keys = list()", ""]);
         // Alphabetical: HeadPitch before HeadYaw, a blank line between.
-        assert_eq!(lines[6], "names.append(\"HeadPitch\")");
-        assert_eq!(lines[7], "times.append([0.04])");
-        assert_eq!(lines[8], "keys.append([[-0.17185, [2, -0.0133333, 0], [2, 0, 0]]])");
-        assert_eq!(lines[9], "");
-        assert_eq!(lines[10], "names.append(\"HeadYaw\")");
-        assert_eq!(lines[11], "times.append([0.4, 1.2])");
+        assert_eq!(lines[names + 4], "names.append(\"HeadPitch\")");
+        assert_eq!(lines[names + 5], "times.append([0.04])");
+        assert_eq!(lines[names + 6], "keys.append([[-0.17185, [2, -0.0133333, 0], [2, 0, 0]]])");
+        assert_eq!(lines[names + 7], "");
+        assert_eq!(lines[names + 8], "names.append(\"HeadYaw\")");
+        assert_eq!(lines[names + 9], "times.append([0.4, 1.2])");
         assert_eq!(
-            lines[12],
+            lines[names + 10],
             "keys.append([[0.1, [2, -0.133333, 0], [2, 0.266667, 0]], [-0.25, [2, -0.266667, 0], [2, 0, 0]]])"
         );
         assert!(text.contains("motion.angleInterpolationBezier(names, times, keys)"));
@@ -823,10 +826,14 @@ mod tests {
         o.comments = vec!["made by stsc".into(), "chair: 0.3 m\nsecond line".into(), "caf\u{e9}".into(), String::new()];
         let text = write(&t, &o).unwrap();
         assert!(!text.contains("HeadPitch"));
-        assert!(text.starts_with(
-            "# Choregraphe bezier export in Python.\nfrom naoqi import ALProxy\n# made by stsc\n# chair: 0.3 m\n\
-             # second line\n# caf\\u{e9}\n#\nnames = list()\n"
-        ));
+        assert!(
+            text.starts_with("# Choregraphe bezier export in Python.\ntry:\n    from naoqi import ALProxy\n"),
+            "{text}"
+        );
+        assert!(text.contains(
+            "\n        raise RuntimeError(\"the NAOqi Python SDK is not installed here (`from naoqi import ALProxy` failed)\")\n\
+             # made by stsc\n# chair: 0.3 m\n# second line\n# caf\\u{e9}\n#\nnames = list()\n"
+        ), "{text}");
         assert!(text.is_ascii());
     }
 

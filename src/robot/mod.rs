@@ -355,6 +355,11 @@ pub struct SearchSpace {
     /// Where the CoM is brought before seat-off, m in front of the ankles.
     #[serde(default)]
     pub seat_off_com_x_m: Vec<f64>,
+    /// Where NAO perches on a seat too high for its thighs to rest on it
+    /// from any of `hip_behind_edge_m` (they would cross its front edge):
+    /// the hip axes this far behind the edge (negative: in front of it), m.
+    #[serde(default)]
+    pub perch_hip_behind_edge_m: Vec<f64>,
 }
 
 /// [`PlannerSettings::torque_margin`] when a description leaves it out.

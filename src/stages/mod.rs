@@ -45,6 +45,22 @@ impl Warning {
     pub fn new(code: &'static str, message: impl Into<String>) -> Warning {
         Warning { code, message: message.into() }
     }
+
+    /// Whether the message only says how the plan dealt with a limit (a
+    /// joint limit that bound an equation, the feet stopped short): a note
+    /// for the curious, not a warning to act on. Whether the plan works is
+    /// the check's to say, and a plan that fails it is refused.
+    pub fn is_note(&self) -> bool {
+        matches!(
+            self.code,
+            "seated-hip-clamped"
+                | "hip-clamped"
+                | "ankle-clamped"
+                | "tuck-limited"
+                | "target-unreachable"
+                | "final-ankle-limited"
+        )
+    }
 }
 
 /// Finds `x` in `[lo, hi]` with `f(x) = 0` when `f(lo)` and `f(hi)` differ in

@@ -126,13 +126,7 @@ pub fn seated_pose(
     let nominal = chair_height_m + model.seat.hip_above_seat_m;
     // Where the shells rest on the seat: the gap rises with the hips.
     let gap = |z: f64| crate::clearance::pose_seat_gap(model, &base.with_legs(model, legs_at(z).2), chair);
-    let hip_height_m = match gap(nominal) {
-        // The first height up from level thighs at which they clear the seat.
-        Some(g) if g < -1e-9 => {
-            super::first_root(nominal, nominal + 0.05, 100, |z| gap(z).unwrap_or(0.0)).unwrap_or(nominal)
-        }
-        _ => nominal,
-    };
+    let hip_height_m = resting_hip_height(nominal, gap).unwrap_or(nominal);
     let (hip_height_m, (thigh_slope_rad, hip_unclamped_rad, legs)) = match planner.seated_ankle_from_edge_m {
         None => (hip_height_m, legs_at(hip_height_m)),
         Some(from_edge_m) => {
@@ -155,7 +149,10 @@ pub fn seated_pose(
         overridden.push(name.clone());
     }
     let seat_gap_m = Body::new(model, &pose).hip_m(model).z - hip_height_m;
-    if hip_clamped {
+    // A pose file that sets the hips says where they are: no word of the
+    // derived value's limit.
+    let hips_given = overridden.iter().any(|n| n == "LHipPitch" || n == "RHipPitch");
+    if hip_clamped && !hips_given {
         let torso = LegAngles { hip_rad, knee_rad, ankle_rad }.torso_rad();
         warnings.push(Warning::new(
             "seated-hip-clamped",
@@ -192,6 +189,45 @@ pub fn seated_pose(
         seat_gap_m,
         pose,
     })
+}
+
+/// The hip axis height, m above the floor, at which the thigh shells of a
+/// pose touch the seat, `gap(z)` being their distance to it with the hips
+/// at `z` (`None`: no seat shells): `nominal` (`hip_above_seat_m` above the
+/// seat) where they rest on it there; higher where they would sink into
+/// its front edge (thighs sloping down to the knees); lower where, perched
+/// on the edge (the hips over or ahead of it), they would hang above it.
+/// `None` where no height within 5 cm touches without sinking in: the
+/// thighs then cross the seat's edge at every height.
+fn resting_hip_height(nominal: f64, gap: impl Fn(f64) -> Option<f64>) -> Option<f64> {
+    match gap(nominal) {
+        // The first height up from level thighs at which they clear the seat.
+        Some(g) if g < -1e-9 => super::first_root(nominal, nominal + 0.05, 100, |z| gap(z).unwrap_or(0.0)),
+        // The first height down at which they come to rest on it.
+        Some(g) if g > 1e-9 => super::first_root(nominal, nominal - 0.05, 100, |z| gap(z).unwrap_or(0.0)),
+        _ => Some(nominal),
+    }
+}
+
+/// Whether the derived seated pose (shanks vertical) on `chair` rests its
+/// thigh shells on the seat ([`resting_hip_height`] finds a height): on a
+/// high seat with the hips well behind its front edge the down-sloping
+/// thighs cross the edge at every hip height, and NAO can only perch on the
+/// edge instead.
+pub fn thighs_rest_on_seat(model: &Robot, planner: &PlannerSettings, chair: &Chair) -> bool {
+    let (thigh, _) = kinematics::leg_lengths(model);
+    let [hip_limits, _, _] = limits(model, planner);
+    let mut base = Pose::zeros(model);
+    if let Some(p) = model.posture(&planner.seated_posture) {
+        base.apply(p);
+    }
+    let legs_at = |z: f64| {
+        let knee_rad = std::f64::consts::FRAC_PI_2 - ((z - model.seat.knee_height_m) / thigh).clamp(-1.0, 1.0).asin();
+        let hip = model.seat.reference_hip_rad + (model.seat.reference_knee_rad - knee_rad);
+        LegAngles { hip_rad: hip_limits.clamp(hip), knee_rad, ankle_rad: 0.0 }
+    };
+    let gap = |z: f64| crate::clearance::pose_seat_gap(model, &base.with_legs(model, legs_at(z)), chair);
+    resting_hip_height(chair.height_m + model.seat.hip_above_seat_m, gap).is_some()
 }
 
 /// The hip setbacks (m behind the seat's front edge) of `setbacks_m` at

@@ -57,7 +57,7 @@ fn pose_files_in_toml_and_json_agree() {
         let (a, b) = (toml[joint].as_f64().unwrap(), json[joint].as_f64().unwrap());
         assert!((a - b).abs() < 1e-6, "{joint}: {a} vs {b}");
     }
-    assert!((toml["LKneePitch"].as_f64().unwrap() - 95f64.to_radians()).abs() < 1e-9);
+    assert!((toml["LKneePitch"].as_f64().unwrap() - 93f64.to_radians()).abs() < 1e-9);
 }
 
 #[test]
@@ -73,8 +73,9 @@ fn bad_chair_heights_are_one_line_errors_with_status_2() {
         ("-3", "`--chair` must be a positive height"),
         ("0", "`--chair` must be a positive height"),
         ("inf", "`--chair` must be a positive height"),
-        ("4", "outside what `nao-v5` can sit on"),
-        ("40", "outside what `nao-v5` can sit on"),
+        ("4", "`nao-v5` cannot sit on the 4 cm stool (planned for its lowest seat, 0.5 cm lower): it is too low"),
+        ("3", "`nao-v5` cannot sit on the 3 cm stool"),
+        ("40", "`nao-v5` cannot sit on the 40 cm stool (planned for its lowest seat, 0.5 cm lower): it is too high"),
     ] {
         let out = stsc().args(["compile", "--chair", value, "-o", "-"]).assert().code(2);
         let stderr = String::from_utf8_lossy(&out.get_output().stderr).to_string();
@@ -83,6 +84,11 @@ fn bad_chair_heights_are_one_line_errors_with_status_2() {
         assert!(out.get_output().stdout.is_empty());
     }
     stsc().args(["compile", "--chair", "abc"]).assert().code(2).stderr(predicate::str::contains("invalid value 'abc'"));
+    // The heights that do plan, not the legs' geometric reach.
+    let out = stsc().args(["compile", "--chair", "3", "-o", "-"]).assert().code(2);
+    let stderr = String::from_utf8_lossy(&out.get_output().stderr).to_string();
+    assert!(stderr.contains("; stsc plans `nao-v5` on stools of "), "{stderr}");
+    assert!(!stderr.contains("5.33") && !stderr.contains("2.50"), "{stderr}");
 }
 
 #[test]
@@ -150,13 +156,64 @@ fn unwritable_outputs_exit_4() {
 }
 
 #[test]
-fn warnings_do_not_fail_the_compile() {
-    // The paper plan clamps the hip (a warning) and fails the check (a
-    // warning without --require): exit 0, warnings on stderr.
-    stsc().args(["compile", "--chair", "11", "--model", "paper", "-o", "-"]).assert().success().stderr(
-        predicate::str::contains("warning: Eq. (4) wants the hip")
-            .and(predicate::str::contains("warning: the check says `infeasible`")),
+fn a_plan_that_fails_its_check_is_refused_unless_allowed() {
+    // The paper's plan fails the check on NAO V5 at every height: refused,
+    // one line with the rule, the time and the heights that plan (none).
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("paper.py");
+    let refused = stsc().args(["compile", "--chair", "11", "--model", "paper", "-o"]).arg(&out).assert().code(3);
+    let stderr = String::from_utf8_lossy(&refused.get_output().stderr).to_string();
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.starts_with("error: the plan for the 11 cm stool fails its check (`cop-outside-polygon`): "),
+        "{stderr}"
     );
+    assert!(
+        stderr.contains(" s") && stderr.contains("stsc plans `nao-v5` on no stool height with these options"),
+        "{stderr}"
+    );
+    assert!(stderr.trim_end().ends_with("nothing written (`--allow-infeasible` writes it anyway)"), "{stderr}");
+    assert!(!out.exists());
+    // Allowed: written, marked in its header, the failure a warning and the
+    // limits the plan met notes.
+    stsc()
+        .args(["compile", "--chair", "11", "--model", "paper", "--allow-infeasible", "-o"])
+        .arg(&out)
+        .assert()
+        .success()
+        .stderr(
+            predicate::str::contains("note: Eq. (4) wants the hip")
+                .and(predicate::str::contains("warning: the check says `infeasible`")),
+        );
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        text.contains(
+            "\n# WRITTEN WITH --allow-infeasible: this plan FAILED stsc's check (`infeasible`, not `stands`: "
+        ),
+        "{text}"
+    );
+    // The JSON report, which no robot plays, is written either way.
+    stsc().args(["compile", "--chair", "11", "--model", "paper", "--format", "json", "-o", "-"]).assert().success();
+}
+
+#[test]
+fn a_default_compile_warns_of_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let done = stsc().current_dir(dir.path()).args(["compile", "--chair", "11", "-o", "stand.py"]).assert().success();
+    let stderr = String::from_utf8_lossy(&done.get_output().stderr).to_string();
+    assert!(!stderr.contains("warning"), "{stderr}");
+    assert!(stderr.contains("note: seated, the hip limit"), "what the plan dealt with is a note: {stderr}");
+}
+
+#[test]
+fn the_16_cm_stool_plans_or_nothing_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let done = stsc().current_dir(dir.path()).args(["compile", "--chair", "16", "-o", "x.py"]).output().unwrap();
+    let stderr = String::from_utf8_lossy(&done.stderr).to_string();
+    match done.status.code() {
+        Some(0) => assert!(stderr.contains("check: stands") && dir.path().join("x.py").exists(), "{stderr}"),
+        _ => assert!(!dir.path().join("x.py").exists() && stderr.starts_with("error: "), "{stderr}"),
+    }
 }
 
 #[test]
@@ -240,4 +297,34 @@ fn ankle_from_edge_places_the_feet_and_keeps_them() {
         "{stderr}"
     );
     assert!(stderr.contains("cm is reachable"), "{stderr}");
+}
+
+#[test]
+fn a_script_answers_help_without_the_sdk() {
+    let dir = tempfile::tempdir().unwrap();
+    for runtime in ["naoqi", "qi"] {
+        let script = dir.path().join(format!("stand-{runtime}.py"));
+        stsc().args(["compile", "--chair", "11", "-q", "--runtime", runtime, "-o"]).arg(&script).assert().success();
+        // No stand-in modules on the path: neither naoqi nor qi imports.
+        let help = std::process::Command::new("python3")
+            .arg(&script)
+            .arg("--help")
+            .env_remove("PYTHONPATH")
+            .current_dir(dir.path())
+            .output()
+            .unwrap();
+        assert!(help.status.success(), "{runtime}: {}", String::from_utf8_lossy(&help.stderr));
+        assert!(String::from_utf8_lossy(&help.stdout).contains("usage:"), "{runtime}");
+        // Playing says what is missing, one line, status 1.
+        let play = std::process::Command::new("python3")
+            .arg(&script)
+            .env_remove("PYTHONPATH")
+            .current_dir(dir.path())
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&play.stderr);
+        assert_eq!(play.status.code(), Some(1), "{runtime}: {stderr}");
+        assert!(stderr.contains("SDK is not installed here"), "{runtime}: {stderr}");
+        assert_eq!(stderr.trim_end().lines().count(), 1, "{runtime}: {stderr}");
+    }
 }

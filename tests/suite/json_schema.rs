@@ -243,7 +243,7 @@ fn sweep_outputs_match_their_schema() {
     let rows = rows.as_array().unwrap();
     assert_eq!(rows[0]["outcome"], "failed");
     assert_eq!(rows[0]["exit_status"], 2);
-    assert!(rows[0]["error"].as_str().unwrap().contains("outside what `nao-v5` can sit on"), "{}", rows[0]);
+    assert!(rows[0]["error"].as_str().unwrap().contains("`nao-v5` cannot sit on the 4 cm stool"), "{}", rows[0]);
     assert_eq!(rows[2]["outcome"], "checked");
     assert!(rows[2]["verdict"].is_string() && rows[2]["seated_knee_rad"].is_number(), "{}", rows[2]);
     let simulated = run(&["sweep", "--chair", "11..11", "--format", "json", "--simulate"]);

@@ -31,6 +31,7 @@ mod python_qi;
 mod python_roundtrip;
 mod python_runtime;
 mod python_snapshots;
+mod readme;
 mod roundtrip_formats;
 mod seat_tolerance;
 mod simulate;

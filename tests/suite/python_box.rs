@@ -150,7 +150,7 @@ fn compiled_plan(chair_cm: f64, motion: Motion) -> stsc::Compiled {
 const HEIGHTS: [f64; 11] = [9.0, 9.5, 10.0, 10.5, 11.0, 11.5, 12.0, 12.5, 13.0, 13.5, 14.0];
 
 #[test]
-fn the_readme_command_writes_both_boxes_with_every_plan() {
+fn the_readme_command_writes_both_boxes_with_every_plan_that_passes() {
     let dir = tempfile::tempdir().unwrap();
     let (boxes, stderr) = library(dir.path(), &["--chair", "9..14", "--step", "0.5"]);
     let readme = std::fs::read_to_string(common::root().join("README.md")).unwrap();
@@ -188,8 +188,8 @@ fn the_readme_command_writes_both_boxes_with_every_plan() {
         let failed = |c: &stsc::Compiled| c.check.verdict > c.expected;
         assert!(b.tooltip.contains("11 heights from 9 to 14 cm"), "{}", b.tooltip);
         assert_eq!(b.tooltip.contains("failed"), compiled.iter().any(failed), "{}", b.tooltip);
-        // Every plan, in order, exactly what compile writes for its height,
-        // a failed check named.
+        // Every height, in order: exactly what compile writes for it, or,
+        // where the check failed, no plan and the check's verdict named.
         let plans = plans(&sandbox, &b.script);
         assert_eq!(plans.len(), HEIGHTS.len());
         let timelines: Vec<Timeline> = compiled.iter().map(|c| c.timeline.clone()).collect();
@@ -198,10 +198,11 @@ fn the_readme_command_writes_both_boxes_with_every_plan() {
             if failed(c) {
                 let named = plan[4].as_str().unwrap_or_default();
                 assert!(named.starts_with(&format!("{}: ", c.check.verdict.name())), "{h} cm: {named}");
+                assert_eq!(plan.as_array().unwrap()[1..4], [json!([]), json!([]), json!([])], "{} {h} cm", b.name);
             } else {
                 assert_eq!(plan[4], Value::Null, "{h} cm passed its check");
+                assert_eq!(plan.as_array().unwrap()[1..4], want.as_array().unwrap()[..], "{} {h} cm", b.name);
             }
-            assert_eq!(plan.as_array().unwrap()[1..4], want.as_array().unwrap()[..], "{} {h} cm", b.name);
         }
         // The plans' notes are the header lines stsc writes into scripts.
         assert!(b.script.contains("# check: stands (") == (motion == Motion::Stand));
@@ -373,36 +374,70 @@ fn on_stop_stops_the_motion_and_reports_it() {
 }
 
 #[test]
-fn plans_that_fail_their_check_are_kept_and_named() {
+fn plans_that_fail_their_check_are_refused_by_the_box() {
     let dir = tempfile::tempdir().unwrap();
     // On a box chair measured to +/- 0.5 cm NAO V5 stands from 10 cm: 9 and
     // 9.5 cm fail.
     let (boxes, stderr) = library(dir.path(), &["--chair", "9..10", "--step", "0.5", "--chair-style", "box"]);
     let b = &boxes[0];
-    assert!(stderr.contains("warning: Stand up from chair 9 cm: the check says `infeasible`"), "{stderr}");
+    assert!(
+        stderr.contains("warning: Stand up from chair 9 cm: the check says `infeasible` (`cop-outside-polygon`)")
+            && stderr.contains("the box refuses that height (`--allow-infeasible` keeps its plan)"),
+        "{stderr}"
+    );
     assert!(
         stderr.contains(
             "check: Stand up from chair: 1 of 3 plans `stands`; failed: 9 cm (infeasible), 9.5 cm (infeasible)"
-        )
+        ),
+        "{stderr}"
     );
-    assert!(
-        b.tooltip.contains("Plans that failed stsc's check: 9 cm (infeasible), 9.5 cm (infeasible)."),
-        "{}",
-        b.tooltip
-    );
-    assert!(b.script.contains("# Plans that failed stsc's check: 9 cm (infeasible), 9.5 cm (infeasible)."));
+    let named =
+        "Heights whose plan failed stsc's check, which the box refuses: 9 cm (infeasible), 9.5 cm (infeasible).";
+    assert!(b.tooltip.contains(named), "{}", b.tooltip);
+    assert!(b.script.contains(&format!("# {named}")));
     let sandbox = Sandbox::new();
     let all = plans(&sandbox, &b.script);
     assert!(all[0][4].as_str().unwrap().starts_with("infeasible: "), "{}", all[0][4]);
+    assert_eq!(all[0][1], json!([]), "a failing plan is left out of the box");
     assert_eq!(all[2][4], Value::Null);
-    // Played with a warning in the robot's log.
-    let angles = start(9.0, &[]);
-    let (_, log) = run_box(b, &[("Chair height (cm)", json!(9.1))], &[("STSC_FAKE_ANGLES", &angles)], false);
-    assert_eq!(outputs(&log), [("success".to_string(), Value::Null)]);
-    assert!(log.iter().any(|e| {
-        e["call"] == "logger.warning"
-            && e["message"].as_str().unwrap().starts_with("the plan for a 9 cm chair failed stsc's check: infeasible: ")
-    }));
+    assert!(!all[2][1].as_array().unwrap().is_empty(), "the plan that stands is in the box");
+    // The box refuses a chair whose nearest plan failed: nothing moves.
+    let refused = |b: &WrittenBox| {
+        let angles = start(9.0, &[]);
+        let (output, log) = run_box(b, &[("Chair height (cm)", json!(9.1))], &[("STSC_FAKE_ANGLES", &angles)], false);
+        assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+        assert!(
+            !common::calls(&log).iter().any(|c| c.starts_with("angleInterpolation") || *c == "stiffnessInterpolation"),
+            "nothing moves: {log:?}"
+        );
+        let out = outputs(&log);
+        assert_eq!(out.len(), 1, "{out:?}");
+        assert_eq!(out[0].0, "failure");
+        let message = out[0].1.as_str().unwrap().to_string();
+        assert!(message.starts_with("the plan for a 9 cm chair failed stsc's check (infeasible: "), "{message}");
+        assert!(message.ends_with("): nothing moved"), "{message}");
+    };
+    refused(b);
+    // `--allow-infeasible` keeps the failing plans' keys; the box still
+    // refuses them.
+    let (kept, stderr) =
+        library(dir.path(), &["--chair", "9..10", "--step", "0.5", "--chair-style", "box", "--allow-infeasible"]);
+    assert!(stderr.contains("its plan is kept (`--allow-infeasible`), the box refuses to play it"), "{stderr}");
+    let all = plans(&sandbox, &kept[0].script);
+    assert!(!all[0][1].as_array().unwrap().is_empty(), "kept: {}", all[0][1]);
+    refused(&kept[0]);
+    // A range where no height plans writes nothing.
+    let out = stsc()
+        .current_dir(dir.path())
+        .args(["compile", "--chair", "8..9", "--chair-style", "box", "--motion", "stand", "-o", "None.xar"])
+        .assert()
+        .code(3);
+    let err = String::from_utf8_lossy(&out.get_output().stderr).to_string();
+    assert!(
+        err.contains("the plan for every chair of 8..9 cm fails its check") && err.contains("nothing written"),
+        "{err}"
+    );
+    assert!(!dir.path().join("None.xar").exists());
     // --require: nothing written, every failing plan named.
     let out = stsc()
         .current_dir(dir.path())

@@ -57,6 +57,18 @@ fn docs_show_the_tables_stsc_computes() {
         doc.contains(&md),
         "docs/sweep.md does not show the current box-chair table; regenerate it with `stsc sweep`"
     );
+    // High seats, stool and box: NAO perches on the edge.
+    for style in [stsc::chair::ChairStyle::Stool, stsc::chair::ChairStyle::Box] {
+        let mut template = stsc::CompileRequest::new(Robot::nao_v5(), 0.11);
+        template.chair.style = style;
+        let rows = sweep(&template, &heights(14.0, 20.0, 0.5).unwrap(), &|| {});
+        let md = render(&rows, TableFormat::Markdown);
+        assert!(doc.contains(&md), "docs/sweep.md does not show the current high-seat table ({style:?})");
+        for row in &rows {
+            let r = row.result().expect("14-20 cm is reachable");
+            assert_eq!(r.verdict, Verdict::Stands, "{style:?} {} cm: {}", row.chair_height_m * 100.0, r.reason);
+        }
+    }
     // The map (chair height x ankle-to-edge distance), feet left in place.
     let mut template = stsc::CompileRequest::new(Robot::nao_v5(), 0.11);
     template.planner.tuck_feet = false;
@@ -108,7 +120,11 @@ fn sweep_simulate_adds_the_physics_verdict() {
     // A box chair exactly 8 cm high: the feet cannot go under the seat, the
     // plan is infeasible and the simulated robot falls back; 11 cm: both
     // stand.
-    assert!(lines[1].starts_with("8.00,") && lines[1].ends_with(",infeasible,fell"), "{}", lines[1]);
+    assert!(
+        lines[1].starts_with("8.00,") && lines[1].ends_with(",infeasible (seated-zmp-outside),fell"),
+        "{}",
+        lines[1]
+    );
     assert!(lines[2].starts_with("11.00,") && lines[2].ends_with(",stands,stood"), "{}", lines[2]);
 }
 
