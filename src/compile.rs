@@ -171,6 +171,9 @@ pub fn pipeline(request: &CompileRequest) -> Result<Compiled, Error> {
     // The stages plan for the lowest seat the measurement allows; the check
     // lowers the measured chair the same way.
     let chair = &request.chair.lowest();
+    if let Some(e) = out_of_reach(request) {
+        return Err(e);
+    }
     let seated = seated_pose(model, planner, chair, &request.pose_overrides, &mut warnings).map_err(|e| match e {
         // The stage speaks of the seat it planned for: say where it came from.
         Error::Usage(m) if request.chair.height_tolerance_m > 0.0 => Error::Usage(format!(
@@ -239,6 +242,41 @@ pub fn pipeline(request: &CompileRequest) -> Result<Compiled, Error> {
         search: None,
         warnings,
     })
+}
+
+/// The error for a chair the model's legs cannot sit on with the shanks
+/// vertical (the thigh cannot span seat to knee within the knee limits,
+/// [`crate::stages::seated_pose::reachable_chair_heights`]), naming the
+/// height as given (the plan is for its lowest seat, the tolerance lower);
+/// `None` for a chair they can, or feet placed by `--ankle-from-edge`
+/// (whose own reach the stage checks).
+pub fn out_of_reach(request: &CompileRequest) -> Option<Error> {
+    if request.planner.seated_ankle_from_edge_m.is_some() {
+        return None;
+    }
+    let (low, high) = crate::stages::seated_pose::reachable_chair_heights(&request.model, &request.planner);
+    let planned = request.chair.lowest().height_m;
+    let why = if planned < low {
+        "too low: its knees cannot bend far enough"
+    } else if planned > high {
+        "too high: its thighs cannot reach down from the seat to the knees with the feet on the floor"
+    } else {
+        return None;
+    };
+    let measured = if request.chair.height_tolerance_m > 0.0 {
+        format!(
+            " (planned for its lowest seat, {} cm lower)",
+            crate::number::format_g(request.chair.height_tolerance_m * 100.0, 6)
+        )
+    } else {
+        String::new()
+    };
+    Some(Error::Usage(format!(
+        "`{}` cannot sit on the {} cm {}{measured}: it is {why}",
+        request.model.name,
+        crate::number::format_g(request.chair.height_m * 100.0, 6),
+        request.chair.style.name()
+    )))
 }
 
 /// The verdict a motion must earn: standing up `stands`, sitting down
