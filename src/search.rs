@@ -32,7 +32,7 @@
 
 use rayon::prelude::*;
 
-use crate::chair::ChairStyle;
+use crate::chair::{Chair, ChairStyle};
 /// What the search tried and chose: a compile's result carries it
 /// ([`Compiled::search`]), so its types are the pipeline's.
 pub use crate::compile::{Candidate, SearchReport, WorstCase};
@@ -58,25 +58,54 @@ pub fn compile(request: &CompileRequest) -> Result<Compiled, Error> {
     let edges = &request.search.hip_behind_edge_m;
     let reachable =
         crate::stages::seated_pose::reachable_setbacks(&request.model, &request.planner, &request.chair, edges);
+    let setbacks =
+        if reachable.len() < edges.len() && !reachable.is_empty() { Some(reachable) } else { perch_setbacks(request) };
     let restricted;
-    let request = if reachable.len() < edges.len() && !reachable.is_empty() {
-        restricted = CompileRequest {
-            search: SearchSpace { hip_behind_edge_m: reachable, ..request.search.clone() },
-            ..request.clone()
-        };
-        &restricted
-    } else {
-        request
+    let request = match setbacks {
+        Some(setbacks) => {
+            restricted = CompileRequest {
+                search: SearchSpace { hip_behind_edge_m: setbacks, ..request.search.clone() },
+                ..request.clone()
+            };
+            &restricted
+        }
+        None => request,
     };
-    let mut compiled = if candidates(request).len() <= 1 {
-        pipeline(request)?
-    } else {
-        let (mut compiled, report) = search(request, pipeline)?;
-        compiled.search = Some(report);
-        compiled
-    };
+    if let [only] = candidates(request)[..] {
+        let fixed = request.fixed(only);
+        let mut compiled = pipeline(&fixed)?;
+        compiled.controller = crate::compile::runtime_controller(&fixed, &compiled);
+        return Ok(compiled);
+    }
+    let (mut compiled, report) = search(request, pipeline)?;
+    compiled.search = Some(report);
     compiled.controller = crate::compile::runtime_controller(request, &compiled);
     Ok(compiled)
+}
+
+/// On a seat so high that from none of the setbacks the search may choose
+/// the thighs rest on it (shanks vertical, they would cross its front
+/// edge), the perch setbacks at which they do: NAO perches on the edge
+/// (`[planner.search] perch_hip_behind_edge_m`); `None` where the usual
+/// setbacks serve, or nothing is searched.
+fn perch_setbacks(request: &CompileRequest) -> Option<Vec<f64>> {
+    let search = &request.search;
+    if request.planner.seated_ankle_from_edge_m.is_some()
+        || search.hip_behind_edge_m.is_empty()
+        || search.perch_hip_behind_edge_m.is_empty()
+    {
+        return None;
+    }
+    let lowest = request.chair.lowest();
+    let rests = |setback: f64| {
+        let chair = Chair { hip_behind_edge_m: setback, ..lowest };
+        crate::stages::seated_pose::thighs_rest_on_seat(&request.model, &request.planner, &chair)
+    };
+    if search.hip_behind_edge_m.iter().any(|&b| rests(b)) {
+        return None;
+    }
+    let perches: Vec<f64> = search.perch_hip_behind_edge_m.iter().copied().filter(|&b| rests(b)).collect();
+    (!perches.is_empty()).then_some(perches)
 }
 
 /// The candidates a request leaves open: every combination of its search

@@ -101,6 +101,8 @@ use crate::error::{Error, Location};
 use crate::read::{BoxPlan, InputFormat, Item, ReadMotion};
 use crate::timeline::{Curve, CurveUnit, Handle, Interpolation, Key, Timeline};
 
+pub use crate::timeline::frame_rate;
+
 /// The most appends and list items (times, keys) read from one file.
 pub const MAX_ENTRIES: usize = 1_000_000;
 
@@ -110,29 +112,12 @@ pub const MAX_NAME_CHARS: usize = 100;
 /// The most warnings reported for one file; the rest are counted.
 const MAX_WARNINGS: usize = 50;
 
-/// Frame rates tried after 25 fps, smallest first.
-const OTHER_FPS: [u32; 9] = [10, 12, 15, 20, 24, 30, 50, 60, 100];
-
 /// Reads every Choregraphe Python export in `text`; `origin` names the
 /// file in messages.
 pub fn read(text: &str, origin: &str) -> Result<ReadMotion, Error> {
     let mut parser = Parser::new(text, origin);
     parser.run()?;
     parser.finish()
-}
-
-/// The frame rate the keys' times fit: 25 fps if every time is a whole
-/// number of 25 fps frames, else the smallest of [`OTHER_FPS`] that fits,
-/// else `None` (the reader then assumes 25 with a warning).
-pub fn frame_rate(curves: &[Curve]) -> Option<u32> {
-    let fits = |fps: u32| {
-        let fps = f64::from(fps);
-        curves.iter().flat_map(|c| &c.keys).all(|k| {
-            let frames = k.time_s * fps;
-            (frames - frames.round()).abs() <= (1e-3_f64).max(frames.abs() * 6e-6)
-        })
-    };
-    std::iter::once(25).chain(OTHER_FPS).find(|&f| fits(f))
 }
 
 /// Reads the plans of a box's script that stsc wrote (`src/emit/python.rs`,

@@ -477,6 +477,15 @@ pub enum Program<'a> {
 }
 
 impl<'a> Program<'a> {
+    /// What the script generated from `compiled` runs: the plan's timeline
+    /// with its runtime controller, or open loop without one.
+    pub fn of(compiled: &'a crate::compile::Compiled) -> Program<'a> {
+        match &compiled.controller {
+            Some(c) => Program::ClosedLoop(&compiled.timeline, c),
+            None => Program::OpenLoop(&compiled.timeline),
+        }
+    }
+
     /// The timeline the program plays.
     pub fn timeline(&self) -> &'a Timeline {
         match *self {

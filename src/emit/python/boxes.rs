@@ -18,8 +18,8 @@ pub struct BoxPlan<'a> {
     pub timeline: &'a Timeline,
     /// What stsc said about the plan ([`crate::emit::plan_notes`]), one line each.
     pub notes: &'a [String],
-    /// Why the plan failed its check, if it did: the box plays it with a
-    /// warning in the robot's log.
+    /// Why the plan failed its check, if it did: the box never plays it
+    /// (its timeline may then be empty: the plan left out).
     pub check_failed: Option<&'a str>,
     /// The plan's runtime controller (`None`: the box plays it open loop).
     pub controller: Option<&'a crate::controller::Controller>,
@@ -71,7 +71,8 @@ pub fn box_script(b: &BoxScript<'_>) -> Result<String, PythonError> {
         if !plan.chair_height_cm.is_finite() || (i > 0 && plan.chair_height_cm <= b.plans[i - 1].chair_height_cm) {
             return Err(PythonError::Template("the box's plans must have increasing, finite chair heights".into()));
         }
-        let curves = validate(plan.timeline, PythonExport::Bezier)?;
+        let left_out = plan.check_failed.is_some() && plan.timeline.curves.is_empty();
+        let curves = if left_out { Vec::new() } else { validate(plan.timeline, PythonExport::Bezier)? };
         joints.extend(curves.iter().map(|c| c.joint.as_str()));
         let blocks =
             curves.iter().map(|c| format_block(c, b.numbers, PythonExport::Bezier)).collect::<Result<Vec<_>, _>>()?;

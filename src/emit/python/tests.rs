@@ -46,17 +46,19 @@ fn header_and_blocks_follow_choregraphe_2x() {
     let text = write(&t, &options(PythonExport::Bezier, NumberStyle::G6, Runtime::Naoqi)).unwrap();
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines[0], "# Choregraphe bezier export in Python.");
-    assert_eq!(lines[1], "from naoqi import ALProxy");
-    assert_eq!(&lines[2..6], ["names = list()", "times = list()", "keys = list()", ""]);
+    // Choregraphe's import, guarded: `--help` answers without the SDK.
+    assert_eq!(&lines[1..4], ["try:", "    from naoqi import ALProxy", "except ImportError:"]);
+    let names = lines.iter().position(|l| *l == "names = list()").unwrap();
+    assert_eq!(&lines[names..names + 4], ["names = list()", "times = list()", "keys = list()", ""]);
     // Alphabetical: HeadPitch before HeadYaw, a blank line between.
-    assert_eq!(lines[6], "names.append(\"HeadPitch\")");
-    assert_eq!(lines[7], "times.append([0.04])");
-    assert_eq!(lines[8], "keys.append([[-0.17185, [2, -0.0133333, 0], [2, 0, 0]]])");
-    assert_eq!(lines[9], "");
-    assert_eq!(lines[10], "names.append(\"HeadYaw\")");
-    assert_eq!(lines[11], "times.append([0.4, 1.2])");
+    assert_eq!(lines[names + 4], "names.append(\"HeadPitch\")");
+    assert_eq!(lines[names + 5], "times.append([0.04])");
+    assert_eq!(lines[names + 6], "keys.append([[-0.17185, [2, -0.0133333, 0], [2, 0, 0]]])");
+    assert_eq!(lines[names + 7], "");
+    assert_eq!(lines[names + 8], "names.append(\"HeadYaw\")");
+    assert_eq!(lines[names + 9], "times.append([0.4, 1.2])");
     assert_eq!(
-        lines[12],
+        lines[names + 10],
         "keys.append([[0.1, [2, -0.133333, 0], [2, 0.266667, 0]], [-0.25, [2, -0.266667, 0], [2, 0, 0]]])"
     );
     assert!(text.contains("motion.angleInterpolationBezier(names, times, keys)"));
@@ -98,10 +100,17 @@ fn muted_curves_are_skipped_and_comments_written_after_the_import() {
     o.comments = vec!["made by stsc".into(), "chair: 0.3 m\nsecond line".into(), "caf\u{e9}".into(), String::new()];
     let text = write(&t, &o).unwrap();
     assert!(!text.contains("HeadPitch"));
-    assert!(text.starts_with(
-        "# Choregraphe bezier export in Python.\nfrom naoqi import ALProxy\n# made by stsc\n# chair: 0.3 m\n\
-         # second line\n# caf\\u{e9}\n#\nnames = list()\n"
-    ));
+    assert!(
+        text.starts_with("# Choregraphe bezier export in Python.\ntry:\n    from naoqi import ALProxy\n"),
+        "{text}"
+    );
+    assert!(
+        text.contains(
+            "\n        raise RuntimeError(\"the NAOqi Python SDK is not installed here (`from naoqi import ALProxy` failed)\")\n\
+             # made by stsc\n# chair: 0.3 m\n# second line\n# caf\\u{e9}\n#\nnames = list()\n"
+        ),
+        "{text}"
+    );
     assert!(text.is_ascii());
 }
 

@@ -275,7 +275,7 @@ fn auto_curves(robot: &Robot, keys: Vec<(usize, Vec<(f64, f64)>)>) -> Vec<CurveC
         })
         .collect();
     let plain: Vec<Curve> = curves.iter().map(|c| c.curve.clone()).collect();
-    let fps = crate::read::python::frame_rate(&plain).unwrap_or(25);
+    let fps = crate::timeline::frame_rate(&plain).unwrap_or(25);
     for c in &mut curves {
         c.curve.rebuild_auto_handles(fps, 0, true);
     }
