@@ -38,7 +38,7 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             stsc::trials::run(
                 &robot,
-                std::hint::black_box(compiled.program()),
+                std::hint::black_box(stsc::simulate::Program::of(&compiled)),
                 &options,
                 &model,
                 1,
