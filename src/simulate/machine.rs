@@ -442,10 +442,13 @@ pub(super) fn chair_front_x(
 /// on rest on a seat below them, rad (0 when they are on it or inside it, or
 /// without a chair): NAO seated in a pose made for a higher seat rests on its
 /// buttocks and heels, leaning back, as a user would seat it. The heels are
-/// the rear edges of the soles on the floor; `body` is in the ground frame.
+/// the rear edges of the soles; `body` is in the ground frame, placed by
+/// `base` first (the lift and shift of [`start_lift`]: a sole a little in the
+/// floor lifts NAO, and the tilt then brings the seat parts down from there).
 pub(super) fn start_tilt(
     robot: &Robot,
     body: &Body,
+    base: Isometry3<f64>,
     shapes: &[model::ShapeSpec],
     env: &[(world::Thing, rapier3d_f64::prelude::SharedShape, Isometry3<f64>)],
 ) -> f64 {
@@ -453,10 +456,9 @@ pub(super) fn start_tilt(
     if chair.is_empty() {
         return 0.0;
     }
-    let sole = |frame: usize| body.frame_origin(robot, frame);
-    let heel_x = 0.5 * (sole(robot.left_sole).x + sole(robot.right_sole).x) - robot.sole.back_m;
+    let heel = heel_point(robot, body, base);
     let gap = |tilt: f64| -> f64 {
-        let placement = heel_tilt(heel_x, tilt);
+        let placement = heel_tilt(heel, tilt) * base;
         let mut gap = f64::INFINITY;
         for spec in shapes.iter().filter(|s| s.role == Role::Seat) {
             let pose = placement * body.links[spec.link] * spec.local;
@@ -493,10 +495,18 @@ pub(super) fn start_tilt(
     hi
 }
 
-/// The ground frame turned back by `tilt` rad about the heel line
-/// (`heel_x`, on the floor, across the feet).
-pub(super) fn heel_tilt(heel_x: f64, tilt: f64) -> Isometry3<f64> {
-    let pivot = Translation3::new(heel_x, 0.0, 0.0);
+/// The middle of the heel line (the soles' rear edges) once `base` has
+/// placed `body`.
+pub(super) fn heel_point(robot: &Robot, body: &Body, base: Isometry3<f64>) -> Point3<f64> {
+    let sole = |frame: usize| body.frame_origin(robot, frame);
+    let mid = 0.5 * (sole(robot.left_sole) + sole(robot.right_sole).coords);
+    base * Point3::new(mid.x - robot.sole.back_m, 0.0, mid.z)
+}
+
+/// The world turned back by `tilt` rad about the heel line through `heel`
+/// (across the feet).
+pub(super) fn heel_tilt(heel: Point3<f64>, tilt: f64) -> Isometry3<f64> {
+    let pivot = Translation3::from(heel.coords);
     let turn = nalgebra::UnitQuaternion::from_axis_angle(&Vector3::y_axis(), -tilt);
     pivot * Isometry3::from_parts(Translation3::identity(), turn) * pivot.inverse()
 }

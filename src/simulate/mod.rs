@@ -450,17 +450,16 @@ pub(crate) fn setup<'t>(robot: &Robot, timeline: &'t Timeline, options: &SimOpti
             shift * 1000.0
         ));
     }
-    let tilt = if lift > 0.0 { 0.0 } else { machine::start_tilt(robot, &body0, &robot_shapes, &env_shapes) };
+    let base = Isometry3::translation(shift, 0.0, lift);
+    let tilt = machine::start_tilt(robot, &body0, base, &robot_shapes, &env_shapes);
     let placement = if tilt > 0.0 {
         warnings.push(format!(
             "the seat is below the start pose's buttocks: NAO starts resting on it and on its heels, tilted back {:.1} deg",
             tilt.to_degrees()
         ));
-        let sole = |frame: usize| body0.frame_origin(robot, frame);
-        let heel_x = 0.5 * (sole(robot.left_sole).x + sole(robot.right_sole).x) - robot.sole.back_m;
-        Isometry3::translation(shift, 0.0, 0.0) * machine::heel_tilt(heel_x, tilt)
+        machine::heel_tilt(machine::heel_point(robot, &body0, base), tilt) * base
     } else {
-        Isometry3::translation(shift, 0.0, lift)
+        base
     };
     Ok(Setup { curves, warnings, duration, pose0, pose_start, chair, lift, tilt, placement })
 }

@@ -110,6 +110,29 @@ fn the_seated_pose_stays_put_for_two_seconds() {
     }
 }
 
+/// A seat lower than the pose's: NAO starts resting on it and on its heels,
+/// tilted back, even when a toe of the seated pose is a little in the floor
+/// (the lift clear of the floor first, then the tilt: a robot left hovering
+/// over the seat dropped onto it and, in most trials, fell off backwards).
+#[test]
+fn a_lower_seat_tilts_nao_back_onto_it_after_any_lift() {
+    let robot = Robot::nao_v5();
+    let compiled = compile(&CompileRequest::new(Robot::nao_v5(), 0.11)).unwrap();
+    let timeline = hold_timeline(&robot, &compiled.seated_pose.pose, 1.0);
+    let seat = compiled.seated_pose.chair_height_m - 0.008;
+    let mut options = SimOptions { settle_s: 0.0, hold_s: 0.0, ..SimOptions::with_chair(ChairStyle::Stool, seat) };
+    let ankle = robot.joint_index("LAnklePitch").unwrap();
+    options.start_offsets_rad = vec![0.0; robot.joints.len()];
+    // Toes down: the left toe starts in the floor.
+    options.start_offsets_rad[ankle] = 0.03;
+    let report = simulate(&robot, &timeline, &options).unwrap();
+    assert!(report.start_lift_m > 0.0005, "a toe in the floor lifts NAO: {} m", report.start_lift_m);
+    assert!(report.start_tilt_rad > 0.0, "and the lower seat still tilts it back: {} rad", report.start_tilt_rad);
+    assert!(report.start_tilt_rad < 0.3, "{} rad", report.start_tilt_rad);
+    assert!(report.samples[0].on_seat, "the hips start on the seat");
+    assert_eq!(report.verdict, SimVerdict::StillSeated, "{}", report.reason);
+}
+
 #[test]
 fn standinit_stays_standing_for_five_seconds() {
     let robot = Robot::nao_v5();
