@@ -145,6 +145,16 @@ pub struct Gate {
     /// Longest wait, s; then [`Gate::on_timeout`].
     pub max_wait_s: f64,
     pub on_timeout: AbortKind,
+    /// While the feet carry their load but the CoP stays behind
+    /// [`Gate::min_cop_x_m`] (the CoM at the heels), the hips flex at this
+    /// rate, rad/s, leaning the torso further over the feet, up to
+    /// [`Gate::max_lean_rad`]; the lean fades out over the rest of the plan
+    /// (0, controllers written before it: no lean).
+    #[serde(default)]
+    pub lean_rad_s: f64,
+    /// The most the wait leans the hips, rad.
+    #[serde(default)]
+    pub max_lean_rad: f64,
 }
 
 /// What an abort does.
@@ -177,6 +187,12 @@ pub struct SeatAdaptation {
     pub deadband_rad: f64,
     /// Largest estimate, m.
     pub max_m: f64,
+    /// The estimate grows only while the feet carry at least this, kg: on
+    /// a lower seat NAO rests back on its heels, while NAO seated deeper
+    /// than planned leans back with its feet unloaded, and must not be
+    /// taken for a lower seat (0, controllers written before it: always).
+    #[serde(default)]
+    pub min_feet_kg: f64,
     /// Per corrected joint: how much a plan for a seat one metre lower
     /// moves it, every [`SeatAdaptation::every_s`] of plan time, rad/m
     /// (the difference of the plan and one for a lower seat, divided by

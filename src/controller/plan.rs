@@ -99,6 +99,8 @@ pub fn controller(parts: &PlanParts<'_>) -> Controller {
             hold_s: 0.1,
             max_wait_s: 1.5,
             on_timeout: AbortKind::SitBack,
+            lean_rad_s: 0.1,
+            max_lean_rad: 6.0 * deg,
         });
     }
     let driven = |names: &[&str]| -> Vec<String> {
@@ -126,6 +128,7 @@ pub fn controller(parts: &PlanParts<'_>) -> Controller {
             gain_m_per_rad_s: 0.2,
             deadband_rad: 2.0 * deg,
             max_m: parts.lower_by_m,
+            min_feet_kg: 0.2,
             every_s: TABLE_S,
             rad_per_m,
         },

@@ -104,6 +104,10 @@ pub struct Runtime<'a> {
     seat_m: f64,
     hip_balance_rad: f64,
     ankle_balance_rad: f64,
+    /// The hips' lean at a gate whose CoP stays behind (negative: flexed),
+    /// rad, and the plan times it fades over (the gate's, the plan's end).
+    lean_rad: f64,
+    lean_fade_s: (f64, f64),
     gyro_f: f64,
     /// Filtered tracking error (commanded less measured) per joint, rad.
     error_f: Vec<f64>,
@@ -151,6 +155,8 @@ impl<'a> Runtime<'a> {
             seat_m: 0.0,
             hip_balance_rad: 0.0,
             ankle_balance_rad: 0.0,
+            lean_rad: 0.0,
+            lean_fade_s: (0.0, 0.0),
             gyro_f: 0.0,
             error_f: vec![0.0; n],
             last_command: start_rad.to_vec(),
@@ -257,7 +263,7 @@ impl<'a> Runtime<'a> {
         match self.mode.clone() {
             Mode::Play => {
                 if seated {
-                    self.adapt_seat(pitch_error, dt);
+                    self.adapt_seat(pitch_error, load, dt);
                 } else if let Some(message) = self.leaning_back(pitch_error, t) {
                     self.start_abort(AbortKind::Crouch, message);
                 }
@@ -289,9 +295,13 @@ impl<'a> Runtime<'a> {
             Mode::Wait { gate, since, held } => {
                 let g = &ctl.gates[gate];
                 if seated {
-                    self.adapt_seat(pitch_error, dt);
+                    self.adapt_seat(pitch_error, load, dt);
                 }
                 let failed = gate_failure(g, pitch_error, self.gyro_f, cop, load);
+                if g.min_cop_x_m.is_some_and(|min| load >= g.min_feet_kg && cop < min) {
+                    self.lean_rad = (self.lean_rad - g.lean_rad_s * dt).max(-g.max_lean_rad);
+                    self.lean_fade_s = (g.at_s, ctl.end_s);
+                }
                 let held = if failed.is_none() { held + dt } else { 0.0 };
                 if held >= g.hold_s - 1e-9 {
                     self.passed += 1;
@@ -384,8 +394,11 @@ impl<'a> Runtime<'a> {
         if load > 0.0 { (moment / load, load) } else { (0.0, 0.0) }
     }
 
-    fn adapt_seat(&mut self, pitch_error: f64, dt: f64) {
+    fn adapt_seat(&mut self, pitch_error: f64, load: f64, dt: f64) {
         let s = &self.ctl.seat;
+        if load < s.min_feet_kg {
+            return;
+        }
         let back = -pitch_error;
         let drive = if back > s.deadband_rad {
             back - s.deadband_rad
@@ -440,6 +453,13 @@ impl<'a> Runtime<'a> {
         self.ankle_balance_rad += (ankle - self.ankle_balance_rad).clamp(-b.max_step_rad, b.max_step_rad);
     }
 
+    /// How much of the gate's lean is left at plan time `tau`: all of it up
+    /// to the gate, none at the plan's end.
+    fn lean_left(&self, tau: f64) -> f64 {
+        let (from, to) = self.lean_fade_s;
+        if tau <= from || to <= from { 1.0 } else { ((to - tau) / (to - from)).clamp(0.0, 1.0) }
+    }
+
     /// Every joint's command.
     fn command(&self) -> Vec<f64> {
         let tau = self.tau;
@@ -454,7 +474,7 @@ impl<'a> Runtime<'a> {
                     q += self.seat_m * table_at(table, seat, tau);
                 }
                 if s.hip {
-                    q += self.hip_balance_rad;
+                    q += self.hip_balance_rad + self.lean_rad * self.lean_left(tau);
                 }
                 if s.ankle {
                     q += self.ankle_balance_rad;
@@ -502,5 +522,71 @@ pub fn status_word(status: u8) -> &'static str {
         1 => "hot",
         2 => "very hot",
         _ => "critically hot",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::compile::CompileRequest;
+    use crate::robot::Robot;
+
+    /// The seat-off gate with the feet loaded on their rear sensors only
+    /// (the CoM at the heels): the hips lean forward while it waits, at
+    /// most [`super::super::Gate::max_lean_rad`]; with the CoP in front of
+    /// them nothing leans.
+    #[test]
+    fn a_gate_with_the_cop_at_the_heels_leans_the_hips_forward_while_it_waits() {
+        // A 10 cm box. Its plan holds the hips 0.01 rad from their limit at
+        // seat-off (most plans do), so the lean is mostly that.
+        let mut request = CompileRequest::new(Robot::nao_v5(), 0.10);
+        request.chair = crate::chair::Chair::new(crate::chair::ChairStyle::Box, 0.10);
+        let compiled = crate::search::compile(&request).unwrap();
+        let ctl = compiled.controller.as_ref().expect("a stand-up plan has a controller");
+        let gate = &ctl.gates[0];
+        assert!(gate.lean_rad_s > 0.0 && gate.max_lean_rad > 0.0);
+        let joints: Vec<DrivenJoint> = compiled
+            .timeline
+            .curves
+            .iter()
+            .filter(|c| !c.muted)
+            .map(|c| DrivenJoint { name: &c.joint, curve: c })
+            .collect();
+        let hip = joints.iter().position(|j| j.name == "LHipPitch").unwrap();
+        let start: Vec<f64> = joints.iter().map(|j| j.curve.evaluate(0.0)).collect();
+        // Readings that pass everything but, with `rear_only`, the CoP.
+        let run = |rear_only: bool| -> (f64, Option<Exit>) {
+            let mut rt = Runtime::new(ctl, &joints, &start, 0.0);
+            let mut command = start.clone();
+            let mut lean = 0.0_f64;
+            let mut t = 0.0;
+            while t < 20.0 && rt.exit().is_none() {
+                t += ctl.cycle_s;
+                let fsr = if rear_only { [0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 1.0, 1.0] } else { [0.5; 8] };
+                let reading = Reading {
+                    fsr_kg: fsr,
+                    torso_pitch_rad: ctl.expected.at(rt.tau),
+                    gyro_pitch_rad_s: 0.0,
+                    joints_rad: command.clone(),
+                };
+                command = rt.step(t, &reading);
+                if matches!(rt.mode, Mode::Wait { .. }) {
+                    lean = lean.min(command[hip] - joints[hip].curve.evaluate(rt.tau));
+                }
+            }
+            (lean, rt.exit().cloned())
+        };
+        // The gate's lean, or as far as the hip's limit lets it.
+        let plan = joints[hip].curve.evaluate(gate.at_s);
+        let lower = ctl.limits.iter().find(|l| l.joint == "LHipPitch").unwrap().lower_rad;
+        let most = (plan - gate.max_lean_rad).max(lower) - plan;
+        assert!(most < -0.005, "the plan leaves the hip room to lean: {most} rad");
+        let (lean, exit) = run(true);
+        assert!((lean - most).abs() < 1e-9, "the hips lean forward {lean} rad, expected {most} rad");
+        let exit = exit.expect("the gate times out");
+        assert_eq!(exit.status, 3, "{}", exit.message);
+        assert!(exit.message.contains("the CoP is"), "{}", exit.message);
+        let (lean, _) = run(false);
+        assert!(lean.abs() < 1e-9, "a CoP in front of the heels leans nothing: {lean} rad");
     }
 }
