@@ -53,21 +53,29 @@ fn shins_against_the_board_fail_the_check_and_lean_on_the_chair_in_simulation() 
     assert!(closest["shell"].as_str().unwrap().contains("Tibia"), "{closest:#}");
     assert_eq!(closest["part"], "seat board");
 
-    // The physics model rises, but with a calf pushing on the chair.
-    let sim = json(
-        &stsc()
+    // Played open loop, the physics model rises, but with a calf pushing on
+    // the chair; the script's controller does not rise from there: it sits
+    // NAO back down.
+    let simulate = |extra: &[&str]| {
+        let out = stsc()
             .arg("simulate")
             .arg(&plan)
             .arg("--chair-file")
             .arg(&too_far_back)
-            .arg("--json")
-            .arg("-q")
+            .args(["--json", "-q"])
+            .args(extra)
             .assert()
-            .success(),
-    );
-    let sim = &sim["simulation"];
-    assert_eq!(sim["verdict"], "supported", "{:#}", sim["reason"]);
-    assert!(sim["reason"].as_str().unwrap().contains("Tibia (calf)` pushed on the chair"), "{:#}", sim["reason"]);
+            .success();
+        json(&out)["simulation"].clone()
+    };
+    let open = simulate(&["--open-loop"]);
+    assert_eq!(open["verdict"], "supported", "{:#}", open["reason"]);
+    assert!(open["reason"].as_str().unwrap().contains("Tibia (calf)` pushed on the chair"), "{:#}", open["reason"]);
+    let closed = simulate(&[]);
+    assert_eq!(closed["verdict"], "still-seated", "{:#}", closed["reason"]);
+    let exit = &closed["control"]["exit"];
+    assert_eq!(exit["status"], 3, "{exit:#}");
+    assert!(exit["message"].as_str().unwrap().starts_with("sat back down"), "{exit:#}");
 }
 
 #[test]
