@@ -54,6 +54,10 @@ pub struct CompileRequest {
     pub key_every_frames: u32,
     /// Time of the first key (the start pose), s; at least one frame.
     pub lead_in_s: f64,
+    /// Whether to build the runtime controller the scripts run around a
+    /// stand-up plan ([`Compiled::controller`]); `false` plans open loop
+    /// (a sweep that simulates nothing needs none).
+    pub runtime_controller: bool,
 }
 
 /// Every stage's result.
@@ -78,6 +82,9 @@ pub struct Compiled {
     /// What the search for margin tried and chose (`None`: nothing was
     /// left open).
     pub search: Option<SearchReport>,
+    /// The runtime controller the script runs around the plan (`None`:
+    /// the plan plays open loop).
+    pub controller: Option<crate::controller::Controller>,
     pub warnings: Vec<Warning>,
 }
 
@@ -157,6 +164,36 @@ impl Compiled {
     pub fn key_poses(&self) -> &[KeyPose] {
         &self.phase_plan.key_poses
     }
+}
+
+/// How much lower than planned the seat of the plan the seat adaptation
+/// compares with is, m.
+const LOWER_SEAT_M: f64 = 0.01;
+
+/// The runtime controller of a plan that stands up (docs/algorithm.md,
+/// "The runtime controller"): its seat-off gate where the CoM transfer
+/// ends, its seat adaptation from the same plan (the same seat setback and
+/// seat-off CoM) for a seat [`LOWER_SEAT_M`] lower.
+pub fn runtime_controller(request: &CompileRequest, compiled: &Compiled) -> Option<crate::controller::Controller> {
+    if !request.runtime_controller || request.motion != Motion::Stand || request.phases != PhaseSet::All {
+        return None;
+    }
+    let gate = compiled.phase_plan.phases.iter().find(|p| p.name == "standing")?.start_s;
+    let seat_off =
+        compiled.search.as_ref().map_or(request.planner.seat_off_target_m(), |s| s.chosen().seat_off_com_x_m);
+    let mut lower = request.fixed((compiled.chair.hip_behind_edge_m, seat_off));
+    lower.chair.height_m -= LOWER_SEAT_M;
+    let lower = pipeline(&lower).ok();
+    Some(crate::controller::plan::controller(&crate::controller::plan::PlanParts {
+        robot: &request.robot,
+        timeline: &compiled.timeline,
+        lower: lower.as_ref().map(|c| &c.timeline),
+        lower_by_m: LOWER_SEAT_M,
+        seat_off_gate_s: Some(gate),
+        cycle_s: request.robot.motion_cycle_s(),
+        min_battery: 0.25,
+        max_start_error_rad: Some(5.0_f64.to_radians()),
+    }))
 }
 
 /// The stages and the check, once: the search's free values (where NAO
@@ -240,6 +277,7 @@ pub fn pipeline(request: &CompileRequest) -> Result<Compiled, Error> {
         expected,
         chair: request.chair,
         search: None,
+        controller: None,
         warnings,
     })
 }
@@ -325,6 +363,7 @@ impl CompileRequest {
             fps: 25,
             key_every_frames: 5,
             lead_in_s: 0.8,
+            runtime_controller: true,
         }
     }
 }

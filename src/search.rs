@@ -72,10 +72,14 @@ pub fn compile(request: &CompileRequest) -> Result<Compiled, Error> {
         None => request,
     };
     if let [only] = candidates(request)[..] {
-        return pipeline(&request.fixed(only));
+        let fixed = request.fixed(only);
+        let mut compiled = pipeline(&fixed)?;
+        compiled.controller = crate::compile::runtime_controller(&fixed, &compiled);
+        return Ok(compiled);
     }
     let (mut compiled, report) = search(request, pipeline)?;
     compiled.search = Some(report);
+    compiled.controller = crate::compile::runtime_controller(request, &compiled);
     Ok(compiled)
 }
 

@@ -360,3 +360,21 @@ impl Curve {
         }
     }
 }
+
+/// Frame rates [`frame_rate`] tries after 25 fps, smallest first.
+const OTHER_FPS: [u32; 9] = [10, 12, 15, 20, 24, 30, 50, 60, 100];
+
+/// The frame rate the keys' times fit: 25 fps if every time is a whole
+/// number of 25 fps frames, else the smallest of [`OTHER_FPS`] that fits,
+/// else `None` (the Python reader then assumes 25 with a warning; the simulated
+/// NAOqi plays such keys at 25 fps).
+pub fn frame_rate(curves: &[Curve]) -> Option<u32> {
+    let fits = |fps: u32| {
+        let fps = f64::from(fps);
+        curves.iter().flat_map(|c| &c.keys).all(|k| {
+            let frames = k.time_s * fps;
+            (frames - frames.round()).abs() <= (1e-3_f64).max(frames.abs() * 6e-6)
+        })
+    };
+    std::iter::once(25).chain(OTHER_FPS).find(|&f| fits(f))
+}

@@ -28,9 +28,8 @@ use crate::robot::Robot;
 /// The uncertainty model is robot data (a description's `[trials]` table);
 /// the trials draw from it.
 pub use crate::robot::uncertainty::{Span, Uncertainty, UncertaintySpec};
-use crate::simulate::{FallDirection, SimOptions, SimReport, SimVerdict, simulate};
+use crate::simulate::{FallDirection, Program, SimOptions, SimReport, SimVerdict, simulate_program};
 use crate::timeline::CurveUnit;
-use crate::timeline::Timeline;
 
 /// Trial `index`'s seed under the run's seed `seed` (SplitMix64 of both:
 /// neighbouring trials get unrelated streams).
@@ -93,7 +92,7 @@ pub fn draw(model: &Uncertainty, robot: &Robot, seed: u64) -> Variation {
     let seat_friction = model.seat_friction.at(u());
     let motor_torque_scale = model.motor_torque_scale.at(u());
     let servo_latency_s = model.servo_latency_s.at(u());
-    let seated_pose_offset_rad = robot
+    let mut seated_pose_offset_rad: Vec<f64> = robot
         .joints
         .iter()
         .map(|j| {
@@ -101,6 +100,7 @@ pub fn draw(model: &Uncertainty, robot: &Robot, seed: u64) -> Variation {
             if j.unit == CurveUnit::Radian { v } else { 0.0 }
         })
         .collect();
+    mirror_legs(robot, &mut seated_pose_offset_rad);
     let floor_tilt_rad = [model.floor_tilt_rad.at(u()), model.floor_tilt_rad.at(u())];
     Variation {
         seed,
@@ -116,6 +116,24 @@ pub fn draw(model: &Uncertainty, robot: &Robot, seed: u64) -> Variation {
         servo_latency_s,
         seated_pose_offset_rad,
         floor_tilt_rad,
+    }
+}
+
+/// The right leg's seated offsets mirror the left's (pitch joints alike,
+/// roll joints opposite): NAO seated by hand has both soles on the floor,
+/// and two legs bent independently by a few degrees each would put one
+/// sole centimetres into the floor or above it. The arms and head keep
+/// their own.
+fn mirror_legs(robot: &Robot, offsets: &mut [f64]) {
+    for (i, joint) in robot.joints.iter().enumerate() {
+        let Some(rest) = joint.name.strip_prefix('R') else { continue };
+        let leg = ["HipPitch", "KneePitch", "AnklePitch", "HipRoll", "AnkleRoll", "HipYawPitch"];
+        if !leg.contains(&rest) {
+            continue;
+        }
+        let Some(left) = robot.joint_index(&format!("L{rest}")) else { continue };
+        let sign = if rest.ends_with("Roll") { -1.0 } else { 1.0 };
+        offsets[i] = sign * offsets[left];
     }
 }
 
@@ -310,17 +328,19 @@ pub fn success_outcome(expected: crate::stability::Verdict) -> Outcome {
     if expected == crate::stability::Verdict::Seated { Outcome::StillSeated } else { Outcome::Stood }
 }
 
-/// Simulates one trial: `timeline` on `robot` varied by trial seed `seed`.
+/// Simulates one trial: `program` on `robot` varied by trial seed `seed`
+/// (the seed also seeds the sensors' noise).
 pub fn simulate_trial(
     robot: &Robot,
-    timeline: &Timeline,
+    program: Program<'_>,
     options: &SimOptions,
     model: &Uncertainty,
     seed: u64,
 ) -> (Variation, Result<SimReport, crate::simulate::SimError>) {
     let variation = draw(model, robot, seed);
-    let (varied, options) = variation.apply(robot, options);
-    let report = simulate(&varied, timeline, &options);
+    let (varied, mut options) = variation.apply(robot, options);
+    options.sensors.seed = seed;
+    let report = simulate_program(&varied, program, &options);
     (variation, report)
 }
 
@@ -328,7 +348,7 @@ pub fn simulate_trial(
 #[allow(clippy::too_many_arguments)]
 pub fn run(
     robot: &Robot,
-    timeline: &Timeline,
+    program: Program<'_>,
     options: &SimOptions,
     model: &Uncertainty,
     seed: u64,
@@ -340,7 +360,7 @@ pub fn run(
         .into_par_iter()
         .map(|index| {
             let trial = trial_seed(seed, index);
-            let (variation, result) = simulate_trial(robot, timeline, options, model, trial);
+            let (variation, result) = simulate_trial(robot, program, options, model, trial);
             let (outcome, reason, cop_margin_m) = match result {
                 Ok(r) => {
                     let margin =

@@ -177,7 +177,7 @@ impl CompileArgs {
             (None, Motion::Stand) => "Stand up",
             (None, Motion::Sit) => "Sit down",
         };
-        let output = self.output.into_config(&request.robot, request.check.regions_m, box_name)?;
+        let output = self.output.into_config(&request.robot, box_name)?;
         if let Some((_, text)) = &range {
             if !matches!(output.format, OutputFormat::Cbl | OutputFormat::Xar | OutputFormat::Project) {
                 return Err(Error::Usage(format!(
@@ -243,6 +243,7 @@ pub fn run(args: CompileArgs) -> Result<(), Error> {
     if let Some(preflight) = &mut config.output.emit.python.preflight {
         preflight.hint = start_hint(request.motion).into();
     }
+    config.output.emit.python.controller = script_controller(&compiled, &config.output);
     let out = &config.output;
     let written = match out.format {
         OutputFormat::Json => Written::File(crate::emit::json::write(request, &compiled).into_bytes()),
@@ -252,6 +253,14 @@ pub fn run(args: CompileArgs) -> Result<(), Error> {
     // What the planner and the check said accompanies the written motion; a
     // compile that fails says only its error.
     if !config.quiet {
+        for note in &config.output.notes {
+            eprintln!("note: {note}");
+        }
+        if out.format == OutputFormat::PySimplified && !out.open_loop && compiled.controller.is_some() {
+            eprintln!(
+                "note: the simplified export plays open loop: the runtime controller evaluates the Bezier export's handles"
+            );
+        }
         let messages: Vec<String> = super::plan_messages(&compiled.warnings).collect();
         super::print_warnings(messages.iter().map(String::as_str));
         if compiled.check.verdict <= compiled.expected {
@@ -269,6 +278,18 @@ pub fn run(args: CompileArgs) -> Result<(), Error> {
         );
     }
     Ok(())
+}
+
+/// The runtime controller a script or box of `compiled` runs (`None` with
+/// `--open-loop`), its start-pose preflight the script's.
+fn script_controller(compiled: &Compiled, out: &super::output::OutputConfig) -> Option<crate::controller::Controller> {
+    // The simplified export has no handles for the controller to evaluate.
+    if out.open_loop || out.format == OutputFormat::PySimplified {
+        return None;
+    }
+    let mut controller = compiled.controller.clone()?;
+    controller.preflight.max_start_error_rad = out.emit.python.preflight.as_ref().map(|p| p.tolerance_rad);
+    Some(controller)
 }
 
 fn target(config: &CompileConfig) -> String {
@@ -379,6 +400,7 @@ fn run_range(config: CompileConfig) -> Result<(), Error> {
                         },
                         notes: plan_notes(c),
                         check_failed: failed.then(|| format!("{}: {}", c.check.verdict.name(), c.check.reason)),
+                        controller: if failed && !config.allow_infeasible { None } else { script_controller(c, out) },
                     }
                 })
                 .collect(),

@@ -13,7 +13,7 @@ use crate::number::format_mm;
 use crate::plot::{Phase, PlotData};
 use crate::robot::Robot;
 use crate::search::compile;
-use crate::simulate::{SimOptions, SimReport, SimVerdict, simulate, trace};
+use crate::simulate::{Program, SimOptions, SimReport, SimVerdict, simulate_program, trace};
 use crate::stability::{CheckOptions, Extent, check};
 use crate::trials::{Outcome, TrialsReport, Uncertainty, Variation};
 
@@ -28,10 +28,11 @@ Examples:
   stsc simulate --chair 11 --plot sim.svg         CoM, CoP and heights against the check
   stsc simulate --chair 10 --trials 200 --seed 7  robustness trials: the success rate
   stsc simulate --chair 10 --trial-seed K --plot worst.svg   replay one trial alone
+  stsc simulate --run stand.py --chair 11         run the script itself (its Python!) against the simulated NAO
 
 With FILE the plan options (--motion, --pose, --rise-time, ...) do not apply.
 Exit status: 0 the simulation ran (whatever the verdict), 2 bad input,
-3 `--require stood` and it did not stand, 4 the trace or plot could not be\nwritten.";
+3 `--require stood` and it did not stand, 4 the trace or plot could not be\nwritten, 5 `--run`: the script could not start or ran past a time limit.";
 
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
@@ -47,8 +48,9 @@ pub struct SimulateArgs {
     )]
     file: Option<PathBuf>,
 
-    /// Seat height above the floor, centimetres [default: the chair file's].
-    #[arg(long, value_name = "CM", allow_negative_numbers = true, required_unless_present = "chair_file")]
+    /// Seat height above the floor, centimetres [default: the chair file's;
+    /// with `--run` and neither, no chair].
+    #[arg(long, value_name = "CM", allow_negative_numbers = true, required_unless_present_any = ["chair_file", "run"])]
     chair: Option<f64>,
 
     /// The timeline of FILE to simulate, by name; a box stsc wrote with a
@@ -115,9 +117,17 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "PATH")]
     trials_file: Option<PathBuf>,
 
+    /// Play the motion open loop (`angleInterpolationBezier`), without the
+    /// runtime controller a compiled plan or a script stsc wrote runs.
+    #[arg(long)]
+    open_loop: bool,
+
     /// Print no warnings (and no progress bar).
     #[arg(short, long)]
     quiet: bool,
+
+    #[command(flatten)]
+    run: super::run::RunArgs,
 }
 
 /// Checks a `--trials` count.
@@ -156,6 +166,8 @@ struct SimulateConfig {
     trials: Option<(usize, u64)>,
     trial_seed: Option<u64>,
     model: Uncertainty,
+    open_loop: bool,
+    run: super::run::RunArgs,
 }
 
 impl SimulateArgs {
@@ -166,7 +178,9 @@ impl SimulateArgs {
             )));
         }
         let chair_m = self.chair.map(|cm| cm / 100.0);
-        let chair = self.plan.chair(chair_m)?;
+        // `--run` without a chair: NAO on an empty floor.
+        let no_chair = self.run.run && chair_m.is_none() && !self.plan.has_chair_file();
+        let chair = if no_chair { None } else { Some(self.plan.chair(chair_m)?) };
         for (flag, v, lo, hi) in [
             ("--settle", self.settle, 0.0, 60.0),
             ("--hold", self.hold, 0.0, 60.0),
@@ -177,7 +191,7 @@ impl SimulateArgs {
             }
         }
         let options = SimOptions {
-            chair: Some(chair),
+            chair,
             step_s: self.step,
             settle_s: self.settle,
             hold_s: self.hold,
@@ -214,6 +228,8 @@ impl SimulateArgs {
             trials: self.trials.map(|n| (n, self.seed)),
             trial_seed: self.trial_seed,
             model,
+            open_loop: self.open_loop,
+            run: self.run,
         })
     }
 }
@@ -221,11 +237,27 @@ impl SimulateArgs {
 /// Runs `stsc simulate`.
 pub fn run(args: SimulateArgs) -> Result<(), Error> {
     let config = args.into_config()?;
+    if let (true, Source::File(path, item, check)) = (config.run.run, &config.source) {
+        let context = super::run::RunContext {
+            script: path,
+            robot: &config.robot,
+            options: &config.options,
+            format: config.format,
+            trace: config.trace.as_deref(),
+            require: config.require,
+            quiet: config.quiet,
+            trial_seed: config.trial_seed,
+            model: &config.model,
+            item: item.as_deref(),
+            check_chair: &check.chair,
+        };
+        return super::run::run(context, &config.run);
+    }
     let mut warnings: Vec<String> = Vec::new();
     let mut ignored_joints: Vec<String> = Vec::new();
     // The timeline, its kinematic check (for a file, only when plotted) and
     // the plan's phases, what it is, and a title for the picture.
-    let (timeline, check_report, phases, kinematic, what, title, chair, success) = match &config.source {
+    let (timeline, check_report, phases, kinematic, what, title, chair, success, controller) = match &config.source {
         Source::File(path, wanted, check_options) => {
             let read = crate::read::read_file(path)?;
             warnings.extend(read.warnings.iter().cloned());
@@ -248,7 +280,10 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
                 (Some(_), Some(name)) => format!("`{}`, plan `{name}`", path.display()),
                 _ => format!("`{}`", path.display()),
             };
-            (timeline, report, Vec::new(), None, what.clone(), what, config.options.chair, success)
+            // A script stsc wrote carries its runtime controller (a box
+            // library's plans are played open loop here).
+            let controller = if config.open_loop || item.plan.is_some() { None } else { file_controller(path)? };
+            (timeline, report, Vec::new(), None, what.clone(), what, config.options.chair, success, controller)
         }
         Source::Compiled(request) => {
             let compiled = compile(request)?;
@@ -263,23 +298,37 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
             // where).
             let chair = Some(compiled.chair);
             let what = "the compiled plan".to_string();
-            (compiled.timeline, Some(compiled.check), phases, Some(kinematic), what, title, chair, success)
+            let controller = if config.open_loop {
+                None
+            } else {
+                compiled.controller.clone().map(|mut c| {
+                    c.preflight.max_start_error_rad =
+                        Some(crate::emit::python::DEFAULT_PREFLIGHT_TOLERANCE_DEG.to_radians());
+                    c
+                })
+            };
+            (compiled.timeline, Some(compiled.check), phases, Some(kinematic), what, title, chair, success, controller)
         }
     };
     let options = SimOptions { chair, ..config.options.clone() };
+    let program = match &controller {
+        Some(c) => Program::ClosedLoop(&timeline, c),
+        None => Program::OpenLoop(&timeline),
+    };
     if let Some((n, seed)) = config.trials {
-        return run_trials(&config, &timeline, &options, &what, kinematic.as_ref(), (n, seed), success, &warnings);
+        return run_trials(&config, program, &options, &what, kinematic.as_ref(), (n, seed), success, &warnings);
     }
     // One trial alone, or the nominal robot.
     let (robot, options, variation) = match config.trial_seed {
         Some(seed) => {
             let variation = crate::trials::draw(&config.model, &config.robot, seed);
-            let (robot, options) = variation.apply(&config.robot, &options);
+            let (robot, mut options) = variation.apply(&config.robot, &options);
+            options.sensors.seed = seed;
             (robot, options, Some(variation))
         }
         None => (config.robot.clone(), options, None),
     };
-    let report = simulate(&robot, &timeline, &options)?;
+    let report = simulate_program(&robot, program, &options)?;
     warnings.extend(report.warnings.iter().cloned());
     let mut written = Vec::new();
     if let Some(path) = &config.trace {
@@ -330,12 +379,45 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
     Ok(())
 }
 
+/// The runtime controller a motion file carries (a script stsc wrote), if
+/// any.
+fn file_controller(path: &std::path::Path) -> Result<Option<crate::controller::Controller>, Error> {
+    let is_python = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("py"));
+    if !is_python {
+        return Ok(None);
+    }
+    let text = crate::io::read_text(path, crate::io::MAX_MOTION_BYTES)?;
+    crate::read::controller::from_python(&text, &path.display().to_string()).transpose()
+}
+
+/// What the runtime controller did, in one line: its gates, its abort or
+/// refusal, how the script ends.
+fn control_words(c: &crate::simulate::ControlRun) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    for e in &c.events {
+        match e.kind.as_str() {
+            "gate-passed" => parts.push(format!("gate {} at {:.2} s", e.detail, e.time_s)),
+            "abort" => parts.push(format!("aborted at {:.2} s ({})", e.time_s, e.detail)),
+            _ => {}
+        }
+    }
+    if c.seat_estimate_m > 0.0005 {
+        parts.push(format!("seat estimated {} mm lower than planned", format_mm(c.seat_estimate_m)));
+    }
+    match &c.exit {
+        Some(x) if x.message.is_empty() => parts.push(format!("the script exits {}", x.status)),
+        Some(x) => parts.push(format!("the script exits {}: {}", x.status, x.message)),
+        None => parts.push("the simulation ended before the script".into()),
+    }
+    parts.join("; ")
+}
+
 fn extent_mm(e: &Extent) -> String {
     format!("{} .. {} mm (at {:.2} s and {:.2} s)", format_mm(e.min), format_mm(e.max), e.min_s, e.max_s)
 }
 
 /// The text report.
-fn describe(r: &SimReport, what: &str, kinematic: Option<&KinematicCheck>) -> String {
+pub(super) fn describe(r: &SimReport, what: &str, kinematic: Option<&KinematicCheck>) -> String {
     let mut out = Vec::new();
     let chair = r.chair.map_or(String::from("no chair"), |c| {
         format!(
@@ -347,6 +429,9 @@ fn describe(r: &SimReport, what: &str, kinematic: Option<&KinematicCheck>) -> St
     });
     out.push(format!("stsc simulate: {what} on {chair}"));
     out.push(format!("verdict: {} ({})", r.verdict.name(), r.reason));
+    if let Some(c) = &r.control {
+        out.push(format!("controller: {}", control_words(c)));
+    }
     if let Some(k) = kinematic {
         out.push(format!("kinematic check: {} ({})", k.verdict.name(), k.reason));
     }
@@ -431,7 +516,7 @@ fn describe(r: &SimReport, what: &str, kinematic: Option<&KinematicCheck>) -> St
 #[allow(clippy::too_many_arguments)]
 fn run_trials(
     config: &SimulateConfig,
-    timeline: &crate::timeline::Timeline,
+    program: Program<'_>,
     options: &SimOptions,
     what: &str,
     kinematic: Option<&KinematicCheck>,
@@ -440,7 +525,7 @@ fn run_trials(
     warnings: &[String],
 ) -> Result<(), Error> {
     let bar = super::terminal::progress_bar(n as u64, "trials", "runs", config.quiet);
-    let report = crate::trials::run(&config.robot, timeline, options, &config.model, seed, n, success, &|| bar.inc(1));
+    let report = crate::trials::run(&config.robot, program, options, &config.model, seed, n, success, &|| bar.inc(1));
     bar.finish_and_clear();
     let text = if config.format == ReportFormat::Json {
         crate::json::to_json(&crate::schema::TrialsOutput {
@@ -531,7 +616,7 @@ fn human_range(name: &str, lo: f64, hi: f64) -> String {
 }
 
 /// What a replayed trial varied.
-fn describe_variation(v: &Variation) -> String {
+pub(super) fn describe_variation(v: &Variation) -> String {
     let g = |x: f64| crate::number::format_g(x, 4);
     let signed = |x: f64| if x >= 0.0 { format!("+{}", g(x)) } else { g(x) };
     let max_abs = |xs: &mut dyn Iterator<Item = f64>| xs.fold(0.0f64, |m, x| m.max(x.abs()));

@@ -74,6 +74,8 @@ pub struct ChairPlan {
     pub notes: Vec<String>,
     /// The check's verdict and reason when the plan failed it.
     pub check_failed: Option<String>,
+    /// The plan's runtime controller (`None`: played open loop).
+    pub controller: Option<crate::controller::Controller>,
 }
 
 /// A box holding the plans for a range of chairs.
@@ -184,6 +186,7 @@ impl ChairBox {
                 timeline: &p.timeline,
                 notes: &p.notes,
                 check_failed: p.check_failed.as_deref(),
+                controller: p.controller.as_ref(),
             })
             .collect();
         let script =
@@ -353,6 +356,7 @@ mod tests {
                     timeline: timeline.clone(),
                     notes: Vec::new(),
                     check_failed: failed.contains(&h).then(|| "infeasible: the knee limit".to_string()),
+                    controller: None,
                 })
                 .collect(),
             preflight: Preflight::for_robot(&Robot::nao_v5(), 0.1, None),

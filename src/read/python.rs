@@ -101,6 +101,8 @@ use crate::error::{Error, Location};
 use crate::read::{BoxPlan, InputFormat, Item, ReadMotion};
 use crate::timeline::{Curve, CurveUnit, Handle, Interpolation, Key, Timeline};
 
+pub use crate::timeline::frame_rate;
+
 /// The most appends and list items (times, keys) read from one file.
 pub const MAX_ENTRIES: usize = 1_000_000;
 
@@ -109,9 +111,6 @@ pub const MAX_NAME_CHARS: usize = 100;
 
 /// The most warnings reported for one file; the rest are counted.
 const MAX_WARNINGS: usize = 50;
-
-/// Frame rates tried after 25 fps, smallest first.
-const OTHER_FPS: [u32; 9] = [10, 12, 15, 20, 24, 30, 50, 60, 100];
 
 /// Reads every Choregraphe Python export in `text`; `origin` names the
 /// file in messages.

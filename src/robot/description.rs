@@ -100,6 +100,8 @@ struct RobotFile {
     planner: PlannerSettings,
     #[serde(default)]
     trials: Option<UncertaintySpec>,
+    #[serde(default)]
+    runtime: super::RuntimeSettings,
 }
 
 #[derive(Debug, Deserialize)]
@@ -462,6 +464,7 @@ fn build(file: RobotFile, origin: &str, text: &str) -> Result<Robot, Error> {
         postures,
         estimate: file.estimate,
         planner: file.planner,
+        runtime: file.runtime,
         trials: match &file.trials {
             Some(spec) => spec.apply(&Uncertainty::default(), origin, text)?,
             None => Uncertainty::default(),

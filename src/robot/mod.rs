@@ -63,6 +63,8 @@ pub struct Robot {
     pub name: String,
     /// One line saying what the description is.
     pub description: String,
+    /// How the robot's software runs motions (`[runtime]`).
+    pub runtime: RuntimeSettings,
     pub links: Vec<Link>,
     pub joints: Vec<Joint>,
     /// Fixed frames (soles, head top) attached to links.
@@ -395,6 +397,11 @@ impl RobotSource {
 }
 
 impl Robot {
+    /// ALMotion's cycle on this robot, s (`[runtime] motion_cycle_s`).
+    pub fn motion_cycle_s(&self) -> f64 {
+        self.runtime.motion_cycle_s
+    }
+
     /// Index of the joint called `name`.
     pub fn joint_index(&self, name: &str) -> Option<usize> {
         self.joints.iter().position(|j| j.name == name)
@@ -456,6 +463,26 @@ pub(crate) struct LegChain {
     pub r_knee: usize,
     pub l_ankle: usize,
     pub r_ankle: usize,
+}
+
+/// How the robot's software runs motions (`[runtime]` of a description).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RuntimeSettings {
+    /// ALMotion's cycle, s: 20 ms on NAO V5 (NAOqi 2.1), about 24 ms on
+    /// NAO6 (NAOqi 2.8); the runtime controller runs once per cycle.
+    #[serde(default = "default_motion_cycle_s")]
+    pub motion_cycle_s: f64,
+}
+
+fn default_motion_cycle_s() -> f64 {
+    0.02
+}
+
+impl Default for RuntimeSettings {
+    fn default() -> RuntimeSettings {
+        RuntimeSettings { motion_cycle_s: default_motion_cycle_s() }
+    }
 }
 
 /// How a joint turns, precomputed from its axis.

@@ -110,11 +110,16 @@ fn the_man_page_carries_every_command_and_option() {
         let body = &sections.iter().find(|(n, _)| n == name).unwrap().1;
         for arg in command.get_arguments().filter(|a| !a.is_hide_set()) {
             let shown = match (arg.get_long(), arg.get_value_names()) {
-                (Some(long), _) => format!("--{long}"),
-                (None, Some(values)) => format!("<{}>", values[0]),
+                (Some(long), _) => vec![format!("--{long}")],
+                // A positional shows as `<NAME>`, or `[NAME]` when optional.
+                (None, Some(values)) => vec![format!("<{}>", values[0]), format!("[{}]", values[0])],
                 (None, None) => continue,
             };
-            assert!(body.contains(&shown), "the man page's `stsc {name}` section lists `{shown}`");
+            assert!(
+                shown.iter().any(|s| body.contains(s)),
+                "the man page's `stsc {name}` section lists `{}`",
+                shown[0]
+            );
         }
         if command.get_after_help().is_some() {
             assert!(body.contains(&format!("stsc {name} ")), "`stsc {name}` shows its examples");

@@ -15,12 +15,14 @@ fn compiles_then_simulates_with_a_text_report() {
     assert!(report.contains("verdict: stood"), "{report}");
     assert!(report.contains("kinematic check: stands"), "{report}");
     assert!(report.contains("stool 11 cm high"), "{report}");
-    // The README quotes three lines of this report: they must be current.
+    // The README quotes four lines of this report (the controller's among
+    // them): they must be current.
     let readme = std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
     let section = readme.split("### On a physics model").nth(1).expect("README has the simulate section");
     let quoted = section.split("```").nth(1).expect("a quoted report");
     let lines: Vec<&str> = quoted.lines().filter(|l| !l.trim().is_empty()).collect();
-    assert_eq!(lines.len(), 3, "{quoted}");
+    assert_eq!(lines.len(), 4, "{quoted}");
+    assert!(lines.iter().any(|l| l.starts_with("controller: ")), "{quoted}");
     for line in lines {
         assert!(report.lines().any(|l| l == line), "README line not in the report: {line}\n{report}");
     }
@@ -85,11 +87,20 @@ fn json_report_and_trace() {
 #[test]
 fn a_box_chair_keeps_the_feet_in_front_and_require_stood_fails_low_chairs() {
     // A box leaves no room for the feet: a plan made for exactly 9 cm (no
-    // tolerance) never gets the CoM over them, and the robot falls back.
+    // tolerance) never gets the CoM over them. Its runtime controller sees
+    // the torso behind the plan at the seat-off gate and sits NAO back
+    // down; played open loop, the robot falls back.
+    stsc()
+        .args(["simulate", "--chair", "9", "--chair-style", "box", "--chair-tolerance", "0"])
+        .args(["--require", "stood", "--quiet"])
+        .assert()
+        .code(3)
+        .stdout(predicate::str::contains("verdict: still-seated"))
+        .stdout(predicate::str::contains("the script exits 3: sat back down: the `seat-off` gate waited 1.5 s"));
     let dir = tempfile::tempdir().unwrap();
     let plot = dir.path().join("fall.svg");
     stsc()
-        .args(["simulate", "--chair", "9", "--chair-style", "box", "--chair-tolerance", "0"])
+        .args(["simulate", "--chair", "9", "--chair-style", "box", "--chair-tolerance", "0", "--open-loop"])
         .args(["--require", "stood", "--quiet", "--plot"])
         .arg(&plot)
         .assert()
