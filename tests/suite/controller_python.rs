@@ -15,7 +15,7 @@ use serde_json::{Value, json};
 use stsc::controller::Controller;
 use stsc::emit::python::{Preflight, PythonOptions, write};
 use stsc::robot::Robot;
-use stsc::simulate::{ChairStyle, SimOptions, SimReport, simulate_controlled};
+use stsc::simulate::{ChairStyle, SimOptions, SimReport, SimVerdict, simulate_controlled};
 use stsc::timeline::Timeline;
 use stsc::{CompileRequest, compile};
 
@@ -163,5 +163,8 @@ fn the_python_controller_aborts_off_the_seat_as_the_rust_one() {
     let report = simulate_controlled(&robot, &timeline, &controller, &chair(0.11)).unwrap();
     let control = report.control.as_ref().unwrap();
     assert!(control.events.iter().any(|e| e.kind == "abort"), "{:?}", control.events);
+    // The abort lowers NAO into the crouch: it does not fall.
+    assert_ne!(report.verdict, SimVerdict::Fell, "{}", report.reason);
+    assert_eq!(control.exit.as_ref().map(|e| e.status), Some(3), "{:?}", control.exit);
     assert_same(&report, &replay(&text, &timeline, &report));
 }
