@@ -215,3 +215,16 @@ fn a_naive_lean_then_extend_motion_at_10_cm_rarely_stands() {
     assert!(report.success_rate <= 1.0 / 6.0, "the naive motion stood in {} of {}", report.successes, report.trials);
     assert!(report.interval_95[1] < 0.7, "{:?}", report.interval_95);
 }
+
+/// `fixtures/examples/wide.toml`, the trials file docs/robustness.md
+/// compares open and closed loop under: it loads, widens what it names and
+/// keeps the robot's other ranges.
+#[test]
+fn the_wide_trials_file_widens_what_it_names() {
+    let robot = Robot::nao_v5();
+    let wide = robot.trials.with_file(&common::root().join("fixtures/examples/wide.toml")).unwrap();
+    assert_eq!((wide.chair_height_m.lo, wide.chair_height_m.hi), (-0.012, 0.005));
+    assert_eq!((wide.motor_torque_scale.lo, wide.motor_torque_scale.hi), (0.5, 1.0));
+    assert!(wide.chair_height_m.lo < robot.trials.chair_height_m.lo);
+    assert_eq!(wide.seat_edge_m, robot.trials.seat_edge_m);
+}
