@@ -105,9 +105,9 @@ pub struct Runtime<'a> {
     hip_balance_rad: f64,
     ankle_balance_rad: f64,
     /// The hips' lean at a gate whose CoP stays behind (negative: flexed),
-    /// rad, and the plan times it fades over (the gate's, the plan's end).
+    /// rad, and the plan time it fades from to the plan's end (the gate's).
     lean_rad: f64,
-    lean_fade_s: (f64, f64),
+    lean_from_s: f64,
     gyro_f: f64,
     /// Filtered tracking error (commanded less measured) per joint, rad.
     error_f: Vec<f64>,
@@ -156,7 +156,7 @@ impl<'a> Runtime<'a> {
             hip_balance_rad: 0.0,
             ankle_balance_rad: 0.0,
             lean_rad: 0.0,
-            lean_fade_s: (0.0, 0.0),
+            lean_from_s: 0.0,
             gyro_f: 0.0,
             error_f: vec![0.0; n],
             last_command: start_rad.to_vec(),
@@ -298,9 +298,9 @@ impl<'a> Runtime<'a> {
                     self.adapt_seat(pitch_error, load, dt);
                 }
                 let failed = gate_failure(g, pitch_error, self.gyro_f, cop, load);
-                if g.min_cop_x_m.is_some_and(|min| load >= g.min_feet_kg && cop < min) {
+                if on_the_heels(g, cop, load) {
                     self.lean_rad = (self.lean_rad - g.lean_rad_s * dt).max(-g.max_lean_rad);
-                    self.lean_fade_s = (g.at_s, ctl.end_s);
+                    self.lean_from_s = g.at_s;
                 }
                 let held = if failed.is_none() { held + dt } else { 0.0 };
                 if held >= g.hold_s - 1e-9 {
@@ -456,7 +456,7 @@ impl<'a> Runtime<'a> {
     /// How much of the gate's lean is left at plan time `tau`: all of it up
     /// to the gate, none at the plan's end.
     fn lean_left(&self, tau: f64) -> f64 {
-        let (from, to) = self.lean_fade_s;
+        let (from, to) = (self.lean_from_s, self.ctl.end_s);
         if tau <= from || to <= from { 1.0 } else { ((to - tau) / (to - from)).clamp(0.0, 1.0) }
     }
 
@@ -504,7 +504,7 @@ fn gate_failure(g: &super::Gate, pitch_error: f64, gyro: f64, cop: f64, load: f6
         if load < g.min_feet_kg {
             return Some(format!("the feet carry {load:.2} kg (at least {:.2} kg)", g.min_feet_kg));
         }
-        if cop < min {
+        if on_the_heels(g, cop, load) {
             return Some(format!(
                 "the CoP is {:.0} mm from the ankles, behind the {:.0} mm the rise needs (the heels)",
                 cop * 1000.0,
@@ -513,6 +513,12 @@ fn gate_failure(g: &super::Gate, pitch_error: f64, gyro: f64, cop: f64, load: f6
         }
     }
     None
+}
+
+/// Whether the feet carry the gate's load with its CoP behind the gate's
+/// minimum (the CoM at the heels).
+fn on_the_heels(g: &super::Gate, cop: f64, load: f64) -> bool {
+    g.min_cop_x_m.is_some_and(|min| load >= g.min_feet_kg && cop < min)
 }
 
 /// NAOqi's word for a motor temperature status.
